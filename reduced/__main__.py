@@ -1,0 +1,7 @@
+"""``python -m reduced``."""
+
+import sys
+
+from reduced.cli import main
+
+sys.exit(main())

@@ -1,0 +1,53 @@
+"""Exceptions of the selfright distribution: one base class, subclasses that carry the value."""
+
+from __future__ import annotations
+
+
+class SelfRightError(Exception):
+    """Base class of every error raised on purpose by selfright."""
+
+
+class InvalidMorphology(SelfRightError, ValueError):
+    """A morphology field holds a value that is not physical or not of the right type.
+
+    Attributes:
+        field: Dotted name of the offending field (e.g. ``legs.length``).
+        value: The value that was rejected.
+        reason: Why it was rejected.
+    """
+
+    def __init__(self, field: str, value: object, reason: str) -> None:
+        self.field = field
+        self.value = value
+        self.reason = reason
+        super().__init__(f"invalid {field} = {value!r}: {reason}")
+
+
+class InvalidRobot(SelfRightError, ValueError):
+    """A robot description (URDF plus joint roles) cannot be used as a serial chain.
+
+    Attributes:
+        what: The element at fault (a joint, link or file name).
+        reason: Why it cannot be used.
+    """
+
+    def __init__(self, what: str, reason: str) -> None:
+        self.what = what
+        self.reason = reason
+        super().__init__(f"{what}: {reason}")
+
+
+class InvalidValue(SelfRightError, ValueError):
+    """A user-supplied value (amplitude, grid, option) cannot be parsed or is out of range.
+
+    Attributes:
+        name: Name of the parameter.
+        value: The rejected text or number.
+        reason: Why it was rejected.
+    """
+
+    def __init__(self, name: str, value: object, reason: str) -> None:
+        self.name = name
+        self.value = value
+        self.reason = reason
+        super().__init__(f"invalid {name} {value!r}: {reason}")

@@ -1,0 +1,123 @@
+r"""The two-wave gait: a lateral and a vertical travelling wave along the body.
+
+For the i-th lateral joint and the i-th vertical joint (i = 1, 2, … counted from the head
+within each role), N the number of lateral joints, :math:`\omega = 2\pi/T`:
+
+.. math::
+
+    \alpha_\text{lat}(t, i) = A_\text{lat} \sin(\omega t + 2\pi\xi i / N + \varphi_0)
+
+    \alpha_\text{vert}(t, i) = A_\text{vert} \cos(\omega t + 2\pi\xi i / N + \varphi_0)
+
+ξ = 0 is the rolling gait (all joints of a role share one angle); half a cycle of it
+(ωt ∈ [0, π]) is the one-shot strategy; ξ > 0 is the sequential strategy and ξ → −ξ reverses
+the direction of travel of the wave.
+
+Default period :data:`DEFAULT_PERIOD` = 4 s: the fastest joint moves at A·ω, so at the largest
+amplitude of the behaviour diagram (A = π/2) the peak commanded speed is π²/4 ≈ 2.47 rad/s,
+41 % of the servo's no-load speed (57 rpm = 5.97 rad/s); a loaded servo can follow it. Longer
+periods approach the quasi-static limit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reduced.errors import InvalidValue
+
+DEFAULT_PERIOD = 4.0  # [s]
+
+
+@dataclass(frozen=True)
+class Gait:
+    """Parameters of the two-wave gait.
+
+    Attributes:
+        A_lat: Lateral wave amplitude [rad].
+        A_vert: Vertical wave amplitude [rad].
+        xi: Spatial frequency ξ [waves per N lateral joints]; 0 = rolling gait.
+        period: Period T [s].
+        phase: Phase offset φ0 [rad] added to every joint.
+    """
+
+    A_lat: float
+    A_vert: float
+    xi: float = 0.0
+    period: float = DEFAULT_PERIOD  # [s]
+    phase: float = 0.0  # [rad]
+
+    def __post_init__(self) -> None:
+        for name in ("A_lat", "A_vert", "xi", "period", "phase"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InvalidValue(name, value, "must be a number")
+            if not math.isfinite(value):
+                raise InvalidValue(name, value, "must be finite")
+        if self.period <= 0:
+            raise InvalidValue("period", self.period, "must be > 0 s")
+
+    @classmethod
+    def two_wave(cls, amplitude: float, xi: float = 0.0, **kwargs: float) -> Gait:
+        """Equal lateral and vertical amplitudes ``amplitude`` [rad]."""
+        return cls(A_lat=amplitude, A_vert=amplitude, xi=xi, **kwargs)
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency ω = 2π/T [rad/s]."""
+        return 2.0 * math.pi / self.period
+
+    def phase_at(self, t: np.ndarray | float) -> np.ndarray:
+        """Gait phase ωt [rad] at times ``t`` [s] (φ0 not included)."""
+        return self.omega * np.asarray(t, dtype=float)
+
+    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(t), n_joints), model order, at times ``t`` [s]."""
+        return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+    def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
+        phase = np.atleast_1d(np.asarray(phase, dtype=float))
+        index, is_lat = role_indices(roles)
+        n_lat = int(is_lat.sum())
+        if n_lat == 0:
+            raise InvalidValue("roles", tuple(roles), "need at least one lateral joint (N ≥ 1)")
+        arg = phase[:, None] + 2.0 * math.pi * self.xi * index[None, :] / n_lat + self.phase
+        return np.where(is_lat, self.A_lat * np.sin(arg), self.A_vert * np.cos(arg))
+
+    def peak_speed(self) -> float:
+        """Largest commanded joint speed max(A_lat, A_vert)·ω [rad/s]."""
+        return max(abs(self.A_lat), abs(self.A_vert)) * self.omega
+
+
+def role_indices(roles: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint: its 1-based index within its role, and whether it is lateral."""
+    counts = {"vertical": 0, "lateral": 0}
+    index = []
+    for role in roles:
+        if role not in counts:
+            raise InvalidValue("role", role, "must be 'vertical' or 'lateral'")
+        counts[role] += 1
+        index.append(counts[role])
+    return np.array(index, dtype=float), np.array([r == "lateral" for r in roles])
+
+
+def rolling(amplitude: float, **kwargs: float) -> Gait:
+    """The rolling gait (ξ = 0) with equal amplitudes [rad]."""
+    return Gait.two_wave(amplitude, 0.0, **kwargs)
+
+
+def one_shot(amplitude: float, **kwargs: float) -> tuple[Gait, float]:
+    """The one-shot strategy: the rolling gait and its duration, half a period [s]."""
+    gait = rolling(amplitude, **kwargs)
+    return gait, gait.period / 2.0
+
+
+def sequential(amplitude: float, xi: float, **kwargs: float) -> Gait:
+    """The sequential strategy: the two-wave gait with spatial frequency ``xi`` ≠ 0."""
+    if xi == 0:
+        raise InvalidValue("xi", xi, "the sequential strategy needs ξ ≠ 0 (ξ = 0 is rolling)")
+    return Gait.two_wave(amplitude, xi, **kwargs)

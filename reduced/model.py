@@ -1,0 +1,292 @@
+r"""The Pinocchio model of the chain: kinematics, centre of mass, mass and gravity torques.
+
+A :class:`RobotModel` is built from one URDF text (the generated one, or a user's) loaded with a
+free-flyer root joint on the head link. Joint configurations ``q`` given to its methods hold the
+*actuated* joint angles only [rad], head to tail; the base pose is given separately as a
+rotation matrix and a position (default: identity, i.e. everything in the head link's frame).
+
+The batch methods evaluate many configurations at once with NumPy from the Pinocchio model's
+own joint placements and axes; they are checked against Pinocchio in the tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from reduced.chain import Chain, read_chain, roles_from_names
+from reduced.errors import InvalidRobot
+from reduced.morphology import Morphology
+from reduced.urdf import write_urdf
+
+
+def _axis_angle_batch(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotation matrices (S, 3, 3) about a unit ``axis`` by angles (S,) [rad]."""
+    x, y, z = axis
+    c, s = np.cos(angle), np.sin(angle)
+    C = 1.0 - c
+    return np.stack(
+        [
+            np.stack([c + x * x * C, x * y * C - z * s, x * z * C + y * s], axis=-1),
+            np.stack([y * x * C + z * s, c + y * y * C, y * z * C - x * s], axis=-1),
+            np.stack([z * x * C - y * s, z * y * C + x * s, c + z * z * C], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def _joint_axis(joint: pin.JointModel) -> np.ndarray:
+    kind = joint.shortname()
+    fixed_axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+    if kind in fixed_axes:
+        axis = np.zeros(3)
+        axis[fixed_axes[kind]] = 1.0
+        return axis
+    if kind == "JointModelRevoluteUnaligned":
+        axis = np.asarray(joint.extract().axis, dtype=float)
+        return axis / np.linalg.norm(axis)
+    raise InvalidRobot(f"joint {joint.id}", f"Pinocchio joint {kind} is not a revolute joint")
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A serial chain loaded in Pinocchio, with its joint roles and bounding points.
+
+    Attributes:
+        urdf: The URDF text the model was built from (the single robot description).
+        chain: Link and joint names, roles and per-link bounding points.
+        pin_model: The Pinocchio model (free-flyer root on the head link).
+        morphology: The morphology that generated the URDF, or ``None`` for a user's URDF.
+    """
+
+    urdf: str
+    chain: Chain
+    pin_model: pin.Model
+    morphology: Morphology | None = None
+
+    # ---- construction ------------------------------------------------------------------------
+    @classmethod
+    def from_morphology(cls, morph: Morphology) -> RobotModel:
+        """Write the URDF of ``morph`` and load it."""
+        urdf = write_urdf(morph)
+        return cls.from_urdf_text(urdf, roles_from_names(urdf), morphology=morph)
+
+    @classmethod
+    def from_urdf_text(
+        cls,
+        urdf: str,
+        roles: dict[str, str] | None = None,
+        base_link: str | None = None,
+        morphology: Morphology | None = None,
+    ) -> RobotModel:
+        """Load URDF text; ``roles`` maps every joint name to ``vertical`` or ``lateral``.
+
+        Without ``roles``, joint names must follow the ``vertical_k``/``lateral_k`` scheme.
+        """
+        if roles is None:
+            roles = roles_from_names(urdf)
+        chain = read_chain(urdf, roles, base_link)
+        try:
+            model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
+        except (RuntimeError, ValueError) as err:
+            raise InvalidRobot("URDF", f"Pinocchio cannot load it ({err})") from err
+        names = tuple(model.names[2:])
+        if names != chain.joint_names:
+            raise InvalidRobot("URDF", f"Pinocchio joint order {names} is not the chain order")
+        return cls(urdf, chain, model, morphology)
+
+    @classmethod
+    def from_urdf(
+        cls, path: str | Path, roles: dict[str, str] | None = None, base_link: str | None = None
+    ) -> RobotModel:
+        """Load a user's URDF file (see :meth:`from_urdf_text`)."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise InvalidRobot(str(path), f"cannot be read ({err.strerror})") from err
+        return cls.from_urdf_text(text, roles, base_link)
+
+    # ---- static facts ------------------------------------------------------------------------
+    @property
+    def n_joints(self) -> int:
+        """Number of actuated revolute joints."""
+        return len(self.chain.joint_names)
+
+    @property
+    def n_links(self) -> int:
+        """Number of rigid links."""
+        return len(self.chain.link_names)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names head to tail (model order)."""
+        return self.chain.joint_names
+
+    @property
+    def roles(self) -> tuple[str, ...]:
+        """Joint roles head to tail (model order)."""
+        return self.chain.roles
+
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        """Link names head to tail."""
+        return self.chain.link_names
+
+    @cached_property
+    def total_mass(self) -> float:
+        """Total mass [kg]."""
+        return float(pin.computeTotalMass(self.pin_model))
+
+    @cached_property
+    def link_masses(self) -> np.ndarray:
+        """Mass of each link (with its legs) [kg], head to tail."""
+        return np.array([self.pin_model.inertias[j].mass for j in range(1, self.n_links + 1)])
+
+    @cached_property
+    def _link_com_local(self) -> np.ndarray:
+        return np.array([self.pin_model.inertias[j].lever for j in range(1, self.n_links + 1)])
+
+    @cached_property
+    def _joint_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        rots, trans, axes = [], [], []
+        for j in range(2, self.n_joints + 2):
+            placement = self.pin_model.jointPlacements[j]
+            rots.append(placement.rotation)
+            trans.append(placement.translation)
+            axes.append(_joint_axis(self.pin_model.joints[j]))
+        return np.array(rots), np.array(trans), np.array(axes)
+
+    @cached_property
+    def points_local(self) -> np.ndarray:
+        """All bounding points (box corners, leg tips) stacked, each in its link's frame [m]."""
+        return np.concatenate(self.chain.link_points)
+
+    @cached_property
+    def point_link(self) -> np.ndarray:
+        """Index of the link each row of :attr:`points_local` belongs to."""
+        return np.concatenate(
+            [np.full(len(p), k, dtype=int) for k, p in enumerate(self.chain.link_points)]
+        )
+
+    @cached_property
+    def joint_lower(self) -> np.ndarray:
+        """Lower joint limits [rad], head to tail."""
+        return np.asarray(self.pin_model.lowerPositionLimit[7:], dtype=float)
+
+    @cached_property
+    def joint_upper(self) -> np.ndarray:
+        """Upper joint limits [rad], head to tail."""
+        return np.asarray(self.pin_model.upperPositionLimit[7:], dtype=float)
+
+    @cached_property
+    def effort_limit(self) -> np.ndarray:
+        """Joint torque limits [N·m] (servo stall torque), head to tail."""
+        return np.asarray(self.pin_model.effortLimit[6:], dtype=float)
+
+    @cached_property
+    def velocity_limit(self) -> np.ndarray:
+        """Joint speed limits [rad/s] (servo no-load speed), head to tail."""
+        return np.asarray(self.pin_model.velocityLimit[6:], dtype=float)
+
+    @cached_property
+    def body_length(self) -> float:
+        """Length of the straight body [m]: extent of its bounding points along head → tail."""
+        pts = self.body_points(np.zeros(self.n_joints))
+        axis = self.body_axis(np.zeros(self.n_joints))
+        proj = pts @ axis
+        return float(proj.max() - proj.min())
+
+    # ---- single configuration (Pinocchio) -----------------------------------------------------
+    def configuration(
+        self,
+        q: np.ndarray,
+        rotation: np.ndarray | None = None,
+        position: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Pinocchio configuration vector from joint angles [rad] and the head link's pose."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.n_joints,):
+            raise ValueError(f"expected {self.n_joints} joint angles, got shape {q.shape}")
+        rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+        pos = np.zeros(3) if position is None else np.asarray(position, dtype=float)
+        quat = pin.Quaternion(rot).coeffs()  # x, y, z, w
+        return np.concatenate([pos, quat, q])
+
+    def com(
+        self, q: np.ndarray, rotation: np.ndarray | None = None, position: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Centre of mass [m] in the world (the head frame when no pose is given)."""
+        data = self.pin_model.createData()
+        return np.array(pin.centerOfMass(self.pin_model, data, self.configuration(q, rotation, position)))
+
+    def link_placements(
+        self, q: np.ndarray, rotation: np.ndarray | None = None, position: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Link frame rotations (K, 3, 3) and origins (K, 3) [m] in the world, via Pinocchio."""
+        data = self.pin_model.createData()
+        pin.forwardKinematics(self.pin_model, data, self.configuration(q, rotation, position))
+        oMi = [data.oMi[j] for j in range(1, self.n_links + 1)]
+        return np.array([m.rotation for m in oMi]), np.array([m.translation for m in oMi])
+
+    def gravity_torques(
+        self, q: np.ndarray, rotation: np.ndarray | None = None, gravity: float = 9.81
+    ) -> np.ndarray:
+        r"""Quasi-static gravity torques at the joints [N·m] for a head-link orientation.
+
+        The torque each joint must exert to hold the shape ``q`` at rest when the head link is
+        held and the rest of the chain hangs free (a cantilever, no ground contact):
+        :math:`\tau = g(q)` of the free-flyer model, actuated part. ``gravity`` [m/s²] points
+        along world −z.
+        """
+        model = self.pin_model.copy()
+        model.gravity = pin.Motion(np.array([0.0, 0.0, -gravity]), np.zeros(3))
+        data = model.createData()
+        tau = pin.computeGeneralizedGravity(model, data, self.configuration(q, rotation))
+        return np.asarray(tau[6:], dtype=float)
+
+    def body_points(
+        self, q: np.ndarray, rotation: np.ndarray | None = None, position: np.ndarray | None = None
+    ) -> np.ndarray:
+        """All bounding points (P, 3) [m] in the world (rows match :attr:`point_link`)."""
+        rots, origins = self.link_placements(q, rotation, position)
+        idx = self.point_link
+        return np.einsum("pij,pj->pi", rots[idx], self.points_local) + origins[idx]
+
+    def body_axis(self, q: np.ndarray) -> np.ndarray:
+        """Unit vector from the head link's origin to the tail link's origin (head frame)."""
+        _, origins = self.link_placements(q)
+        axis = origins[-1] - origins[0]
+        return axis / np.linalg.norm(axis)
+
+    # ---- batches (NumPy, from the Pinocchio model's data) -------------------------------------
+    def link_placements_batch(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Link rotations (S, K, 3, 3) and origins (S, K, 3) [m] in the head frame for (S, n) angles."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        S = Q.shape[0]
+        rots_j, trans_j, axes = self._joint_data
+        R = np.empty((S, self.n_links, 3, 3))
+        p = np.empty((S, self.n_links, 3))
+        R[:, 0] = np.eye(3)
+        p[:, 0] = 0.0
+        for j in range(self.n_joints):
+            Rp = R[:, j]
+            p[:, j + 1] = p[:, j] + Rp @ trans_j[j]
+            R[:, j + 1] = (Rp @ rots_j[j]) @ _axis_angle_batch(axes[j], Q[:, j])
+        return R, p
+
+    def body_points_batch(self, Q: np.ndarray) -> np.ndarray:
+        """Bounding points (S, P, 3) [m] in the head frame for (S, n) joint angles."""
+        R, p = self.link_placements_batch(Q)
+        idx = self.point_link
+        return np.einsum("spij,pj->spi", R[:, idx], self.points_local) + p[:, idx]
+
+    def com_batch(self, Q: np.ndarray) -> np.ndarray:
+        """Centre of mass (S, 3) [m] in the head frame for (S, n) joint angles."""
+        R, p = self.link_placements_batch(Q)
+        centres = np.einsum("skij,kj->ski", R, self._link_com_local) + p
+        return np.einsum("k,ski->si", self.link_masses, centres) / self.total_mass
