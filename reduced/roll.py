@@ -91,3 +91,71 @@ def roll_series(
     """
     body, links = roll_angles(rotations, head, tail)
     return unwrap_roll(body), unwrap_roll(links)
+
+
+def roll_frame(
+    rotations: np.ndarray, head: np.ndarray, tail: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    r"""The body frame in which the roll measure is a plain angle, for any (curled) shape.
+
+    x_B = a (head → tail), z_B = the summed dorsal axes Σz_k minus their a-component,
+    normalised, y_B = z_B × x_B; all in the frame the inputs are given in (e.g. the head
+    frame). With the world's up direction written as
+
+    .. math:: u(\gamma, \theta) = \cos\theta\,(\cos\gamma\, z_B + \sin\gamma\, y_B)
+              + \sin\theta\, x_B
+
+    the roll measure of that orientation is exactly γ (for |cos θ| above the vertical
+    tolerance) whatever θ, the pitch of the body axis. For the straight body z_B is the
+    dorsal axis, so γ = 0 is upright and γ = π inverted.
+
+    Args:
+        rotations: Link rotations, shape (..., K, 3, 3).
+        head: Head link origin, shape (..., 3).
+        tail: Tail link origin, shape (..., 3).
+
+    Returns:
+        x_B, y_B, z_B, each of shape (..., 3).
+    """
+    a = np.asarray(tail, dtype=float) - np.asarray(head, dtype=float)
+    x = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    z_sum = np.asarray(rotations, dtype=float)[..., :, 2].sum(axis=-2)
+    z = z_sum - np.sum(z_sum * x, axis=-1, keepdims=True) * x
+    norm = np.linalg.norm(z, axis=-1, keepdims=True)
+    if np.any(norm < 1e-9):
+        raise ValueError("the links' dorsal axes cancel across the body axis: roll undefined")
+    z = z / norm
+    return x, np.cross(z, x), z
+
+
+def up_direction(
+    gamma: np.ndarray | float, pitch: np.ndarray | float, frame: tuple[np.ndarray, ...]
+) -> np.ndarray:
+    """World up u(γ, θ) in the frame of :func:`roll_frame` (broadcast over γ and θ) [unit]."""
+    x, y, z = (np.asarray(v, dtype=float) for v in frame)
+    g = np.asarray(gamma, dtype=float)[..., None]
+    t = np.asarray(pitch, dtype=float)[..., None]
+    return np.cos(t) * (np.cos(g) * z + np.sin(g) * y) + np.sin(t) * x
+
+
+def rotation_from_up(up: np.ndarray) -> np.ndarray:
+    """A world ← body rotation that sends the body-frame vector ``up`` to world +z.
+
+    The remaining freedom (yaw about world z) does not change the roll measure; it is fixed
+    by keeping the rotation minimal (Rodrigues' formula about up × ẑ).
+    """
+    u = np.asarray(up, dtype=float)
+    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+    k = np.cross(u, _UP)
+    s = np.linalg.norm(k, axis=-1)
+    c = u @ _UP
+    out = np.empty(u.shape[:-1] + (3, 3))
+    out[...] = np.eye(3)
+    K = np.zeros(u.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -k[..., 2], k[..., 1], -k[..., 0]
+    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = k[..., 2], -k[..., 1], k[..., 0]
+    denom = np.where(s > 1e-12, s * s, 1.0)[..., None, None]
+    out = out + K + (K @ K) * ((1.0 - c)[..., None, None] / denom)
+    flipped = (s <= 1e-12) & (c < 0)  # up = −z: half turn about x
+    out[flipped] = np.diag([1.0, -1.0, -1.0])
+    return out
