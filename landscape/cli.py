@@ -1,4 +1,4 @@
-"""``landscape``: quasi-static energy landscapes (``compute``) and behaviour diagrams (``diagram``)."""
+"""``landscape``: quasi-static landscapes (``compute``) and behaviour diagrams (``diagram``)."""
 
 from __future__ import annotations
 

@@ -1,1 +1,38 @@
 """Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll."""
+
+from reduced.errors import InvalidMorphology, InvalidRobot, InvalidValue, SelfRightError
+from reduced.gait import DEFAULT_PERIOD, Gait, one_shot, rolling, sequential
+from reduced.model import RobotModel
+from reduced.morphology import Legs, Morphology, ServoModule
+from reduced.protocol import Perturbation, RollCount, count_rolls, p_sr, perturbation, trial_seed
+from reduced.robot import load_robot
+from reduced.roll import roll_angles, roll_frame, roll_series, unwrap_roll
+from reduced.urdf import write_urdf
+
+__all__ = [
+    "DEFAULT_PERIOD",
+    "Gait",
+    "InvalidMorphology",
+    "InvalidRobot",
+    "InvalidValue",
+    "Legs",
+    "Morphology",
+    "Perturbation",
+    "RobotModel",
+    "RollCount",
+    "SelfRightError",
+    "ServoModule",
+    "count_rolls",
+    "load_robot",
+    "one_shot",
+    "p_sr",
+    "perturbation",
+    "roll_angles",
+    "roll_frame",
+    "roll_series",
+    "rolling",
+    "sequential",
+    "trial_seed",
+    "unwrap_roll",
+    "write_urdf",
+]

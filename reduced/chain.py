@@ -77,7 +77,8 @@ def _geometry_points(link: str, geometry: ET.Element) -> np.ndarray:
         )
         return r * grid / np.linalg.norm(grid, axis=1, keepdims=True)
     raise InvalidRobot(
-        f"link {link}", f"{shape.tag} collision geometry is not supported (use box, cylinder, sphere)"
+        f"link {link}",
+        f"{shape.tag} collision geometry is not supported (use box, cylinder, sphere)",
     )
 
 
@@ -159,7 +160,9 @@ def read_chain(urdf: str, roles: dict[str, str], base_link: str | None = None) -
         points.append(np.concatenate(pts) if pts else np.zeros((0, 3)))
     if not any(len(p) for p in points):
         raise InvalidRobot("URDF", "no link has collision geometry to bound the body")
-    return Chain(base_link, tuple(chain_links), tuple(chain_joints), tuple(chain_roles), tuple(points))
+    return Chain(
+        base_link, tuple(chain_links), tuple(chain_joints), tuple(chain_roles), tuple(points)
+    )
 
 
 def roles_from_names(urdf: str) -> dict[str, str]:

@@ -41,16 +41,23 @@ def run_main(parser: argparse.ArgumentParser, argv: list[str] | None) -> int:
 def robot_arguments(parser: argparse.ArgumentParser) -> None:
     """The robot-selection options every command shares."""
     parser.add_argument(
-        "--leg", type=str, default=None, metavar="CM",
+        "--leg",
+        type=str,
+        default=None,
+        metavar="CM",
         help="leg length in centimetres (0 = limbless; default 0 for the reference robot)",
     )
     parser.add_argument(
-        "--robot", default=None, metavar="FILE",
+        "--robot",
+        default=None,
+        metavar="FILE",
         help="robot morphology (.toml, SI units) or URDF (.urdf) instead of the reference robot",
     )
     parser.add_argument(
-        "--roles", default=None, metavar="NAME=ROLE,...",
-        help="joint roles (vertical|lateral) for a URDF whose joint names are not vertical_k/lateral_k",
+        "--roles",
+        default=None,
+        metavar="NAME=ROLE,...",
+        help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",
     )
     parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
 
@@ -75,14 +82,26 @@ def summary(model: RobotModel) -> dict[str, Any]:
         "com_height_upright_m": float(com[2] - pts[:, 2].min()),
         "com_height_inverted_m": float(pts[:, 2].max() - com[2]),
         "links": [
-            {"name": n, "mass_kg": float(m)} for n, m in zip(model.link_names, model.link_masses, strict=True)
+            {"name": n, "mass_kg": float(m)}
+            for n, m in zip(model.link_names, model.link_masses, strict=True)
         ],
         "joints": [
-            {"name": n, "role": r, "effort_Nm": float(e), "velocity_rad_s": float(v),
-             "lower_rad": float(lo), "upper_rad": float(up)}
+            {
+                "name": n,
+                "role": r,
+                "effort_Nm": float(e),
+                "velocity_rad_s": float(v),
+                "lower_rad": float(lo),
+                "upper_rad": float(up),
+            }
             for n, r, e, v, lo, up in zip(
-                model.joint_names, model.roles, model.effort_limit, model.velocity_limit,
-                model.joint_lower, model.joint_upper, strict=True,
+                model.joint_names,
+                model.roles,
+                model.effort_limit,
+                model.velocity_limit,
+                model.joint_lower,
+                model.joint_upper,
+                strict=True,
             )
         ],
     }
@@ -103,20 +122,29 @@ def _print_summary(info: dict[str, Any], urdf_path: Path) -> None:
     print(f"total mass      {info['mass_kg'] * 1000:8.1f} g")
     print(f"body length     {info['body_length_m'] * 1000:8.1f} mm (straight)")
     print(f"CoM (head frame) x={com[0] * 1000:.1f} y={com[1] * 1000:.1f} z={com[2] * 1000:.1f} mm")
-    print(f"CoM height      {info['com_height_upright_m'] * 1000:8.1f} mm upright, "
-          f"{info['com_height_inverted_m'] * 1000:.1f} mm inverted (straight body on flat ground)")
+    print(
+        f"CoM height      {info['com_height_upright_m'] * 1000:8.1f} mm upright, "
+        f"{info['com_height_inverted_m'] * 1000:.1f} mm inverted (straight body on flat ground)"
+    )
     if "legs" in info:
         legs = info["legs"]
         if legs["links"]:
-            print(f"legs            {legs['length_m'] * 100:.1f} cm, tilt {legs['tilt_rad']:.3f} rad, "
-                  f"{legs['bar_mass_kg'] * 1000:.2f} g per bar, on {len(legs['links'])} links")
+            print(
+                f"legs            {legs['length_m'] * 100:.1f} cm, "
+                f"tilt {legs['tilt_rad']:.3f} rad, "
+                f"{legs['bar_mass_kg'] * 1000:.2f} g per bar, on {len(legs['links'])} links"
+            )
         else:
             print("legs            none (limbless)")
-    print("links:  " + "  ".join(f"{ln['name']} {ln['mass_kg'] * 1000:.1f} g" for ln in info["links"]))
+    print(
+        "links:  " + "  ".join(f"{ln['name']} {ln['mass_kg'] * 1000:.1f} g" for ln in info["links"])
+    )
     print("joints (head to tail):")
     for j, joint in enumerate(info["joints"], start=1):
-        print(f"  {j:2d} {joint['name']:<12} {joint['role']:<8} ±{joint['upper_rad']:.3f} rad, "
-              f"{joint['effort_Nm']:.2f} N·m, {joint['velocity_rad_s']:.2f} rad/s")
+        print(
+            f"  {j:2d} {joint['name']:<12} {joint['role']:<8} ±{joint['upper_rad']:.3f} rad, "
+            f"{joint['effort_Nm']:.2f} N·m, {joint['velocity_rad_s']:.2f} rad/s"
+        )
     print(f"URDF written to {urdf_path}")
 
 
@@ -145,8 +173,12 @@ def get_argument_parser() -> argparse.ArgumentParser:
         "torques [N·m]) and the URDF it builds.",
     )
     robot_arguments(parser)
-    parser.add_argument("--urdf", default="selfright.urdf", metavar="PATH",
-                        help="where to write the URDF (default: ./selfright.urdf)")
+    parser.add_argument(
+        "--urdf",
+        default="selfright.urdf",
+        metavar="PATH",
+        help="where to write the URDF (default: ./selfright.urdf)",
+    )
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     parser.set_defaults(func=_cmd_summary)
     return parser

@@ -10,8 +10,9 @@ within each role), N the number of lateral joints, :math:`\omega = 2\pi/T`:
     \alpha_\text{vert}(t, i) = A_\text{vert} \cos(\omega t + 2\pi\xi i / N + \varphi_0)
 
 ξ = 0 is the rolling gait (all joints of a role share one angle); half a cycle of it
-(ωt ∈ [0, π]) is the one-shot strategy; ξ > 0 is the sequential strategy and ξ → −ξ reverses
-the direction of travel of the wave.
+(ωt ∈ [0, π]) is the one-shot strategy; ξ > 0 is the sequential strategy: joint i + 1 shows
+now what joint i will show ξT/N later, so the wave travels from the tail to the head, and
+ξ → −ξ reverses its direction of travel (equivalently: time reversed, lateral wave mirrored).
 
 Default period :data:`DEFAULT_PERIOD` = 4 s: the fastest joint moves at A·ω, so at the largest
 amplitude of the behaviour diagram (A = π/2) the peak commanded speed is π²/4 ≈ 2.47 rad/s,

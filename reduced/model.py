@@ -161,6 +161,12 @@ class RobotModel:
             axes.append(_joint_axis(self.pin_model.joints[j]))
         return np.array(rots), np.array(trans), np.array(axes)
 
+    @property
+    def joint_frames(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per actuated joint, from the Pinocchio model: placement rotation (n, 3, 3) and
+        translation (n, 3) [m] in the parent link's frame, and unit axis (n, 3) in the child's."""
+        return self._joint_data
+
     @cached_property
     def points_local(self) -> np.ndarray:
         """All bounding points (box corners, leg tips) stacked, each in its link's frame [m]."""
@@ -222,7 +228,9 @@ class RobotModel:
     ) -> np.ndarray:
         """Centre of mass [m] in the world (the head frame when no pose is given)."""
         data = self.pin_model.createData()
-        return np.array(pin.centerOfMass(self.pin_model, data, self.configuration(q, rotation, position)))
+        return np.array(
+            pin.centerOfMass(self.pin_model, data, self.configuration(q, rotation, position))
+        )
 
     def link_placements(
         self, q: np.ndarray, rotation: np.ndarray | None = None, position: np.ndarray | None = None
@@ -265,7 +273,7 @@ class RobotModel:
 
     # ---- batches (NumPy, from the Pinocchio model's data) -------------------------------------
     def link_placements_batch(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Link rotations (S, K, 3, 3) and origins (S, K, 3) [m] in the head frame for (S, n) angles."""
+        """Link rotations (S, K, 3, 3) and origins (S, K, 3) [m], head frame, for (S, n) angles."""
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         S = Q.shape[0]
         rots_j, trans_j, axes = self._joint_data

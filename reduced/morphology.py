@@ -32,7 +32,9 @@ ROLES = ("vertical", "lateral")
 ACRYLIC_DENSITY = 1180.0  # [kg/m^3] PMMA
 
 
-def _check_number(name: str, value: object, *, positive: bool = True, zero_ok: bool = False) -> None:
+def _check_number(
+    name: str, value: object, *, positive: bool = True, zero_ok: bool = False
+) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InvalidMorphology(name, value, "must be a number")
     if not math.isfinite(value):
@@ -70,7 +72,9 @@ class ServoModule:
             _check_number(f"module.{f.name}", getattr(self, f.name))
         if self.pitch < self.length:
             raise InvalidMorphology(
-                "module.pitch", self.pitch, f"must be ≥ module.length = {self.length} (boxes overlap)"
+                "module.pitch",
+                self.pitch,
+                f"must be ≥ module.length = {self.length} (boxes overlap)",
             )
         if self.joint_limit > math.pi:
             raise InvalidMorphology("module.joint_limit", self.joint_limit, "must be ≤ π rad")
@@ -223,7 +227,9 @@ class Morphology:
             raise InvalidMorphology("<root>", data, "must be a table")
         top = {"n_servos", "tail_mass", "first_role", "module", "legs"}
         _reject_unknown("", data, top)
-        kwargs: dict[str, Any] = {k: data[k] for k in ("n_servos", "tail_mass", "first_role") if k in data}
+        kwargs: dict[str, Any] = {
+            k: data[k] for k in ("n_servos", "tail_mass", "first_role") if k in data
+        }
         for name, klass in (("module", ServoModule), ("legs", Legs)):
             if name in data:
                 table = data[name]
@@ -245,14 +251,18 @@ class Morphology:
         except tomllib.TOMLDecodeError as err:
             raise InvalidMorphology(str(path), "<file>", f"not valid TOML ({err})") from err
         except OSError as err:
-            raise InvalidMorphology(str(path), "<file>", f"cannot be read ({err.strerror})") from err
+            raise InvalidMorphology(
+                str(path), "<file>", f"cannot be read ({err.strerror})"
+            ) from err
         return cls.from_dict(data)
 
 
 def _reject_unknown(prefix: str, table: dict[str, Any], known: set[str]) -> None:
     for key in table:
         if key not in known:
-            raise InvalidMorphology(prefix + key, table[key], f"unknown key (known: {sorted(known)})")
+            raise InvalidMorphology(
+                prefix + key, table[key], f"unknown key (known: {sorted(known)})"
+            )
 
 
 def _toml_value(value: object) -> str:

@@ -84,9 +84,9 @@ def trial_seed(seed: int, leg_cm: float, amplitude: float, xi: float, trial: int
     """
     key = [
         int(seed) & 0xFFFFFFFF,
-        int(round(leg_cm * 1e4)) & 0xFFFFFFFF,
-        int(round(amplitude * 1e9)) & 0xFFFFFFFFFFFF,
-        int(round(xi * 1e9)) & 0xFFFFFFFFFFFF,
+        round(leg_cm * 1e4) & 0xFFFFFFFF,
+        round(amplitude * 1e9) & 0xFFFFFFFFFFFF,
+        round(xi * 1e9) & 0xFFFFFFFFFFFF,
         int(trial) & 0xFFFFFFFF,
     ]
     return int(np.random.SeedSequence(key).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))

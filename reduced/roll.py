@@ -149,9 +149,9 @@ def rotation_from_up(up: np.ndarray) -> np.ndarray:
     k = np.cross(u, _UP)
     s = np.linalg.norm(k, axis=-1)
     c = u @ _UP
-    out = np.empty(u.shape[:-1] + (3, 3))
+    out = np.empty((*u.shape[:-1], 3, 3))
     out[...] = np.eye(3)
-    K = np.zeros(u.shape[:-1] + (3, 3))
+    K = np.zeros((*u.shape[:-1], 3, 3))
     K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -k[..., 2], k[..., 1], -k[..., 0]
     K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = k[..., 2], -k[..., 1], k[..., 0]
     denom = np.where(s > 1e-12, s * s, 1.0)[..., None, None]

@@ -1,0 +1,110 @@
+"""The roll measure γ: rigid rolls, unwrapping, upright/inverted, curled shapes, degeneracy."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from reduced.gait import Gait
+from reduced.model import RobotModel
+from reduced.roll import (
+    roll_angles,
+    roll_frame,
+    roll_series,
+    rotation_from_up,
+    unwrap_roll,
+    up_direction,
+)
+
+ATOL = 1e-9  # [rad]
+INVERT = np.diag([1.0, -1.0, -1.0])  # half turn about the head's x axis
+
+
+def _world(model: RobotModel, q: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, ...]:
+    R, p = model.link_placements(q)
+    return np.einsum("ij,kjl->kil", rot, R), p @ rot.T
+
+
+def _curled(model: RobotModel) -> np.ndarray:
+    return Gait.two_wave(math.pi / 3, 0.4).angles_at_phase(0.8, model.roles)[0]
+
+
+@pytest.mark.parametrize(
+    ("shape", "base", "expected"),
+    [
+        ("straight", np.eye(3), 0.0),
+        ("straight", INVERT, math.pi),
+    ],
+)
+def test_upright_zero_inverted_pi(
+    legged: RobotModel, shape: str, base: np.ndarray, expected: float
+) -> None:
+    """The straight body dorsal up has γ = 0, dorsal down γ = π."""
+    R, p = _world(legged, np.zeros(9), base)
+    gamma, links = roll_angles(R, p[0], p[-1])
+    assert abs(math.remainder(gamma - expected, 2 * math.pi)) < ATOL
+    np.testing.assert_allclose(
+        np.abs(np.remainder(links - expected + math.pi, 2 * math.pi) - math.pi), 0.0, atol=ATOL
+    )
+
+
+@pytest.mark.parametrize("curled", [False, True])
+def test_rigid_rolls_unwrapped_over_turns(legged: RobotModel, curled: bool) -> None:
+    """A chain rolled rigidly about its axis by known angles returns them, unwrapped over turns."""
+    q = _curled(legged) if curled else np.zeros(9)
+    R, p = legged.link_placements(q)
+    x, y, z = roll_frame(R, p[0], p[-1])
+    base = np.stack([x, y, z])  # world ← head: axis along world x, mean dorsal axis up
+    rolls = np.linspace(-3.5 * math.pi, 4.2 * math.pi, 400)
+    rots, heads, tails = [], [], []
+    for g in rolls:
+        world = Rotation.from_rotvec([g, 0.0, 0.0]).as_matrix() @ base
+        Rw, pw = _world(legged, q, world)
+        rots.append(Rw)
+        heads.append(pw[0])
+        tails.append(pw[-1])
+    gamma, _ = roll_series(np.array(rots), np.array(heads), np.array(tails))
+    assert abs(math.remainder(gamma[0] - rolls[0], 2 * math.pi)) < ATOL
+    np.testing.assert_allclose(gamma - gamma[0], rolls - rolls[0], atol=ATOL)
+
+
+def test_pitched_links_do_not_flip(legged: RobotModel) -> None:
+    """A curl that pitches links past 90° keeps γ near the upright value (no Euler flip)."""
+    q = np.zeros(9)
+    q[[4, 6]] = [1.9, 1.9]  # two vertical joints fold the tail over
+    R, p = legged.link_placements(q)
+    gamma, _ = roll_angles(R, p[0], p[-1])
+    euler = np.arctan2(R[:, 1, 2], R[:, 2, 2])  # per-link Euler roll about world x
+    assert np.any(np.abs(euler) > 3.0)  # the naive measure flips for the folded links
+    assert abs(gamma) < 0.5
+
+
+def test_vertical_axis_is_undefined_and_carried(legged: RobotModel) -> None:
+    """With the body axis vertical γ is NaN, and unwrapping carries the last value over it."""
+    stand = Rotation.from_rotvec([0.0, -math.pi / 2, 0.0]).as_matrix()  # head x → world z
+    R, p = _world(legged, np.zeros(9), stand)
+    gamma, links = roll_angles(R, p[0], p[-1])
+    assert math.isnan(gamma) and np.isnan(links).all()
+    series = unwrap_roll(np.array([np.nan, 0.5, 3.0, np.nan, -3.0]))
+    np.testing.assert_allclose(series, [0.5, 0.5, 3.0, 3.0, -3.0 + 2 * math.pi], atol=1e-12)
+
+
+@pytest.mark.parametrize(("gamma", "pitch"), [(0.3, 0.2), (2.9, -0.5), (-2.0, 1.0), (math.pi, 0.0)])
+def test_up_direction_round_trip(legged: RobotModel, gamma: float, pitch: float) -> None:
+    """Orienting a curled body so that u(γ, θ) is up gives roll measure γ for any pitch θ."""
+    R, p = legged.link_placements(_curled(legged))
+    up = up_direction(gamma, pitch, roll_frame(R, p[0], p[-1]))
+    world = rotation_from_up(up)
+    np.testing.assert_allclose(world @ up, [0, 0, 1], atol=1e-12)
+    measured, _ = roll_angles(np.einsum("ij,kjl->kil", world, R), world @ p[0], world @ p[-1])
+    assert abs(math.remainder(measured - gamma, 2 * math.pi)) < ATOL
+
+
+def test_rotation_from_up_antipodal() -> None:
+    """Up along −z is handled (half turn) and is a proper rotation."""
+    rot = rotation_from_up(np.array([0.0, 0.0, -1.0]))
+    np.testing.assert_allclose(rot @ [0, 0, -1], [0, 0, 1], atol=1e-15)
+    assert np.linalg.det(rot) == pytest.approx(1.0)
