@@ -1,0 +1,367 @@
+r"""Quasi-static rollout: follow the rest state of a body whose shape changes along a gait.
+
+**State.** The world's up direction u, in the head frame (a unit vector, continuous on the
+sphere); the down direction is d = −u and, with p_i the bounding points relative to the CoM,
+the CoM height is the support function :math:`h(d) = \max_i d\cdot p_i`
+(:mod:`landscape.energy`).
+
+**Physics.** Quasi-statically (slow gait, heavy damping, no slip) the body keeps its contact
+face while that face is a face of the hull that holds the CoM's projection; when it stops
+being one it tips, and tipping is the steepest descent of h on the sphere: on one contact
+point the body pivots in the vertical plane through the CoM, on two it rotates about their
+edge, until the next point touches down.
+
+**Descent (exact, event-driven).** The steepest-descent direction is −g, g the minimum-norm
+point of the convex hull of the active points' components across d (the CoM's foot is the
+origin); h is piecewise a sum of sinusoids along great circles, so each arc is taken to the
+exact angle at which the next point touches down,
+
+.. math:: s_j = \operatorname{atan2}\big(h - d\cdot p_j,\ e\cdot p_j + |g|\big),
+          \qquad d \leftarrow d\cos s + e \sin s, \quad e = -g/|g|,
+
+and the descent stops where the foot lies inside the active points' hull (a face rest state,
+a strict local minimum of h). No step size, no tolerance on the energy: only ties within
+:data:`ACTIVE_TOL` count as contacts. Per time step the contact triangle is first kept if it
+is still a hull face holding the foot (one pass over the points); otherwise the descent starts
+from the previous d. Points inside their own link's hull can never touch down and are dropped.
+
+**Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset). One cycle of shapes
+at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves every cycle and replica; a replica starts
+exactly at ψ = φ0, steps through the table points ψ_j in [φ0, φ0 + 2π·cycles) and ends exactly
+at φ0 + 2π·cycles, so its shapes lie exactly on the gait path (only the first and the last
+steps are shorter). Start: the gait's initial shape, up = the inverted orientation γ = π of
+that shape's roll frame tilted by the perturbation's roll and pitch offsets, descended to rest.
+
+**Step.** Rolls counted at M = 24, 48, 96, 192 agree on the grid cells tested
+(tests/landscape/test_rollout.py checks M against 2M); :data:`STEPS_PER_CYCLE` = 96 is kept.
+
+**Roll.** γ(t) is :func:`reduced.roll.roll_angles` of the link rotations turned into the world
+by :func:`reduced.roll.rotation_from_up`, unwrapped, and counted by
+:func:`reduced.protocol.count_rolls`, exactly as the dynamic simulation is.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reduced.errors import SelfRightError
+from reduced.gait import Gait
+from reduced.model import RobotModel
+from reduced.protocol import CYCLES, Perturbation, RollCount, count_rolls
+from reduced.roll import roll_angles, roll_frame, rotation_from_up, unwrap_roll, up_direction
+
+STEPS_PER_CYCLE = 96  # shapes per gait cycle (see the module docstring)
+ACTIVE_TOL = 1e-10  # [m] points this close to the lowest are in contact
+GRAD_TOL = 1e-12  # [m] a minimum-norm subgradient this short is zero (the foot is on the face)
+MAX_EVENTS = 10_000  # touch-down events one descent may take before it is called stuck
+
+
+class RolloutError(SelfRightError):
+    """The rollout cannot be run (bad arguments)."""
+
+
+@dataclass
+class Rollout:
+    """One quasi-static rollout.
+
+    Attributes:
+        t: Sample times (T,) [s].
+        phase: Gait phase ωt (T,) [rad] (the perturbation's offset φ0 not included).
+        gamma: Unwrapped body roll (T,) [rad] by :mod:`reduced.roll`.
+        up: World up expressed in the head frame (T, 3) [unit].
+        count: The rolls counted from γ by :func:`reduced.protocol.count_rolls`.
+    """
+
+    t: np.ndarray
+    phase: np.ndarray
+    gamma: np.ndarray
+    up: np.ndarray
+    count: RollCount
+
+    def rights(self) -> bool:
+        """Whether the body rolled once per cycle (:meth:`RollCount.succeeded`)."""
+        return self.count.succeeded()
+
+
+# ---- exact descent of the support function ----------------------------------------------------
+def extreme_points(model: RobotModel) -> np.ndarray:
+    """Indices of the bounding points that are vertices of their own link's hull.
+
+    A point inside (or on a face of) the hull of its rigid link's other points is a convex
+    combination of them in every shape, so it is never a vertex of the body's hull and never
+    the only contact: dropping it leaves h(d) and every rest state unchanged.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    keep = []
+    for k in range(model.n_links):
+        idx = np.flatnonzero(model.point_link == k)
+        try:
+            keep.extend(idx[ConvexHull(model.points_local[idx]).vertices])
+        except (QhullError, ValueError):  # flat or tiny link geometry: keep all its points
+            keep.extend(idx)
+    return np.sort(np.asarray(keep, dtype=int))
+
+
+def _tangent_basis(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (n, 3) completing unit vectors d (n, 3) to right-handed frames."""
+    helper = np.where((np.abs(d[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    e1 = np.cross(d, helper)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return e1, np.cross(d, e1)
+
+
+def _min_norm(t: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Minimum-norm point g (n, 2) of the hull of 2-D points t (n, k, 2) where mask, and
+    whether the origin lies strictly inside that hull (every angular gap below π)."""
+    a, ab = t[:, :, None, :], t[:, None, :, :] - t[:, :, None, :]
+    den = np.sum(ab * ab, axis=-1)
+    lam = np.clip(-np.sum(a * ab, axis=-1) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+    pts = a + lam[..., None] * ab  # nearest point of every segment [t_i, t_j]
+    n2 = np.where(mask[:, :, None] & mask[:, None, :], np.sum(pts * pts, axis=-1), np.inf)
+    m = len(t)
+    best = np.argmin(n2.reshape(m, -1), axis=1)
+    g = pts.reshape(m, -1, 2)[np.arange(m), best]
+    ang = np.sort(np.where(mask, np.arctan2(t[..., 1], t[..., 0]), 4.0), axis=1)
+    count = mask.sum(axis=1)
+    gaps = np.where(np.arange(t.shape[1] - 1) < (count - 1)[:, None], np.diff(ang, axis=1), 0.0)
+    wrap = ang[:, 0] + 2.0 * math.pi - ang[np.arange(m), count - 1]
+    inside = np.maximum(gaps.max(axis=1, initial=0.0), wrap) < math.pi
+    return g, inside
+
+
+_TRIANGLES = np.array(
+    [(i, j, k) for i in range(8) for j in range(i + 1, 8) for k in range(j + 1, 8)]
+)
+
+
+def _contact_triangle(t: np.ndarray, mask: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Per row, three contact point indices whose triangle holds the foot (origin), or −1."""
+    k = min(t.shape[1], 8)
+    tri = _TRIANGLES[_TRIANGLES.max(axis=1) < k]
+    out = np.full((len(t), 3), -1)
+    if len(tri) == 0:
+        return out
+    p = t[:, tri]  # (n, C, 3, 2)
+    q = np.roll(p, -1, axis=2)
+    side = p[..., 0] * q[..., 1] - p[..., 1] * q[..., 0]  # (b − a) × (−a) = a × b
+    ok = np.all(mask[:, tri], axis=2) & (np.all(side > 0, axis=2) | np.all(side < 0, axis=2))
+    found = ok.any(axis=1)
+    first = np.argmax(ok, axis=1)
+    out[found] = np.take_along_axis(cols[found], tri[first[found]], axis=1)
+    return out
+
+
+def descend(points: np.ndarray, down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Steepest descent of h(d) = max_i d·p_i on the sphere to the rest state of each row.
+
+    Args:
+        points: Bounding points relative to the CoM (n, P, 3) [m].
+        down: Starting down directions (n, 3) [unit].
+
+    Returns:
+        Down directions at rest (n, 3), and per row three contact point indices whose
+        triangle holds the CoM's foot (−1 when none was found among the first eight).
+
+    Raises:
+        RolloutError: a descent took more than :data:`MAX_EVENTS` touch-downs.
+    """
+    d = np.array(down, dtype=float)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    tri = np.full((len(d), 3), -1)
+    todo = np.arange(len(d))
+    for _ in range(MAX_EVENTS):
+        if todo.size == 0:
+            return d, tri
+        X, ds = points[todo], d[todo]
+        v = np.einsum("npi,ni->np", X, ds)
+        h = v.max(axis=1)
+        active = v >= (h - ACTIVE_TOL)[:, None]
+        k = int(active.sum(axis=1).max())
+        cols = np.argsort(-v, axis=1)[:, :k]
+        mask = np.take_along_axis(active, cols, axis=1)
+        pa = np.take_along_axis(X, cols[..., None], axis=1)
+        e1, e2 = _tangent_basis(ds)
+        t = np.stack([np.einsum("nki,ni->nk", pa, e1), np.einsum("nki,ni->nk", pa, e2)], -1)
+        g, inside = _min_norm(t, mask)
+        gnorm = np.linalg.norm(g, axis=1)
+        stop = inside | (gnorm < GRAD_TOL)
+        tri[todo[stop]] = _contact_triangle(t[stop], mask[stop], cols[stop])
+        move = ~stop
+        gm = gnorm[move, None]
+        e = -(g[move, :1] * e1[move] + g[move, 1:] * e2[move]) / gm
+        b = np.einsum("npi,ni->np", X[move], e)
+        rise = np.where(active[move], np.inf, np.arctan2(h[move, None] - v[move], b + gm))
+        bottom = math.pi - np.arctan2(gm[:, 0], h[move])  # h would rise again past here
+        s = np.minimum(rise.min(axis=1), bottom)[:, None]
+        new = ds[move] * np.cos(s) + e * np.sin(s)
+        d[todo[move]] = new / np.linalg.norm(new, axis=1, keepdims=True)
+        todo = todo[move]
+    raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
+
+
+def _keep_contact(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Whether each row's contact triangle is still a hull face holding the CoM's foot; the
+    outward normal of the triangle's plane (n, 3); whether that triangle exists.
+
+    When the contact does not hold any more, the descent starts from the triangle's new
+    normal: the body rested on it up to some instant of the last step, and this is the
+    closest sample of that instant (within one step, like every other event)."""
+    rows = np.arange(len(tri))[:, None]
+    A, B, C = np.moveaxis(points[rows, np.maximum(tri, 0)], 1, 0)
+    n = np.cross(B - A, C - A)
+    norm = np.linalg.norm(n, axis=1)
+    n = n / np.where(norm > 0, norm, 1.0)[:, None]
+    h = np.einsum("ni,ni->n", n, A)
+    n *= np.where(h < 0, -1.0, 1.0)[:, None]
+    h = np.abs(h)
+    top = np.einsum("npi,ni->np", points, n).max(axis=1)
+    foot = h[:, None] * n
+    sides = [
+        np.einsum("ni,ni->n", np.cross(Q - P, foot - P), n) for P, Q in ((A, B), (B, C), (C, A))
+    ]
+    inside = np.all(np.stack(sides) > 0, axis=0) | np.all(np.stack(sides) < 0, axis=0)
+    valid = (tri[:, 0] >= 0) & (norm > 0)
+    return valid & (top <= h + ACTIVE_TOL) & inside, n, valid
+
+
+# ---- shape tables and the rollout loop --------------------------------------------------------
+@dataclass
+class _Table:
+    """Frozen shapes: contact points relative to the CoM (S, P, 3) [m], link rotations
+    (S, K, 3, 3) and head and tail link origins (S, 2, 3) [m], head frame."""
+
+    points: np.ndarray
+    rotations: np.ndarray
+    ends: np.ndarray
+
+    @classmethod
+    def build(cls, model: RobotModel, Q: np.ndarray, keep: np.ndarray) -> _Table:
+        R, p = model.link_placements_batch(Q)
+        com = model.com_batch(Q)
+        link, local = model.point_link[keep], model.points_local[keep]
+        pts = np.empty((len(Q), len(keep), 3))
+        for k in np.unique(link):  # kept points are grouped by link
+            sel = np.flatnonzero(link == k)
+            a, b = sel[0], sel[-1] + 1
+            np.matmul(local[None, a:b], R[:, k].swapaxes(1, 2), out=pts[:, a:b])
+            pts[:, a:b] += (p[:, k] - com)[:, None]
+        return cls(pts, R, p[:, [0, -1]])
+
+    def roll(self, rows: np.ndarray, up: np.ndarray) -> np.ndarray:
+        """Body roll γ [rad] of shapes ``rows`` held with world up ``up`` (head frame)."""
+        turn = rotation_from_up(up)
+        ends = np.einsum("nij,nkj->nki", turn, self.ends[rows])
+        body, _ = roll_angles(turn[:, None] @ self.rotations[rows], ends[:, 0], ends[:, 1])
+        return body
+
+
+def rollouts(
+    model: RobotModel,
+    gaits: Sequence[Gait],
+    perturbations: Sequence[Sequence[Perturbation]],
+    cycles: float = CYCLES,
+    steps_per_cycle: int = STEPS_PER_CYCLE,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[list[Rollout]]:
+    """Quasi-static rollouts of many replicas at once (see the module docstring).
+
+    Args:
+        model: The robot.
+        gaits: One gait per cell; its shapes over one cycle are computed once.
+        perturbations: For each gait, the perturbations of its replicas.
+        cycles: Gait cycles to run.
+        steps_per_cycle: Shapes per cycle M.
+        progress: Called as ``progress(done, total)`` after each time step.
+
+    Returns:
+        For each gait, one :class:`Rollout` per perturbation.
+    """
+    if len(gaits) != len(perturbations):
+        raise RolloutError("one list of perturbations per gait is needed")
+    if not (cycles > 0 and math.isfinite(cycles)):
+        raise RolloutError(f"cycles must be > 0, got {cycles}")
+    if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 4:
+        raise RolloutError(f"steps_per_cycle must be an integer ≥ 4, got {steps_per_cycle}")
+    M = int(steps_per_cycle)
+    step = 2.0 * math.pi / M
+    cell = np.array([c for c, reps in enumerate(perturbations) for _ in reps], dtype=int)
+    reps = [p for ps in perturbations for p in ps]
+    if not reps:
+        return [[] for _ in gaits]
+    off = np.array([p.phase_offset for p in reps])
+    span = 2.0 * math.pi * cycles
+    j0 = np.ceil(off / step - 1e-9).astype(int)
+    n_in = np.ceil((off + span) / step - 1e-9).astype(int) - j0
+    length = int(n_in.max()) + 2  # start, table points, end
+    grid = step * np.arange(M)
+    Q = [g.angles_at_phase(grid, model.roles) for g in gaits]
+    ends_q = [
+        gaits[c].angles_at_phase([o, o + span], model.roles) for c, o in zip(cell, off, strict=True)
+    ]
+    keep = extreme_points(model)
+    table = _Table.build(model, np.concatenate(Q + ends_q), keep)
+
+    N, base = len(reps), len(gaits) * M
+    k = np.arange(length)
+    rows = cell[:, None] * M + (j0[:, None] + k[None, :] - 1) % M
+    rows[:, 0] = base + 2 * np.arange(N)
+    rows[k[None, :] > n_in[:, None]] = (base + 2 * np.arange(N) + 1).repeat(length - 1 - n_in)
+    phase = np.clip(step * (j0[:, None] + k[None, :] - 1) - off[:, None], 0.0, span)
+    phase[:, 0] = 0.0
+
+    start = rows[:, 0]
+    frame = roll_frame(table.rotations[start], table.ends[start, 0], table.ends[start, 1])
+    roll0 = np.array([math.pi + p.roll_offset for p in reps])
+    up0 = up_direction(roll0, np.array([p.pitch_offset for p in reps]), frame)
+    d, tri = descend(table.points[start], -up0)
+    downs = np.empty((N, length, 3))
+    gamma = np.empty((N, length))
+    downs[:, 0] = d
+    gamma[:, 0] = table.roll(start, -d)
+    for i in range(1, length):
+        X = table.points[rows[:, i]]
+        ok, n, valid = _keep_contact(X, tri)
+        d[valid] = n[valid]  # the contact held at least until this shape (see _keep_contact)
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            d[bad], tri[bad] = descend(X[bad], d[bad])
+        downs[:, i] = d
+        gamma[:, i] = table.roll(rows[:, i], -d)
+        if progress is not None:
+            progress(i, length - 1)
+    gamma = unwrap_roll(gamma.T).T
+
+    out: list[list[Rollout]] = [[] for _ in gaits]
+    for r in range(N):
+        T = n_in[r] + 2
+        g = gamma[r, :T]
+        omega = gaits[cell[r]].omega
+        ph = phase[r, :T].copy()
+        ph[-1] = span
+        out[cell[r]].append(Rollout(ph / omega, ph, g, -downs[r, :T], count_rolls(g, cycles)))
+    return out
+
+
+def rollout(
+    model: RobotModel,
+    gait: Gait,
+    cycles: float = CYCLES,
+    perturbation: Perturbation | None = None,
+    steps_per_cycle: int = STEPS_PER_CYCLE,
+) -> Rollout:
+    """The quasi-static rollout of one trial (see the module docstring).
+
+    Args:
+        model: The robot.
+        gait: The gait (its own phase φ0 included).
+        cycles: Gait cycles to run (ωt ∈ [0, 2π·cycles]).
+        perturbation: Initial roll/pitch offsets and gait phase offset; ``None`` = nominal.
+        steps_per_cycle: Shapes per cycle M.
+    """
+    pert = Perturbation.none() if perturbation is None else perturbation
+    return rollouts(model, [gait], [[pert]], cycles, steps_per_cycle)[0][0]
