@@ -1,0 +1,335 @@
+r"""Rest states and mountain-pass barriers of one shape, for the straight body and along a gait.
+
+**Kinds.** A rest state's orientation is written as roll γ and pitch θ in the roll frame of
+:func:`reduced.roll.roll_frame`, so γ is the roll measure the rollout and the simulation
+report. With :data:`reduced.protocol.CAPTURE` = π/4 (the band the roll counting uses):
+``upright`` when |γ| < π/4, ``inverted`` when |γ| > 3π/4, ``side`` otherwise — unless the
+body axis is nearer vertical than horizontal (|θ| > :data:`END_PITCH` = π/4): then ``end``
+(standing on the head or the tail end, where γ says little and is undefined at |θ| = π/2).
+
+**Barrier.** The mountain pass from the inverted basin to the upright basin,
+
+.. math:: B = \min_{\text{paths } u(s)}\ \max_s\, U(u(s)) \;-\; U_\text{inverted},
+
+from the lowest-energy ``inverted`` rest state to any ``upright`` rest state, computed exactly
+as the minimax path of the hull's face graph (:mod:`landscape.hull`). When the shape has no
+inverted rest state the barrier is 0 (nothing holds the body inverted); with no upright rest
+state it is +∞ (the shape cannot rest upright).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from landscape.energy import GRAVITY, Shapes
+from landscape.hull import HullGraph, hull_graph
+from reduced.errors import InvalidValue
+from reduced.gait import Gait
+from reduced.model import RobotModel
+from reduced.protocol import CAPTURE
+
+KINDS = ("upright", "inverted", "side", "end")
+END_PITCH = math.pi / 4  # [rad] |θ| above this: the body axis is nearer vertical than horizontal
+ARC_SAMPLES = 24  # samples per tipping edge of a drawn barrier path
+PATH_TOL = 1e-12  # [m] slack on the level when tracing a minimax path
+
+Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def roll_pitch(up: np.ndarray, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
+    """Roll γ ∈ (−π, π] and pitch θ ∈ [−π/2, π/2] [rad] of up directions (..., 3) in ``frame``."""
+    x, y, z = frame
+    up = np.asarray(up, dtype=float)
+    gamma = np.arctan2(up @ y, up @ z)
+    pitch = np.arcsin(np.clip(up @ x, -1.0, 1.0))
+    return gamma, pitch
+
+
+def kind_of(gamma: float, pitch: float) -> str:
+    """Kind of a rest state from its roll and pitch [rad] (bands in the module docstring)."""
+    if abs(pitch) > END_PITCH:
+        return "end"
+    g = abs(math.remainder(gamma, 2.0 * math.pi))
+    if g < CAPTURE:
+        return "upright"
+    if g > math.pi - CAPTURE:
+        return "inverted"
+    return "side"
+
+
+@dataclass
+class RestState:
+    """A stable resting orientation of a shape: a hull face that holds the CoM's projection.
+
+    Attributes:
+        kind: ``upright``, ``inverted``, ``side`` or ``end``.
+        energy_J: Potential energy m g h [J] (zero on the ground plane through the CoM).
+        height_m: CoM height above the ground [m].
+        roll_rad: Roll γ [rad].
+        pitch_rad: Pitch θ [rad].
+        up: World up in the head frame (unit).
+        face: Index of the face in the shape's :class:`~landscape.hull.HullGraph`.
+    """
+
+    kind: str
+    energy_J: float  # noqa: N815
+    height_m: float
+    roll_rad: float
+    pitch_rad: float
+    up: np.ndarray
+    face: int
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain data (JSON-ready)."""
+        return {
+            "kind": self.kind,
+            "energy_J": self.energy_J,
+            "height_m": self.height_m,
+            "roll_rad": self.roll_rad,
+            "pitch_rad": self.pitch_rad,
+        }
+
+
+@dataclass
+class Barrier:
+    """The mountain pass from the inverted basin to the upright basin of one shape.
+
+    Attributes:
+        barrier_J: Saddle energy minus the inverted rest energy [J] (0 or +∞, see module).
+        start: The inverted rest state (``None`` when there is none).
+        target: The upright rest state reached over the lowest saddle (``None`` if none).
+        saddle_J: Energy at the saddle [J] (NaN without start or target).
+        saddle_m: CoM height at the saddle [m] (NaN without start or target).
+        saddle_up: Up direction at the saddle, head frame (3,), NaN without start or target.
+    """
+
+    barrier_J: float  # noqa: N815
+    start: RestState | None
+    target: RestState | None
+    saddle_J: float = math.nan  # noqa: N815
+    saddle_m: float = math.nan
+    saddle_up: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+
+    @property
+    def lift_m(self) -> float:
+        """The barrier as a CoM lift [m] (barrier / m g)."""
+        if self.start is None:
+            return 0.0
+        return self.saddle_m - self.start.height_m
+
+
+def rest_states(graph: HullGraph, frame: Frame, mass: float) -> list[RestState]:
+    """Rest states of a shape's hull graph, lowest energy first (``frame`` in the head frame)."""
+    faces = np.flatnonzero(graph.rest)
+    gamma, pitch = roll_pitch(graph.normals[faces], frame)
+    states = [
+        RestState(
+            kind_of(float(g), float(p)),
+            float(mass * GRAVITY * graph.heights[f]),
+            float(graph.heights[f]),
+            float(g),
+            float(p),
+            graph.normals[f].copy(),
+            int(f),
+        )
+        for f, g, p in zip(faces, gamma, pitch, strict=True)
+    ]
+    return sorted(states, key=lambda s: s.energy_J)
+
+
+def _slerp(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
+    omega = math.acos(max(-1.0, min(1.0, float(a @ b))))
+    if omega < 1e-12:
+        return np.repeat(a[None], n, axis=0)
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    return (np.sin((1.0 - s) * omega) * a + np.sin(s * omega) * b) / math.sin(omega)
+
+
+def _find(parent: list[int], i: int) -> int:
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+def mountain_pass(graph: HullGraph, start: int, targets: list[int]) -> tuple[float, int, int]:
+    """Exact minimax from face ``start`` to the nearest of ``targets`` over the face graph.
+
+    Kruskal's union–find over the tipping edges in increasing height, stopped as soon as the
+    start's component holds a target.
+
+    Returns:
+        The saddle height [m], the saddle edge's index (−1 when start is a target) and the
+        target face reached.
+    """
+    if start in targets:
+        return float(graph.heights[start]), -1, start
+    parent = list(range(graph.n_faces))
+    is_target = [False] * graph.n_faces
+    for t in targets:
+        is_target[t] = True
+    order = np.argsort(graph.edge_height, kind="stable")
+    for e, (a, b) in zip(order.tolist(), graph.edges[order].tolist(), strict=True):
+        ra, rb = _find(parent, a), _find(parent, b)
+        if ra == rb:
+            continue
+        parent[rb] = ra
+        is_target[ra] = is_target[ra] or is_target[rb]
+        if is_target[ra] and _find(parent, start) == ra:
+            reached = next(t for t in targets if _find(parent, t) == ra)
+            return float(graph.edge_height[e]), e, reached
+    return math.inf, -1, -1
+
+
+def pass_path(
+    graph: HullGraph, start: int, target: int, level: float
+) -> tuple[list[int], list[int]]:
+    """Faces and crossed edges of a path from ``start`` to ``target`` never above ``level`` [m].
+
+    Breadth-first over the edges no higher than ``level`` (plus :data:`PATH_TOL`); with the
+    mountain-pass level this is a minimax path.
+    """
+    ok = np.flatnonzero(graph.edge_height <= level + PATH_TOL)
+    links: dict[int, list[tuple[int, int]]] = {}
+    for e in ok.tolist():
+        a, b = graph.edges[e].tolist()
+        links.setdefault(a, []).append((b, e))
+        links.setdefault(b, []).append((a, e))
+    came: dict[int, tuple[int, int]] = {start: (-1, -1)}
+    queue = [start]
+    for node in queue:
+        if node == target:
+            break
+        for nxt, e in links.get(node, []):
+            if nxt not in came:
+                came[nxt] = (node, e)
+                queue.append(nxt)
+    faces, edges, node = [target], [], target
+    while came[node][0] >= 0:
+        node, e = came[node]
+        faces.append(node)
+        edges.append(e)
+    return faces[::-1], edges[::-1]
+
+
+def shape_barrier(graph: HullGraph, states: list[RestState], mass: float) -> Barrier:
+    """The inverted → upright mountain pass of one shape (definitions in the module docstring)."""
+    inverted = [s for s in states if s.kind == "inverted"]
+    upright = [s for s in states if s.kind == "upright"]
+    if not inverted:
+        return Barrier(0.0, None, upright[0] if upright else None)
+    start = inverted[0]
+    if not upright:
+        return Barrier(math.inf, start, None)
+    level, top, reached = mountain_pass(graph, start.face, [s.face for s in upright])
+    target = next(s for s in upright if s.face == reached)
+    mg = mass * GRAVITY
+    saddle_up = graph.edge_top[top] if top >= 0 else start.up
+    return Barrier(mg * level - start.energy_J, start, target, mg * level, level, saddle_up.copy())
+
+
+def barrier_path(graph: HullGraph, barrier: Barrier, samples: int = ARC_SAMPLES) -> np.ndarray:
+    """Up directions (N, 3) along a minimax path of ``barrier``, ``samples`` per crossed edge.
+
+    Each tipping edge is drawn as its great-circle arc from one face normal through the edge's
+    highest direction to the next face normal.
+    """
+    if barrier.start is None or barrier.target is None:
+        return np.zeros((0, 3))
+    faces, edges = pass_path(graph, barrier.start.face, barrier.target.face, barrier.saddle_m)
+    arcs = [barrier.start.up[None]]
+    for a, b, e in zip(faces[:-1], faces[1:], edges, strict=True):
+        top = graph.edge_top[e]
+        arcs.append(_slerp(graph.normals[a], top, samples // 2))
+        arcs.append(_slerp(top, graph.normals[b], samples // 2))
+    return np.concatenate(arcs)
+
+
+@dataclass
+class ShapeAnalysis:
+    """Hull graph, rest states and inverted → upright barrier of one frozen shape.
+
+    Attributes:
+        graph: The hull's face graph.
+        frame: Roll frame x_B, y_B, z_B in the head frame.
+        mass: Total mass [kg].
+        states: Rest states, lowest energy first.
+        barrier: The inverted → upright mountain pass.
+    """
+
+    graph: HullGraph
+    frame: Frame
+    mass: float
+    states: list[RestState]
+    barrier: Barrier
+
+
+def analyse(shapes: Shapes, index: int = 0) -> ShapeAnalysis:
+    """Analyse shape ``index`` of a batch of shapes."""
+    graph = hull_graph(shapes.points[index])
+    frame = tuple(v[index] for v in shapes.frame)
+    states = rest_states(graph, frame, shapes.mass)
+    return ShapeAnalysis(
+        graph, frame, shapes.mass, states, shape_barrier(graph, states, shapes.mass)
+    )
+
+
+def straight(model: RobotModel) -> ShapeAnalysis:
+    """Analysis of the straight body (all joint angles zero)."""
+    return analyse(Shapes.from_angles(model, np.zeros((1, model.n_joints))))
+
+
+@dataclass
+class GaitBarriers:
+    """The inverted → upright barrier along one gait cycle.
+
+    Attributes:
+        phase: Gait phases ωt [rad], (M,), uniform over [0, 2π).
+        barrier_J: Barrier at each phase (M,) [J].
+        inverted_J: Energy of the inverted rest state at each phase (M,) [J], NaN if none.
+    """
+
+    phase: np.ndarray
+    barrier_J: np.ndarray  # noqa: N815
+    inverted_J: np.ndarray  # noqa: N815
+
+    @classmethod
+    def from_analyses(cls, phase: np.ndarray, analyses: list[ShapeAnalysis]) -> GaitBarriers:
+        """Collect the barriers of analyses made at ``phase`` [rad]."""
+        barrier = np.array([a.barrier.barrier_J for a in analyses])
+        inverted = np.array(
+            [a.barrier.start.energy_J if a.barrier.start else np.nan for a in analyses]
+        )
+        return cls(np.asarray(phase, dtype=float), barrier, inverted)
+
+    @property
+    def min_barrier_J(self) -> float:  # noqa: N802
+        """Smallest barrier over the cycle [J]."""
+        return float(np.min(self.barrier_J))
+
+    @property
+    def min_phase_rad(self) -> float:
+        """Phase ωt where the barrier is smallest (first of ties) [rad]."""
+        return float(self.phase[int(np.argmin(self.barrier_J))])
+
+
+def gait_phases(phases: int) -> np.ndarray:
+    """``phases`` uniform gait phases over one cycle, [0, 2π) [rad]."""
+    return 2.0 * math.pi * np.arange(phases) / phases
+
+
+def gait_barriers(model: RobotModel, gait: Gait, phases: int = 64) -> GaitBarriers:
+    """Barrier out of the inverted basin (to the upright one) versus gait phase over a cycle."""
+    if isinstance(phases, bool) or not isinstance(phases, int) or phases < 1:
+        raise InvalidValue("phases", phases, "must be an integer ≥ 1")
+    phase = gait_phases(phases)
+    return GaitBarriers.from_analyses(phase, gait_analyses(model, gait, phase))
+
+
+def gait_analyses(model: RobotModel, gait: Gait, phase: np.ndarray) -> list[ShapeAnalysis]:
+    """Analyses of the gait's shapes at phases ωt [rad]."""
+    shapes = Shapes.from_angles(model, gait.angles_at_phase(phase, model.roles))
+    return [analyse(shapes, s) for s in range(len(shapes))]

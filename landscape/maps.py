@@ -1,0 +1,163 @@
+r"""Energy landscapes of one shape: U(γ) with pitch relaxed, and the map over roll × pitch.
+
+Orientations are u(γ, θ) = cos θ (cos γ z_B + sin γ y_B) + sin θ x_B in the roll frame
+(:func:`reduced.roll.up_direction`), γ ∈ [−π, π) the roll measure, θ ∈ [−π/2, π/2] the pitch
+of the body axis.
+
+**Pitch relaxed, exactly.** For fixed γ the orientations θ ∈ [−π/2, π/2] form a half great
+circle (a meridian from −x_B to x_B). Inside the normal cone of one hull vertex v the energy is
+m g u·v, a cosine of θ, concave wherever positive (and the CoM height always is), so the
+minimum over the meridian lies where it crosses a tipping edge's arc (or at an end, θ = ±π/2).
+:func:`roll_profile` evaluates exactly those crossings, with no pitch grid;
+:func:`roll_profile_grid` is the brute-force minimum over a pitch grid that checks it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from landscape.energy import GRAVITY
+from landscape.hull import ARC_TOL, HullGraph, support
+from reduced.roll import up_direction
+
+Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
+SWEEP_TOL = 1e-9  # [rad] slack when deciding which meridians an arc crosses
+
+
+@dataclass
+class RollProfile:
+    """U(γ) with pitch relaxed.
+
+    Attributes:
+        gamma: Rolls γ [rad] (G,).
+        energy_J: min over pitch of U at each γ [J] (G,).
+        pitch: The minimising pitch θ*(γ) [rad] (G,).
+    """
+
+    gamma: np.ndarray
+    energy_J: np.ndarray  # noqa: N815
+    pitch: np.ndarray
+
+
+def roll_grid(n: int = 360) -> np.ndarray:
+    """``n`` uniform rolls over [−π, π) [rad]."""
+    return -math.pi + 2.0 * math.pi * np.arange(n) / n
+
+
+def roll_profile(graph: HullGraph, frame: Frame, mass: float, gamma: np.ndarray) -> RollProfile:
+    r"""Exact U(γ) = min_θ U(γ, θ) [J] from the tipping-edge arcs crossing each meridian.
+
+    The arc of the edge between faces a and b lies on the great circle with normal
+    c = n_a × n_b; travelling from n_a to n_b the roll changes monotonically, at a rate
+    ∝ −c·x_B, so the arc crosses exactly the meridians swept from γ(n_a) to γ(n_b). The meridian
+    of γ lies in the plane with normal −cos γ y_B + sin γ z_B; it meets the arc along
+    k = cos γ (c × y_B) + sin γ (z_B × c), taken with the sign that puts it on the meridian
+    (k·(cos γ z_B + sin γ y_B) > 0). Arcs inside one meridian plane (c·x_B = 0) are skipped:
+    their lowest points are face normals, which other arcs reach.
+    """
+    x, y, z = (np.asarray(v, dtype=float) for v in frame)
+    gamma = np.asarray(gamma, dtype=float)
+    n_a = graph.normals[graph.edges[:, 0]]
+    n_b = graph.normals[graph.edges[:, 1]]
+    c = np.cross(n_a, n_b)
+    cx = c @ x
+    keep = np.abs(cx) > ARC_TOL
+    ga = np.arctan2(n_a @ y, n_a @ z)[keep]
+    gb = np.arctan2(n_b @ y, n_b @ z)[keep]
+    up = cx[keep] < 0  # dγ/ds ∝ −c·x_B along the arc from n_a to n_b
+    lo = np.where(up, ga, gb)
+    sweep = np.mod(np.where(up, gb - ga, ga - gb), 2.0 * math.pi)
+    # grid rolls (any order) inside [lo, lo + sweep] modulo 2π, with a small slack
+    rel = np.mod(gamma[None, :] - lo[:, None] + SWEEP_TOL, 2.0 * math.pi)
+    edge, roll = np.nonzero(rel <= sweep[:, None] + 2.0 * SWEEP_TOL)
+    c, point = c[keep][edge], graph.edge_point[keep][edge]
+    cg, sg = np.cos(gamma[roll])[:, None], np.sin(gamma[roll])[:, None]
+    k = cg * np.cross(c, y) + sg * np.cross(z, c)
+    k *= np.sign(k @ z * cg[:, 0] + k @ y * sg[:, 0])[:, None] / np.linalg.norm(k, axis=1)[:, None]
+    h = np.sum(k * point, axis=1)
+    best = np.full(len(gamma), np.inf)
+    np.minimum.at(best, roll, h)
+    pitch = np.zeros(len(gamma))
+    hit = h <= best[roll]
+    pitch[roll[hit]] = np.arcsin(np.clip(k[hit] @ x, -1.0, 1.0))
+    ends = support(graph.vertices, np.stack([x, -x]))  # θ = ±π/2
+    end = int(np.argmin(ends))
+    use_end = ends[end] < best
+    best = np.where(use_end, ends[end], best)
+    pitch = np.where(use_end, math.pi / 2 if end == 0 else -math.pi / 2, pitch)
+    return RollProfile(gamma, mass * GRAVITY * best, pitch)
+
+
+def roll_profile_grid(
+    graph: HullGraph, frame: Frame, mass: float, gamma: np.ndarray, pitches: int = 721
+) -> RollProfile:
+    """Brute-force U(γ) = min over ``pitches`` uniform pitches in [−π/2, π/2] [J]."""
+    theta = np.linspace(-math.pi / 2, math.pi / 2, pitches)
+    up = up_direction(np.asarray(gamma)[:, None], theta[None, :], frame)
+    h = support(graph.vertices, up)
+    best = np.argmin(h, axis=1)
+    return RollProfile(np.asarray(gamma), mass * GRAVITY * h.min(axis=1), theta[best])
+
+
+@dataclass
+class EnergyMap:
+    """U over roll × pitch.
+
+    Attributes:
+        gamma: Rolls γ [rad] (G,).
+        pitch: Pitches θ [rad] (T,).
+        energy_J: U(γ, θ) [J] (T, G).
+    """
+
+    gamma: np.ndarray
+    pitch: np.ndarray
+    energy_J: np.ndarray  # noqa: N815
+
+
+def energy_map(
+    graph: HullGraph, frame: Frame, mass: float, rolls: int = 360, pitches: int = 181
+) -> EnergyMap:
+    """U(γ, θ) [J] on a uniform roll × pitch grid covering the whole sphere."""
+    gamma = roll_grid(rolls)
+    pitch = np.linspace(-math.pi / 2, math.pi / 2, pitches)
+    up = up_direction(gamma[None, :], pitch[:, None], frame)
+    return EnergyMap(gamma, pitch, mass * GRAVITY * support(graph.vertices, up))
+
+
+def roll_barrier(
+    graph: HullGraph,
+    frame: Frame,
+    mass: float,
+    start: tuple[float, float],
+    target_roll: float,
+    samples: int = 361,
+    refine: int = 41,
+) -> float:
+    """The roll-only (1-D) barrier [J]: pitch relaxed, the cheaper way round in γ.
+
+    The largest pitch-relaxed U(γ) from ``start`` = (γ, U) [rad, J] to ``target_roll`` [rad],
+    over whichever of the two ways round is lower, minus the start's U. Each way is sampled at
+    ``samples`` rolls, then ``refine`` more within one sample of its highest one.
+    """
+    g0, u0 = start
+    forward = np.mod(target_roll - g0, 2.0 * math.pi)
+    tops = []
+    for span in (forward, forward - 2.0 * math.pi):
+        rolls = g0 + span * np.linspace(0.0, 1.0, samples)
+        energy = roll_profile(graph, frame, mass, _wrap(rolls)).energy_J
+        i = int(np.argmax(energy))
+        step = abs(span) / (samples - 1)
+        lo, hi = (
+            max(rolls[i] - step, min(rolls[0], rolls[-1])),
+            min(rolls[i] + step, max(rolls[0], rolls[-1])),
+        )
+        fine = roll_profile(graph, frame, mass, _wrap(np.linspace(lo, hi, refine))).energy_J
+        tops.append(max(energy[i], fine.max()))
+    return float(min(tops) - u0)
+
+
+def _wrap(gamma: np.ndarray) -> np.ndarray:
+    return np.remainder(gamma + math.pi, 2.0 * math.pi) - math.pi

@@ -1,0 +1,208 @@
+"""PNG plots of ``landscape compute``: U(γ), the roll × pitch map, the barrier along the gait."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from landscape.barrier import ShapeAnalysis, barrier_path, roll_pitch
+
+if TYPE_CHECKING:
+    from landscape.compute import LandscapeReport
+
+MARKERS = {
+    "upright": ("o", "tab:green"),
+    "inverted": ("v", "tab:red"),
+    "side": ("s", "tab:orange"),
+    "end": ("D", "tab:purple"),
+}
+DPI = 120
+
+
+def _rest_markers(ax: plt.Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
+    seen = set()
+    for s in shape.states:
+        marker, colour = MARKERS[s.kind]
+        y = s.pitch_rad if pitch_axis else s.energy_J * 1e3
+        ax.plot(
+            s.roll_rad,
+            y,
+            marker,
+            color=colour,
+            mec="k",
+            ms=8,
+            label=None if s.kind in seen else f"rest: {s.kind}",
+        )
+        seen.add(s.kind)
+
+
+def _title(report: LandscapeReport) -> str:
+    leg = report.model.morphology.legs.length * 100 if report.model.morphology else None
+    robot = f"legs {leg:g} cm" if leg is not None else "user robot"
+    return f"{robot}, m = {report.model.total_mass * 1000:.0f} g"
+
+
+def plot_straight(report: LandscapeReport, path: Path) -> None:
+    """U(γ) of the straight body with pitch relaxed, its rest states and barrier."""
+    prof, st = report.straight_profile, report.straight
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(prof.gamma, prof.energy_J * 1e3, "k-", label="U(γ), pitch relaxed")
+    _rest_markers(ax, st, pitch_axis=False)
+    b = st.barrier
+    if b.start is not None and b.target is not None:
+        ax.axhline(
+            b.saddle_J * 1e3,
+            color="tab:blue",
+            ls="--",
+            label=f"mountain pass: barrier {b.barrier_J * 1e3:.1f} mJ",
+        )
+    ax.set_xlabel("roll γ [rad]  (0 upright, ±π inverted)")
+    ax.set_ylabel("potential energy U [mJ]")
+    ax.set_xticks(np.linspace(-math.pi, math.pi, 5), ["−π", "−π/2", "0", "π/2", "π"])
+    ax.set_title(f"Straight body: U(γ) — {_title(report)}")
+    ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def plot_gait(report: LandscapeReport, path: Path) -> None:
+    """U(γ) (pitch relaxed) over gait phase × roll, with the rest states at each phase."""
+    energy = np.array([p.energy_J for p in report.profiles]) * 1e3
+    gamma = report.profiles[0].gamma
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    step = gamma[1] - gamma[0]
+    dphase = report.phases[1] - report.phases[0] if len(report.phases) > 1 else 2 * math.pi
+    im = ax.imshow(
+        energy,
+        origin="lower",
+        aspect="auto",
+        cmap="viridis",
+        extent=(gamma[0], gamma[-1] + step, 0, report.phases[-1] + dphase),
+    )
+    fig.colorbar(im, ax=ax, label="U(γ), pitch relaxed [mJ]")
+    seen = set()
+    for ph, a in zip(report.phases, report.shapes, strict=True):
+        for s in a.states:
+            if s.kind in ("upright", "inverted"):
+                marker, colour = MARKERS[s.kind]
+                ax.plot(
+                    s.roll_rad,
+                    ph + dphase / 2,
+                    marker,
+                    color=colour,
+                    ms=3,
+                    label=None if s.kind in seen else f"rest: {s.kind}",
+                )
+                seen.add(s.kind)
+    ax.set_xlabel("roll γ [rad]")
+    ax.set_ylabel("gait phase ωt [rad]")
+    g = report.gait
+    ax.set_title(
+        f"U(γ) along the gait A = {g.A_lat:.3f} rad, ξ = {g.xi:g} — {_title(report)}", fontsize=9
+    )
+    ax.legend(fontsize=8, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def _split_wraps(gamma: np.ndarray, pitch: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    cut = np.flatnonzero(np.abs(np.diff(gamma)) > math.pi) + 1
+    return list(zip(np.split(gamma, cut), np.split(pitch, cut), strict=True))
+
+
+def plot_map(report: LandscapeReport, path: Path) -> None:
+    """The straight body's U over roll × pitch with rest states, saddle and barrier path."""
+    emap, st = report.straight_map, report.straight
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    pcm = ax.pcolormesh(
+        emap.gamma, emap.pitch, emap.energy_J * 1e3, shading="nearest", cmap="viridis"
+    )
+    fig.colorbar(pcm, ax=ax, label="U [mJ]")
+    ax.contour(emap.gamma, emap.pitch, emap.energy_J * 1e3, levels=15, colors="w", linewidths=0.4)
+    _rest_markers(ax, st, pitch_axis=True)
+    b = st.barrier
+    if b.start is not None and b.target is not None:
+        g, p = roll_pitch(barrier_path(st.graph, b), st.frame)
+        for k, (gs, ps) in enumerate(_split_wraps(g, p)):
+            ax.plot(gs, ps, "w-", lw=2, label="barrier path" if k == 0 else None)
+        sg, sp = roll_pitch(b.saddle_up, st.frame)
+        ax.plot(
+            sg,
+            sp,
+            "X",
+            color="tab:cyan",
+            mec="k",
+            ms=11,
+            label=f"saddle ({b.saddle_J * 1e3:.1f} mJ)",
+        )
+    ax.set_xlabel("roll γ [rad]")
+    ax.set_ylabel("pitch θ [rad]")
+    ax.set_title(f"Straight body: U(γ, θ) — {_title(report)}")
+    ax.legend(fontsize=7, loc="lower right", framealpha=0.8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def plot_barrier(report: LandscapeReport, path: Path) -> None:
+    """Barrier inverted → upright versus gait phase, with its minimum."""
+    gb = report.barriers
+    fig, ax = plt.subplots(figsize=(7, 4))
+    finite = np.where(np.isfinite(gb.barrier_J), gb.barrier_J, np.nan)
+    ax.plot(gb.phase, finite * 1e3, "k.-", label="mountain-pass barrier")
+    none = ~np.isfinite(gb.barrier_J)
+    if none.any():
+        ax.plot(
+            gb.phase[none],
+            np.zeros(none.sum()),
+            "x",
+            color="tab:gray",
+            label="no upright rest state (∞)",
+        )
+    ax.plot(
+        gb.min_phase_rad,
+        gb.min_barrier_J * 1e3,
+        "o",
+        color="tab:red",
+        label=f"min {gb.min_barrier_J * 1e3:.1f} mJ at ωt = {gb.min_phase_rad:.3f} rad",
+    )
+    straight_b = report.straight.barrier.barrier_J
+    if math.isfinite(straight_b):
+        ax.axhline(
+            straight_b * 1e3,
+            color="tab:blue",
+            ls="--",
+            label=f"straight body {straight_b * 1e3:.1f} mJ",
+        )
+    ax.set_xlabel("gait phase ωt [rad]")
+    ax.set_ylabel("barrier inverted → upright [mJ]")
+    g = report.gait
+    ax.set_title(
+        f"Barrier along the gait A = {g.A_lat:.3f} rad, ξ = {g.xi:g} — {_title(report)}", fontsize=9
+    )
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+
+
+def plot_all(report: LandscapeReport, out: Path) -> list[Path]:
+    """Every plot of ``landscape compute`` into ``out``; returns their paths."""
+    paths = [
+        out / "straight_landscape.png",
+        out / "gait_landscape.png",
+        out / "energy_map.png",
+        out / "barrier_phase.png",
+    ]
+    for plot, path in zip((plot_straight, plot_gait, plot_map, plot_barrier), paths, strict=True):
+        plot(report, path)
+    return paths
