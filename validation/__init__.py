@@ -1,1 +1,30 @@
-"""validation package."""
+"""PyBullet validation: dynamic trials, the simulated behaviour diagram, comparison plots."""
+
+from validation.cell import CellResult, run_cell, run_cells
+from validation.compare import Agreement, Diagram, agreement, compare, read_diagrams
+from validation.health import Health, assess
+from validation.sim import SimConfig, SimulationError, Simulator
+from validation.state import Trial
+from validation.store import TrialRow
+from validation.sweep import TrialJob, run_job, sweep
+
+__all__ = [
+    "Agreement",
+    "CellResult",
+    "Diagram",
+    "Health",
+    "SimConfig",
+    "SimulationError",
+    "Simulator",
+    "Trial",
+    "TrialJob",
+    "TrialRow",
+    "agreement",
+    "assess",
+    "compare",
+    "read_diagrams",
+    "run_cell",
+    "run_cells",
+    "run_job",
+    "sweep",
+]

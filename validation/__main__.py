@@ -1,0 +1,7 @@
+"""``python -m validation``: the ``validate`` command."""
+
+import sys
+
+from validation.cli import main
+
+sys.exit(main())

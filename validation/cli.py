@@ -1,0 +1,397 @@
+"""``validate``: PyBullet trials, the simulated behaviour diagram, comparison, sidewinding."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
+from reduced.engine import LocalEngine, cpu_count
+from reduced.gait import DEFAULT_PERIOD
+from reduced.protocol import CYCLES, GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
+from reduced.robot import load_robot, parse_roles
+from reduced.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
+from validation import commands
+from validation.sim import SimConfig
+from validation.store import json_safe
+
+_UNITS = (
+    "Units: amplitudes [rad] as 0.785, pi/4 or 45deg; --leg in centimetres; times [s]; "
+    "lateral displacement in body lengths per cycle."
+)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from err
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be ≥ 1, got {value}")
+    return value
+
+
+def _sim_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
+    d = SimConfig()
+    parser.add_argument(
+        "--trials",
+        type=_positive_int,
+        default=trials,
+        help=f"seeded trials per cell (default {trials})",
+    )
+    parser.add_argument(
+        "--cycles",
+        default=str(CYCLES),
+        metavar="N",
+        help=f"gait cycles per trial (default {CYCLES})",
+    )
+    parser.add_argument(
+        "--period",
+        default=str(DEFAULT_PERIOD),
+        metavar="S",
+        help=f"gait period T [s] (default {DEFAULT_PERIOD})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the trials (default 0)")
+    parser.add_argument(
+        "--timestep",
+        default=None,
+        metavar="S",
+        help=f"physics step [s] (default 1/240 = {d.timestep:.6f})",
+    )
+    parser.add_argument(
+        "--friction",
+        default=str(d.friction),
+        metavar="MU",
+        help=f"floor friction coefficient (default {d.friction}, acrylic/ABS "
+        "on a hard floor; scaled per trial by the perturbation)",
+    )
+    parser.add_argument(
+        "--kp",
+        default=str(d.position_gain),
+        help=f"servo position gain (default {d.position_gain})",
+    )
+    parser.add_argument(
+        "--kd",
+        default=str(d.velocity_gain),
+        help=f"servo velocity gain (default {d.velocity_gain})",
+    )
+    parser.add_argument(
+        "--solver-iterations",
+        type=_positive_int,
+        default=d.solver_iterations,
+        help=f"constraint solver iterations per step (default {d.solver_iterations})",
+    )
+    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+
+
+def sim_config(args: argparse.Namespace) -> SimConfig:
+    """The simulation settings the options select."""
+    base = SimConfig()
+    timestep = base.timestep if args.timestep is None else parse_float(args.timestep, "--timestep")
+    return SimConfig(
+        timestep=timestep,
+        friction=parse_float(args.friction, "--friction"),
+        position_gain=parse_float(args.kp, "--kp"),
+        velocity_gain=parse_float(args.kd, "--kd"),
+        solver_iterations=args.solver_iterations,
+    )
+
+
+def _cycles_period(args: argparse.Namespace) -> tuple[float, float]:
+    cycles = parse_float(args.cycles, "--cycles")
+    period = parse_float(args.period, "--period")
+    if cycles <= 0:
+        raise UsageError(f"--cycles must be > 0, got {args.cycles}")
+    if period <= 0:
+        raise UsageError(f"--period must be > 0 s, got {args.period}")
+    return cycles, period
+
+
+def _writable(path: str, what: str) -> Path:
+    out = Path(path)
+    if out.exists() and out.is_dir():
+        raise UsageError(f"{what} {path} is a directory")
+    if not out.parent.exists():
+        raise UsageError(f"{what} {path}: directory {out.parent} does not exist")
+    return out
+
+
+def _print_json(data: dict) -> None:
+    print(json.dumps(json_safe(data)))
+
+
+# ---- validate run -------------------------------------------------------------------------
+def _cmd_run(args: argparse.Namespace) -> int:
+    model = robot_from_args(args)
+    amplitude = parse_angle(args.amplitude, "--amplitude")
+    xi = parse_float(args.xi, "--xi")
+    cycles, period = _cycles_period(args)
+    config = sim_config(args)
+    gif = None if args.gif is None else _writable(args.gif, "--gif")
+    result = commands.run_cell(
+        model,
+        commands.leg_label(model, args.leg),
+        amplitude,
+        xi,
+        args.trials,
+        cycles,
+        period,
+        args.seed,
+        config,
+        LocalEngine(args.workers),
+        gif,
+    )
+    if args.json:
+        _print_json(result)
+    else:
+        commands.print_run(result)
+    return 0
+
+
+def _add_run(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "run",
+        help="trials of one grid cell",
+        description="Run the trials of one "
+        "cell (inverted start, protocol of reduced.protocol) and print rolls per "
+        "cycle and P_sr. " + _UNITS,
+    )
+    robot_arguments(p)
+    p.add_argument(
+        "--amplitude",
+        required=True,
+        metavar="A",
+        help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
+    )
+    p.add_argument("--xi", default="0", help="spatial frequency ξ (default 0: rolling gait)")
+    _sim_arguments(p, TRIALS)
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=1,
+        help="worker processes for the trials (default 1)",
+    )
+    p.add_argument(
+        "--gif",
+        default=None,
+        metavar="PATH",
+        help="render trial 0 as an animated GIF (headless TinyRenderer)",
+    )
+    p.set_defaults(func=_cmd_run)
+
+
+# ---- validate sweep -----------------------------------------------------------------------
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    legs = [parse_leg_cm(t) for t in args.leg] if args.leg else list(GRID_LEGS_CM)
+    roles = None if args.roles is None else parse_roles(args.roles)
+    if args.robot is not None and args.robot.lower().endswith(".urdf") and args.leg:
+        raise UsageError("--leg applies to generated robots, not to a URDF")
+    models = {leg: load_robot(args.robot, leg / 100.0, roles, args.base_link) for leg in legs}
+    if args.robot is not None and args.robot.lower().endswith(".urdf"):
+        models = {0.0: load_robot(args.robot, None, roles, args.base_link)}
+    amplitudes = (
+        GRID_AMPLITUDES
+        if args.amplitudes is None
+        else parse_angle_list(args.amplitudes, "--amplitudes")
+    )
+    xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
+    cycles, period = _cycles_period(args)
+    config = sim_config(args)
+    workers = cpu_count() if args.workers is None else args.workers
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {args.out} is not a directory")
+    summary = commands.run_sweep(
+        models,
+        out,
+        amplitudes,
+        xis,
+        args.trials,
+        cycles,
+        period,
+        args.seed,
+        config,
+        LocalEngine(workers),
+        progress=None if args.quiet else sys.stderr,
+    )
+    if args.json:
+        _print_json(summary)
+    else:
+        commands.print_sweep(summary)
+    return 0
+
+
+def _add_sweep(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "sweep",
+        help="the simulated behaviour diagram",
+        description="Sweep the "
+        "behaviour diagram grid in parallel, resumably (a rerun skips finished "
+        "trials). Writes DIR/trials.csv, DIR/diagram.csv, DIR/meta.json and one "
+        "P_sr heatmap per leg. " + _UNITS,
+    )
+    p.add_argument(
+        "--leg",
+        action="append",
+        metavar="CM",
+        help="leg length in centimetres, repeatable (default: 0 and 11)",
+    )
+    p.add_argument(
+        "--robot",
+        default=None,
+        metavar="FILE",
+        help="robot morphology (.toml, SI units) or URDF (.urdf)",
+    )
+    p.add_argument(
+        "--roles",
+        default=None,
+        metavar="NAME=ROLE,...",
+        help="joint roles of a URDF whose joint names are not vertical_k/lateral_k",
+    )
+    p.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+    p.add_argument(
+        "--amplitudes",
+        default=None,
+        metavar="LIST",
+        help="sub-grid of A [rad]: a,b,c or START:STOP:STEP (default pi/24:pi/2:pi/24)",
+    )
+    p.add_argument(
+        "--xis",
+        default=None,
+        metavar="LIST",
+        help="sub-grid of ξ: a,b,c or START:STOP:STEP (default 0:1.5:0.1)",
+    )
+    _sim_arguments(p, TRIALS)
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help=f"worker processes (default: CPU count = {cpu_count()})",
+    )
+    p.add_argument(
+        "--out", default="simulated", metavar="DIR", help="output directory (default ./simulated)"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=_cmd_sweep)
+
+
+# ---- validate compare ---------------------------------------------------------------------
+def _cmd_compare(args: argparse.Namespace) -> int:
+    out = Path(args.out if args.out is not None else args.simulated)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} is not a directory")
+    result = commands.run_compare(args.predicted, args.simulated, out)
+    if args.json:
+        _print_json(result)
+    else:
+        commands.print_compare(result)
+    return 0
+
+
+def _add_compare(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "compare",
+        help="predicted vs simulated diagrams",
+        description="Read "
+        "DIR/diagram.csv of both sides; print per leg length the fraction of "
+        "cells in the same success class (P_sr ≥ 0.5) and the boundary offset "
+        "(minimal righting amplitude, simulated − predicted) in grid steps per "
+        "ξ; plot the heatmaps side by side.",
+    )
+    p.add_argument("--predicted", required=True, metavar="DIR", help="quasi-static diagram dir")
+    p.add_argument("--simulated", required=True, metavar="DIR", help="PyBullet diagram dir")
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="DIR",
+        help="where to write the plots and agreement.json (default: --simulated)",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=_cmd_compare)
+
+
+# ---- validate sidewind --------------------------------------------------------------------
+def _cmd_sidewind(args: argparse.Namespace) -> int:
+    model = robot_from_args(args)
+    a_vert = parse_angle(args.a_vert, "--a-vert")
+    a_lat = parse_angle(args.a_lat, "--a-lat")
+    xi = parse_float(args.xi, "--xi")
+    cycles, period = _cycles_period(args)
+    config = sim_config(args)
+    plot = None if args.plot is None else _writable(args.plot, "--plot")
+    models = {commands.leg_label(model, args.leg): model}
+    if args.xi_sweep and args.robot is None and model.morphology.legs.length > 0:
+        models[0.0] = load_robot(None, 0.0)
+    xis = list(GRID_XIS) if args.xi_sweep else [xi]
+    result = commands.run_sidewind(
+        models,
+        a_lat,
+        a_vert,
+        xis,
+        args.trials,
+        cycles,
+        period,
+        args.seed,
+        config,
+        LocalEngine(args.workers),
+        plot,
+    )
+    if args.json:
+        _print_json(result)
+    else:
+        commands.print_sidewind(result)
+    return 0
+
+
+def _add_sidewind(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "sidewind",
+        help="lateral displacement from an upright start",
+        description="Limbed sidewinding: the two-wave gait with unequal "
+        "amplitudes from an upright start; prints the CoM's lateral displacement "
+        "per cycle in body lengths (across the initial body axis). " + _UNITS,
+    )
+    robot_arguments(p)
+    p.add_argument(
+        "--a-vert", default="pi/9", metavar="A", help="vertical amplitude [rad] (default pi/9)"
+    )
+    p.add_argument(
+        "--a-lat", default="pi/3", metavar="A", help="lateral amplitude [rad] (default pi/3)"
+    )
+    p.add_argument("--xi", default="0.6", help="spatial frequency ξ (default 0.6)")
+    p.add_argument(
+        "--xi-sweep",
+        action="store_true",
+        help="curve over ξ = 0 … 1.5 (step 0.1), legged and limbless",
+    )
+    _sim_arguments(p, 1)
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help=f"worker processes (default: CPU count = {cpu_count()})",
+    )
+    p.add_argument("--plot", default=None, metavar="PNG", help="save the ξ curve as a PNG")
+    p.set_defaults(func=_cmd_sidewind)
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The ``validate`` argument parser."""
+    parser = OneLineParser(
+        prog="validate",
+        description="PyBullet validation of the quasi-static predictions: trials, the simulated "
+        "behaviour diagram, predicted-vs-simulated comparison, sidewinding. " + _UNITS,
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+    _add_run(sub)
+    _add_sweep(sub)
+    _add_compare(sub)
+    _add_sidewind(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``validate`` console script."""
+    return run_main(get_argument_parser(), argv)

@@ -1,0 +1,301 @@
+r"""One dynamic trial in PyBullet: the robot description of reduced/, a gait, a floor.
+
+**World.** The URDF text of the :class:`~reduced.model.RobotModel` is loaded with inertias from
+the file (``URDF_USE_INERTIA_FROM_FILE``) and a free base on the plane z = 0, gravity
+9.81 m/s² along −z. Self-collision is on between non-adjacent links (parent–child pairs are
+excluded, since adjacent boxes overlap at large bends); pairs that the *commanded* gait makes
+interpenetrate somewhere in its cycle (e.g. the curl of the rolling gait closing on itself at
+A ≳ 2π/5) are excluded too, for that trial: the real robot would jam there, the quasi-static
+model lets them pass, and forcing PyBullet to separate them only blows the chain apart.
+
+**Friction.** Bullet multiplies the two bodies' coefficients, so the links carry μ = 1 and the
+floor carries the trial's coefficient :attr:`SimConfig.friction` × the perturbation's friction
+scale. The default μ = 0.4 is a typical sliding friction of acrylic/ABS brackets on a hard
+floor (laminate, lab bench).
+
+**Servos.** Every joint is position-controlled with explicit gains, its torque bounded by the
+servo's stall torque (the model's effort limit) and its speed by the no-load speed (the motor's
+``maxVelocity``; external forces may still back-drive it faster). The command includes the
+gait's velocity as a feed-forward term, so the default gains track the gait closely; the trial
+reports the tracking error :math:`\max_t \max_j |q_{\text{cmd},j}(t) - q_j(t)|`.
+
+**Protocol** (reduced.protocol). The joints start at the gait's angles at t = 0 (with the
+trial's phase offset), the body is placed with roll γ = π (inverted; 0 for an upright start)
+plus the perturbation's roll and pitch offsets, in the frame of reduced.roll.roll_frame, its
+lowest point :attr:`SimConfig.drop_height` above the floor, head → tail along world +x. It then
+settles with the gait held at t = 0 until at rest, and the gait runs for ``cycles`` cycles.
+γ(t) is sampled every :attr:`SimConfig.sample_every` steps from the URDF link frames and
+counted by reduced.protocol.count_rolls.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from reduced.errors import InvalidValue, SelfRightError
+from reduced.gait import Gait
+from reduced.model import RobotModel
+from reduced.protocol import CYCLES, Perturbation
+from validation.state import SimState, Trial, start_pose
+
+
+class SimulationError(SelfRightError):
+    """PyBullet could not be used (not installed, URDF refused, solver failure)."""
+
+
+def _pybullet():
+    try:
+        import pybullet
+    except ImportError as err:
+        raise SimulationError("pybullet is needed for validation: pip install pybullet") from err
+    return pybullet
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Settings of the dynamic simulation.
+
+    Attributes:
+        timestep: Physics step [s] (240 Hz by default).
+        friction: Floor sliding friction coefficient μ (before the perturbation's scale).
+        position_gain: PyBullet POSITION_CONTROL position gain (error fraction corrected per
+            step).
+        velocity_gain: PyBullet POSITION_CONTROL velocity gain.
+        solver_iterations: Constraint solver iterations per step.
+        sample_every: Steps between samples of the state (γ, CoM, tracking).
+        settle_max: Longest settling time before the gait starts [s].
+        settle_speed: At rest when every link frame moves slower than this [m/s].
+        drop_height: Gap between the lowest body point and the floor at the start [m].
+        self_collision: Collide non-adjacent links with each other.
+    """
+
+    timestep: float = 1.0 / 240.0  # [s]
+    friction: float = 0.4
+    position_gain: float = 0.5
+    velocity_gain: float = 1.0
+    solver_iterations: int = 20
+    sample_every: int = 4
+    settle_max: float = 2.0  # [s]
+    settle_speed: float = 0.005  # [m/s]
+    drop_height: float = 0.002  # [m]
+    self_collision: bool = True
+
+    def __post_init__(self) -> None:
+        positive = ("timestep", "friction", "position_gain", "settle_max", "settle_speed")
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise InvalidValue(name, value, "must be a finite number > 0")
+        for name in ("velocity_gain", "drop_height"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise InvalidValue(name, value, "must be a finite number ≥ 0")
+        for name in ("solver_iterations", "sample_every"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise InvalidValue(name, value, "must be an integer ≥ 1")
+
+
+FLOOR_TILE_SCALE = 0.1  # PyBullet's checker floor mesh scaled to 0.1 m squares (pictures only)
+
+
+def _floor_visual(p: object, cid: int) -> int:
+    """PyBullet's checkered floor mesh, scaled (for pictures; it does not collide)."""
+    import pybullet_data
+
+    mesh = os.path.join(pybullet_data.getDataPath(), "plane100.obj")
+    scale = [FLOOR_TILE_SCALE, FLOOR_TILE_SCALE, 1.0]
+    return p.createVisualShape(p.GEOM_MESH, fileName=mesh, meshScale=scale, physicsClientId=cid)
+
+
+class Simulator:
+    """A PyBullet client (``DIRECT``, headless) that runs trials of one robot, one at a time.
+
+    Each trial starts from ``resetSimulation``, so its result depends only on its inputs.
+    Use as a context manager or call :meth:`close`.
+    """
+
+    def __init__(self, model: RobotModel, config: SimConfig | None = None) -> None:
+        self.p = _pybullet()
+        self.model = model
+        self.config = config or SimConfig()
+        self.client = self.p.connect(self.p.DIRECT)
+        self._dir = tempfile.mkdtemp(prefix="selfright-pb-")
+        self._urdf = os.path.join(self._dir, "robot.urdf")
+        with open(self._urdf, "w") as fh:
+            fh.write(model.urdf)
+        self.body = -1
+        self.floor = -1
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Disconnect the client and delete the temporary URDF."""
+        if self.client >= 0:
+            self.p.disconnect(physicsClientId=self.client)
+            self.client = -1
+        if os.path.exists(self._urdf):
+            os.remove(self._urdf)
+            os.rmdir(self._dir)
+
+    # ---- world -------------------------------------------------------------------------------
+    def reset(self, friction: float, visual_floor: bool = False) -> None:
+        """Empty the world and load the floor and the robot (base pose set later) [μ]."""
+        p, cid, cfg = self.p, self.client, self.config
+        p.resetSimulation(physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=cfg.timestep,
+            numSolverIterations=cfg.solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=cid,
+        )
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+        visual = _floor_visual(p, cid) if visual_floor else -1
+        self.floor = p.createMultiBody(0.0, plane, visual, physicsClientId=cid)
+        flags = p.URDF_USE_INERTIA_FROM_FILE
+        if cfg.self_collision:
+            flags |= p.URDF_USE_SELF_COLLISION
+        try:
+            self.body = p.loadURDF(self._urdf, flags=flags, physicsClientId=cid)
+        except p.error as err:
+            raise SimulationError(f"PyBullet cannot load the robot URDF ({err})") from err
+        if p.getNumJoints(self.body, physicsClientId=cid) != self.model.n_joints:
+            raise SimulationError("PyBullet joint count differs from the model's")
+        p.changeDynamics(self.floor, -1, lateralFriction=friction, physicsClientId=cid)
+        for j in range(-1, self.model.n_joints):
+            p.changeDynamics(
+                self.body,
+                j,
+                lateralFriction=1.0,
+                spinningFriction=0.0,
+                rollingFriction=0.0,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                physicsClientId=cid,
+            )
+        # The motor's speed clamp (maxVelocity) persists across later array commands; a
+        # joint's maxJointVelocity would instead clamp the joint itself and break contacts.
+        for j, (vmax, force) in enumerate(
+            zip(self.model.velocity_limit, self.model.effort_limit, strict=True)
+        ):
+            p.setJointMotorControl2(
+                self.body,
+                j,
+                p.POSITION_CONTROL,
+                targetPosition=0.0,
+                force=float(force),
+                maxVelocity=float(vmax),
+                physicsClientId=cid,
+            )
+        self.state = SimState(p, cid, self.body, self.model)
+
+    # ---- one trial ---------------------------------------------------------------------------
+    def trial(
+        self,
+        gait: Gait,
+        perturbation: Perturbation | None = None,
+        cycles: float = CYCLES,
+        inverted: bool = True,
+        observer: object | None = None,
+    ) -> Trial:
+        """Run one trial: place, settle, then ``cycles`` gait cycles.
+
+        Args:
+            gait: The gait (its phase offset is added to the perturbation's).
+            perturbation: Seeded perturbation (reduced.protocol.perturbation); none if ``None``.
+            cycles: Gait cycles to run (> 0).
+            inverted: Start dorsal down (γ = π) or, if ``False``, upright (γ = 0).
+            observer: Object with ``every`` (steps) and ``__call__(sim, t)``, called during
+                the gait (e.g. a GIF recorder).
+
+        Returns:
+            The :class:`~validation.state.Trial` with γ(t), rolls, CoM path and health.
+        """
+        if not (math.isfinite(cycles) and cycles > 0):
+            raise InvalidValue("cycles", cycles, "must be > 0")
+        pert = perturbation or Perturbation.none()
+        gait = replace(gait, phase=gait.phase + pert.phase_offset)
+        wall0 = time.perf_counter()
+        cfg, p, cid, model = self.config, self.p, self.client, self.model
+        self.reset(cfg.friction * pert.friction_scale, visual_floor=observer is not None)
+        roles = model.roles
+        q0 = gait.angles(0.0, roles)[0]
+        rotation, position = start_pose(
+            model, q0, math.pi if inverted else 0.0, pert, cfg.drop_height
+        )
+        self.state.place(rotation, position, q0)
+        self.state.exclude_overlaps(gait, q0)
+        joints = list(range(model.n_joints))
+        forces = model.effort_limit.tolist()
+        kps = [cfg.position_gain] * model.n_joints
+        kds = [cfg.velocity_gain] * model.n_joints
+        zeros = [0.0] * model.n_joints
+        motor = p.setJointMotorControlArray
+        step = p.stepSimulation
+        mode = p.POSITION_CONTROL
+        body = self.body
+        q0_list = q0.tolist()
+        # settle: the gait held at t = 0 until every link frame is at rest
+        settle_steps, max_settle = 0, math.ceil(cfg.settle_max / cfg.timestep)
+        while settle_steps < max_settle:
+            for _ in range(cfg.sample_every):
+                motor(
+                    body,
+                    joints,
+                    mode,
+                    targetPositions=q0_list,
+                    targetVelocities=zeros,
+                    forces=forces,
+                    positionGains=kps,
+                    velocityGains=kds,
+                    physicsClientId=cid,
+                )
+                step(physicsClientId=cid)
+            settle_steps += cfg.sample_every
+            if self.state.speed() < cfg.settle_speed and settle_steps * cfg.timestep > 0.1:
+                break
+        # gait: commands precomputed, one motor call and one step per physics step
+        n_steps = round(cycles * gait.period / cfg.timestep)
+        t_cmd = cfg.timestep * np.arange(1, n_steps + 1)
+        Q = gait.angles(t_cmd, roles)
+        V = gait.omega * gait.angles_at_phase(gait.phase_at(t_cmd) + math.pi / 2, roles)
+        Q_list, V_list = Q.tolist(), V.tolist()
+        every = cfg.sample_every
+        record = self.state.recorder()
+        record(0.0, q0)
+        obs_every = getattr(observer, "every", 0)
+        for k in range(n_steps):
+            motor(
+                body,
+                joints,
+                mode,
+                targetPositions=Q_list[k],
+                targetVelocities=V_list[k],
+                forces=forces,
+                positionGains=kps,
+                velocityGains=kds,
+                physicsClientId=cid,
+            )
+            step(physicsClientId=cid)
+            if (k + 1) % every == 0:
+                record(t_cmd[k], Q[k])
+            if obs_every and k % obs_every == 0:
+                observer(self, t_cmd[k])
+        return self.state.finish(
+            record,
+            cycles,
+            settle_steps * cfg.timestep,
+            n_steps + settle_steps,
+            time.perf_counter() - wall0,
+        )
