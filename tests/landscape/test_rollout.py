@@ -1,0 +1,205 @@
+"""The quasi-static rollout: physics limits, rest states, step convergence, symmetry, γ."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from landscape.energy import Shapes, height
+from landscape.rollout import (
+    STEPS_PER_CYCLE,
+    RolloutError,
+    descend,
+    extreme_points,
+    rollout,
+    rollouts,
+)
+from reduced.errors import SelfRightError
+from reduced.gait import Gait
+from reduced.protocol import CYCLES, GRID_AMPLITUDES, Perturbation, perturbation, trial_seed
+from reduced.roll import roll_angles, rotation_from_up
+
+ATOL_ROLL = 1e-9  # [rad]
+ATOL_UP = 1e-8  # unit-vector components
+ATOL_MIRROR = 1e-6  # [rad] mirrored runs agree to rounding (the descent's choices are exact)
+TILT = 1e-3  # [rad] probe rotation around a rest state
+PERTURBED = [perturbation(trial_seed(3, 0.0, 0.0, 0.0, k)) for k in range(3)]
+
+
+@pytest.fixture(scope="module")
+def limbless_rolling(limbless) -> list:
+    """Nominal rollouts of the limbless ξ = 0 rolling gait at every grid amplitude."""
+    gaits = [Gait.two_wave(float(a), 0.0) for a in GRID_AMPLITUDES]
+    return [cell[0] for cell in rollouts(limbless, gaits, [[Perturbation.none()]] * len(gaits))]
+
+
+@pytest.mark.parametrize("index", range(len(GRID_AMPLITUDES)))
+def test_limbless_rolling_gait_rolls_once_per_cycle(limbless_rolling, index: int) -> None:
+    """Limbless, ξ = 0: one roll per cycle at every grid amplitude, and after the start-up γ
+    follows the gait phase (two more cycles turn γ by 2π each, in the same sense)."""
+    run = limbless_rolling[index]
+    assert run.rights()
+    assert abs(run.count.rolls_per_cycle) == pytest.approx(1.0)
+    late = run.phase >= 2.0 * math.pi
+    turn = run.gamma[-1] - run.gamma[late][0]
+    assert abs(abs(turn) - 4.0 * math.pi) < math.pi / 2.0
+    assert np.sign(turn) == np.sign(run.count.rightings)
+
+
+@pytest.mark.parametrize("pert", [Perturbation.none(), *PERTURBED])
+@pytest.mark.parametrize("model", ["limbless", "legged"])
+def test_zero_amplitude_never_rolls(model: str, pert: Perturbation, request) -> None:
+    """A = 0 keeps the body straight: it settles on its back (γ = π) and stays there."""
+    run = rollout(request.getfixturevalue(model), Gait.two_wave(0.0, 0.0), perturbation=pert)
+    assert run.count.rightings == 0
+    np.testing.assert_allclose(run.gamma, math.pi, atol=ATOL_ROLL)
+
+
+def test_legs_need_a_larger_amplitude(limbless, legged) -> None:
+    """At the smallest grid amplitude the limbless body rolls and the 11 cm legged one does not."""
+    gait = Gait.two_wave(float(GRID_AMPLITUDES[0]), 0.0)
+    assert rollout(limbless, gait).rights()
+    assert rollout(legged, gait).count.rightings == 0
+
+
+@pytest.mark.parametrize(
+    ("model", "amplitude", "xi"),
+    [
+        ("limbless", math.pi / 24, 0.0),
+        ("limbless", math.pi / 6, 0.4),
+        ("limbless", math.pi / 3, 1.0),
+        ("legged", math.pi / 6, 0.0),
+        ("legged", math.pi / 3, 0.5),
+        ("legged", math.pi / 2, 1.2),
+    ],
+)
+def test_rolls_converge_with_the_step(model: str, amplitude: float, xi: float, request) -> None:
+    """The documented step and half of it count the same rolls for seeded replicas."""
+    robot = request.getfixturevalue(model)
+    perts = [[perturbation(trial_seed(0, 0.0, amplitude, xi, k)) for k in range(2)]]
+    gait = [Gait.two_wave(amplitude, xi)]
+    coarse = rollouts(robot, gait, perts, steps_per_cycle=STEPS_PER_CYCLE)[0]
+    fine = rollouts(robot, gait, perts, steps_per_cycle=2 * STEPS_PER_CYCLE)[0]
+    assert [r.count.rightings for r in coarse] == [r.count.rightings for r in fine]
+
+
+@pytest.fixture(scope="module")
+def legged_run(legged):
+    """A seeded legged rollout of a sequential gait, with its shapes at every sample."""
+    gait = Gait.two_wave(math.pi / 3, 0.5)
+    pert = perturbation(trial_seed(1, 11.0, math.pi / 3, 0.5, 0))
+    run = rollout(legged, gait, perturbation=pert, steps_per_cycle=48)
+    q = gait.angles_at_phase(run.phase + pert.phase_offset, legged.roles)
+    return run, Shapes.from_angles(legged, q)
+
+
+def test_rest_states_are_local_minima(legged_run) -> None:
+    """Tilting the rest orientation by a small angle in any direction raises the CoM."""
+    run, shapes = legged_run
+    u = run.up
+    helper = np.where(np.abs(u[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    e1 = np.cross(u, helper)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    e2 = np.cross(u, e1)
+    ang = np.linspace(0.0, 2.0 * math.pi, 16, endpoint=False)
+    probes = math.cos(TILT) * u[:, None] + math.sin(TILT) * (
+        np.cos(ang)[None, :, None] * e1[:, None] + np.sin(ang)[None, :, None] * e2[:, None]
+    )
+    h0 = height(shapes.points, u[:, None])[:, 0]
+    assert np.all(height(shapes.points, probes) > h0[:, None])
+
+
+def test_rest_states_are_hull_faces(legged_run) -> None:
+    """Every rollout orientation is the resting orientation of a rest face of the shape's hull
+    (scipy's Qhull, through landscape.hull)."""
+    hull = pytest.importorskip("landscape.hull")
+    run, shapes = legged_run
+    for k in range(0, len(run.t), 7):
+        graph = hull.hull_graph(shapes.points[k])
+        dist = np.linalg.norm(graph.normals[graph.rest] - run.up[k], axis=1)
+        assert dist.min() < ATOL_UP
+
+
+def test_gamma_is_the_roll_measure_of_pinocchio_placements(legged, legged_run) -> None:
+    """γ at a sample equals reduced.roll of Pinocchio's link placements with the head turned
+    so that the rollout's up direction is world +z."""
+    run, shapes = legged_run
+    for k in (0, len(run.t) // 3, len(run.t) - 1):
+        R, p = legged.link_placements(shapes.q[k], rotation=rotation_from_up(run.up[k]))
+        body, _ = roll_angles(R, p[0], p[-1])
+        assert math.remainder(run.gamma[k] - body, 2.0 * math.pi) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_rollout_fields(legged_run) -> None:
+    """Times span the cycles, t = ωt/ω, phases increase, up directions are unit vectors."""
+    run, _ = legged_run
+    assert run.t[0] == 0.0
+    assert run.phase[-1] == pytest.approx(2.0 * math.pi * CYCLES)
+    np.testing.assert_allclose(run.t * Gait.two_wave(1.0).omega, run.phase)
+    assert np.all(np.diff(run.phase) >= 0.0)
+    np.testing.assert_allclose(np.linalg.norm(run.up, axis=1), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(("amplitude", "xi"), [(math.pi / 6, 0.0), (math.pi / 3, 0.5)])
+def test_mirrored_gait_rolls_in_the_mirrored_sense(legged, amplitude: float, xi: float) -> None:
+    """Negating the lateral wave (the left–right mirror of the robot's motion) and the initial
+    roll offset mirrors γ exactly: γ → −γ (up to a constant multiple of 2π from the start's
+    wrapping), rightings negated."""
+    pert = perturbation(trial_seed(5, 11.0, amplitude, xi, 0))
+    gait = Gait.two_wave(amplitude, xi)
+    run = rollout(legged, gait, perturbation=pert, steps_per_cycle=48)
+    mirror = rollout(
+        legged,
+        replace(gait, A_lat=-amplitude),
+        perturbation=replace(pert, roll_offset=-pert.roll_offset),
+        steps_per_cycle=48,
+    )
+    assert mirror.count.rightings == -run.count.rightings
+    total = mirror.gamma + run.gamma
+    assert math.remainder(total[0], 2.0 * math.pi) == pytest.approx(0.0, abs=ATOL_MIRROR)
+    np.testing.assert_allclose(total, total[0], atol=ATOL_MIRROR)
+
+
+@pytest.mark.parametrize(("amplitude", "xi"), [(math.pi / 12, 0.2), (math.pi / 4, 0.5)])
+def test_reversed_wave_keeps_the_roll(limbless, amplitude: float, xi: float) -> None:
+    """ξ → −ξ is the mirror image run backwards in time, so the roll keeps its sense; on these
+    cells it also keeps the count (hysteresis can break this near the diagram's edges)."""
+    gaits = [Gait.two_wave(amplitude, xi), Gait.two_wave(amplitude, -xi)]
+    plus, minus = rollouts(limbless, gaits, [[Perturbation.none()]] * 2)
+    assert plus[0].count.rightings == minus[0].count.rightings != 0
+
+
+def test_descend_from_the_top_reaches_a_lower_rest_state(legged) -> None:
+    """Descending from random orientations ends lower, in a strict local minimum of h."""
+    shapes = Shapes.from_angles(
+        legged, Gait.two_wave(math.pi / 4, 0.3).angles_at_phase(1.0, legged.roles)
+    )
+    rng = np.random.default_rng(0)
+    d0 = rng.normal(size=(32, 3))
+    d0 /= np.linalg.norm(d0, axis=1, keepdims=True)
+    pts = np.repeat(shapes.points, len(d0), axis=0)
+    d, tri = descend(pts, d0)
+    h_start = height(shapes.points, -d0)[0]
+    h_end = height(shapes.points, -d)[0]
+    assert np.all(h_end <= h_start + 1e-12)
+    assert np.all(tri >= 0)
+
+
+def test_extreme_points_drop_only_interior_points(legged, limbless) -> None:
+    """Legged links lose the leg bars' inner corners; every limbless box corner is kept."""
+    assert len(extreme_points(limbless)) == len(limbless.points_local)
+    assert len(extreme_points(legged)) < len(legged.points_local)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"cycles": 0.0}, {"cycles": math.inf}, {"steps_per_cycle": 2}, {"steps_per_cycle": 9.5}],
+)
+def test_bad_arguments_raise(limbless, kwargs: dict) -> None:
+    """Non-positive cycles and too few or fractional steps are refused with a selfright error."""
+    with pytest.raises(RolloutError) as err:
+        rollout(limbless, Gait.two_wave(0.3), **kwargs)
+    assert isinstance(err.value, SelfRightError)
