@@ -143,7 +143,214 @@ def _print_compute(info: dict, out: object, n_files: int) -> None:
 
 # ---- landscape diagram --------------------------------------------------------------------------
 def _add_diagram(sub: argparse._SubParsersAction) -> None:
-    sub.add_parser("diagram", help="quasi-static predicted behaviour diagram")
+    from landscape.rollout import STEPS_PER_CYCLE
+    from reduced.protocol import TRIALS
+
+    p = sub.add_parser(
+        "diagram",
+        help="quasi-static predicted behaviour diagram",
+        description="Predicted self-righting probability P_sr over the (A, ξ) grid by the "
+        "quasi-static rollout, per leg length: writes DIR/diagram.csv (one row per replica), "
+        "one P_sr heatmap per leg (heatmap_leg<L>cm.png) with the minimal righting amplitude "
+        "A*(ξ) drawn as a boundary, and prints A*(ξ) [rad]. Amplitudes in radians, "
+        "pi/8-style or degrees (45deg); legs in centimetres.",
+    )
+    p.add_argument(
+        "--leg",
+        action="append",
+        metavar="CM",
+        help="leg length in centimetres, repeatable (default: 0 and 11 for the "
+        "reference robot, the robot's own with --robot)",
+    )
+    p.add_argument(
+        "--leg-sweep",
+        metavar="START:STOP:STEP",
+        help="design chart over these leg lengths [cm]: A* versus leg length for the "
+        "one-shot gait and for the best ξ (design_chart.csv, .png); not with --leg",
+    )
+    p.add_argument(
+        "--robot",
+        default=None,
+        metavar="FILE",
+        help="robot morphology (.toml, SI units) or URDF (.urdf)",
+    )
+    p.add_argument(
+        "--roles",
+        default=None,
+        metavar="NAME=ROLE,...",
+        help="joint roles (vertical|lateral) of a URDF",
+    )
+    p.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+    p.add_argument(
+        "--replicas",
+        type=int,
+        default=TRIALS,
+        help=f"perturbed replicas per cell (default {TRIALS})",
+    )
+    p.add_argument(
+        "--amplitudes",
+        default=None,
+        metavar="LIST",
+        help="amplitude sub-grid [rad]: a,b,c or START:STOP:STEP in any angle "
+        "notation, e.g. pi/24:pi/2:pi/24 (the default grid) or 15deg,30deg",
+    )
+    p.add_argument(
+        "--xis",
+        default=None,
+        metavar="LIST",
+        help="ξ sub-grid: a,b,c or START:STOP:STEP (default 0:1.5:0.1)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="base seed of the replicas (default 0)")
+    p.add_argument(
+        "--steps-per-cycle",
+        type=int,
+        default=STEPS_PER_CYCLE,
+        metavar="M",
+        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
+    )
+    p.add_argument(
+        "--out",
+        default="diagram-out",
+        metavar="DIR",
+        help="output directory (default ./diagram-out)",
+    )
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=_cmd_diagram)
+
+
+class _ProgressBar:
+    """A one-line progress bar on stderr."""
+
+    def __call__(self, done: int, total: int) -> None:
+        import sys
+
+        filled = 40 * done // max(total, 1)
+        percent = 100 * done // max(total, 1)
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (40 - filled)}] {percent:3d} %")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _diagram_legs(args: argparse.Namespace) -> list[float | None]:
+    """Leg lengths [cm] to run (None = the robot file's own)."""
+    from reduced.cli import UsageError
+    from reduced.errors import InvalidValue
+    from reduced.protocol import GRID_LEGS_CM
+    from reduced.units import parse_leg_cm, parse_list
+
+    if args.leg_sweep is not None:
+        if args.leg:
+            raise UsageError("landscape diagram: use --leg or --leg-sweep, not both")
+        legs = parse_list(args.leg_sweep, "--leg-sweep")
+        if legs.min() < 0:
+            raise InvalidValue("--leg-sweep", args.leg_sweep, "leg lengths must be ≥ 0 cm")
+        return [float(v) for v in legs]
+    if args.leg:
+        return [parse_leg_cm(v) for v in args.leg]
+    return [None] if args.robot is not None else [float(v) for v in GRID_LEGS_CM]
+
+
+def _cmd_diagram(args: argparse.Namespace) -> int:
+    import json
+    import sys
+    import time
+    from pathlib import Path
+
+    from landscape.diagram import design_chart, leg_of, predict_diagram
+    from landscape.diagram_plots import plot_design_chart, plot_heatmap
+    from reduced.cli import UsageError
+    from reduced.errors import InvalidValue
+    from reduced.model import RobotModel
+    from reduced.protocol import CYCLES, GRID_AMPLITUDES, GRID_XIS
+    from reduced.robot import load_robot, parse_roles
+    from reduced.units import parse_angle_list, parse_list
+
+    amplitudes = GRID_AMPLITUDES if args.amplitudes is None else parse_angle_list(args.amplitudes)
+    xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
+    if args.replicas < 1:
+        raise InvalidValue("--replicas", args.replicas, "must be ≥ 1")
+    if args.steps_per_cycle < 4:
+        raise InvalidValue("--steps-per-cycle", args.steps_per_cycle, "must be ≥ 4")
+    roles = None if args.roles is None else parse_roles(args.roles)
+
+    def robot(leg: float | None) -> RobotModel:
+        return load_robot(args.robot, None if leg is None else leg / 100.0, roles, args.base_link)
+
+    legs = _diagram_legs(args)
+    robots = [(leg, robot(leg)) for leg in legs]
+    robots = [(leg_of(m) if leg is None else leg, m) for leg, m in robots]
+    bar = _ProgressBar() if sys.stderr.isatty() else None
+    start = time.perf_counter()
+    chart = None
+    options = (amplitudes, xis, args.replicas, args.seed)
+    if args.leg_sweep is not None:
+        chart, diagram = design_chart(robot, legs, *options, args.steps_per_cycle, bar)
+    else:
+        diagram = predict_diagram(robots, *options, CYCLES, args.steps_per_cycle, bar)
+    elapsed = time.perf_counter() - start
+    out = Path(args.out)
+    files = [out / "diagram.csv"] + [out / f"heatmap_leg{leg:g}cm.png" for leg in diagram.legs_cm]
+    if chart is not None:
+        files += [out / "design_chart.csv", out / "design_chart.png"]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        diagram.write_csv(files[0])
+        for i in range(len(diagram.legs_cm)):
+            plot_heatmap(diagram, i, files[1 + i])
+        if chart is not None:
+            chart.write_csv(files[-2])
+            plot_design_chart(chart, files[-1])
+    except OSError as err:
+        raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
+    result = {
+        "legs_cm": diagram.legs_cm.tolist(),
+        "amplitudes_rad": diagram.amplitudes.tolist(),
+        "xis": diagram.xis.tolist(),
+        "replicas": args.replicas,
+        "cycles": CYCLES,
+        "seed": args.seed,
+        "steps_per_cycle": args.steps_per_cycle,
+        "cells": diagram.cells(),
+        "A_star": diagram.a_star(),
+        "files": [str(f) for f in files],
+    }
+    if chart is not None:
+        result["design_chart"] = chart.records()
+    if args.json:
+        print(json.dumps(result))
+    else:
+        _print_diagram(result, elapsed)
+    return 0
+
+
+def _angle_text(value: float | None) -> str:
+    import math
+
+    return "none" if value is None else f"{value:.4f} ({math.degrees(value):.1f}°)"
+
+
+def _print_diagram(result: dict, elapsed: float) -> None:
+    legs = [f"{leg:g}" for leg in result["legs_cm"]]
+    print(
+        f"predicted diagram: legs {', '.join(legs)} cm; {len(result['amplitudes_rad'])} "
+        f"amplitudes × {len(result['xis'])} ξ; {result['replicas']} replicas × "
+        f"{result['cycles']} cycles; {result['steps_per_cycle']} steps/cycle; {elapsed:.1f} s"
+    )
+    print("minimal righting amplitude A*(ξ) [rad (deg)] = lowest A with P_sr ≥ 0.5:")
+    print("    ξ" + "".join(f"{'leg ' + leg + ' cm':>18}" for leg in legs))
+    for xi in result["xis"]:
+        cells = [_angle_text(result["A_star"][leg][f"{xi:g}"]) for leg in legs]
+        print(f"{xi:5g}" + "".join(f"{c:>18}" for c in cells))
+    for row in result.get("design_chart", []):
+        best = _angle_text(row["A_star_best"])
+        if row["best_xi"] is not None:
+            best += f" at ξ = {row['best_xi']:g}"
+        print(
+            f"design chart: leg {row['leg_cm']:g} cm: A* one-shot "
+            f"{_angle_text(row['A_star_one_shot'])}, best ξ {best}"
+        )
+    print("wrote " + ", ".join(result["files"]))
 
 
 def main(argv: list[str] | None = None) -> int:
