@@ -11,13 +11,24 @@ from landscape.barrier import (
     straight,
 )
 from landscape.compute import LandscapeReport, compute, write_outputs
+from landscape.diagram import (
+    DesignChart,
+    Diagram,
+    design_chart,
+    minimal_righting_amplitude,
+    one_shot_minimal_amplitude,
+    predict_diagram,
+)
 from landscape.energy import Shapes, energy, height
 from landscape.hull import HullGraph, hull_graph
 from landscape.maps import EnergyMap, RollProfile, energy_map, roll_barrier, roll_profile
+from landscape.rollout import Rollout, RolloutError, descend, rollout, rollouts
 from landscape.sphere import GridPass, grid_pass
 
 __all__ = [
     "Barrier",
+    "DesignChart",
+    "Diagram",
     "EnergyMap",
     "GaitBarriers",
     "GridPass",
@@ -25,19 +36,28 @@ __all__ = [
     "LandscapeReport",
     "RestState",
     "RollProfile",
+    "Rollout",
+    "RolloutError",
     "ShapeAnalysis",
     "Shapes",
     "analyse",
     "barrier_path",
     "compute",
+    "descend",
+    "design_chart",
     "energy",
     "energy_map",
     "gait_barriers",
     "grid_pass",
     "height",
     "hull_graph",
+    "minimal_righting_amplitude",
+    "one_shot_minimal_amplitude",
+    "predict_diagram",
     "roll_barrier",
     "roll_profile",
+    "rollout",
+    "rollouts",
     "straight",
     "write_outputs",
 ]
