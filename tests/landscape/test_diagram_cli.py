@@ -1,0 +1,88 @@
+"""``landscape diagram``: outputs, JSON, bad input, the design chart, a real subprocess."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from landscape.cli import main
+from landscape.diagram import CSV_HEADER
+
+SMALL = ["--amplitudes", "pi/24,pi/4", "--xis", "0,1", "--replicas", "1"]
+
+
+def test_diagram_writes_csv_heatmaps_and_json(tmp_path, capsys) -> None:
+    """Both legs' cells, A* per leg and ξ, the tidy CSV and one PNG per leg."""
+    out = tmp_path / "d"
+    code = main(["diagram", "--leg", "0", "--leg", "11", *SMALL, "--out", str(out), "--json"])
+    assert code == 0
+    result = json.loads(capsys.readouterr().out)
+    assert len(result["cells"]) == 2 * 2 * 2
+    assert set(result["cells"][0]) == {"leg_cm", "A", "xi", "P_sr"}
+    assert set(result["A_star"]) == {"0", "11"}
+    assert result["A_star"]["0"]["0"] == pytest.approx(math.pi / 24)
+    with (out / "diagram.csv").open() as f:
+        rows = list(csv.reader(f))
+    assert tuple(rows[0]) == CSV_HEADER
+    assert len(rows) == 1 + 8
+    for leg in ("0", "11"):
+        assert (out / f"heatmap_leg{leg}cm.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_diagram_prints_a_star(tmp_path, capsys) -> None:
+    """The readable summary prints A*(ξ) per leg in rad and degrees."""
+    assert main(["diagram", "--leg", "0", *SMALL, "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "0.1309 (7.5°)" in text
+    assert "none" in text
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--leg", "-2"],
+        ["--amplitudes", "pi/0"],
+        ["--xis", "1:0:0.1"],
+        ["--replicas", "0"],
+        ["--replicas", "two"],
+        ["--leg", "0", "--leg-sweep", "0:11:11"],
+        ["--robot", "missing.urdf", "--leg", "3"],
+    ],
+)
+def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv: list[str]) -> None:
+    """Bad input: exit status 2, one line on stderr, no output directory."""
+    out = tmp_path / "never"
+    assert main(["diagram", *argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert err.startswith("error:")
+    assert not out.exists()
+
+
+def test_leg_sweep_writes_the_design_chart(tmp_path, capsys) -> None:
+    """--leg-sweep writes design_chart.csv/.png and reports A* per swept leg."""
+    out = tmp_path / "sweep"
+    argv = ["diagram", "--leg-sweep", "0:11:11", *SMALL, "--out", str(out), "--json"]
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert [row["leg_cm"] for row in result["design_chart"]] == [0.0, 11.0]
+    assert result["design_chart"][0]["A_star_best"] == pytest.approx(math.pi / 24)
+    with (out / "design_chart.csv").open() as f:
+        header = next(csv.reader(f))
+    assert header == ["leg_cm", "A_star_one_shot_rad", "A_star_best_rad", "best_xi"]
+    assert (out / "design_chart.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_subprocess_json(tmp_path) -> None:
+    """``python -m landscape diagram --json`` as a real process prints one JSON object."""
+    argv = [sys.executable, "-m", "landscape", "diagram", "--leg", "0", *SMALL]
+    proc = subprocess.run(
+        [*argv, "--out", str(tmp_path), "--json"], capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["A_star"]["0"]["1"] is None
