@@ -15,7 +15,6 @@ from validation import cell as cells
 from validation.cell import run_cells
 from validation.compare import compare, read_diagrams
 from validation.plots import plot_comparison, plot_diagram, plot_sidewind
-from validation.progress import Progress
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
@@ -111,28 +110,8 @@ def run_sweep(
 ) -> dict[str, Any]:
     """Run or resume a sweep, plot one heatmap per leg; the summary as plain data."""
     total = len(models) * len(amplitudes) * len(xis) * trials
-    bar: list[Progress] = []
-
-    def on_row(row: object, finished: int, total_: int) -> None:
-        if not bar:
-            bar.append(Progress(total_ - finished + 1, stream=progress, skipped=finished - 1))
-        bar[0].update()
-
-    rows = sweep(
-        models,
-        out,
-        amplitudes,
-        xis,
-        trials=trials,
-        cycles=cycles,
-        seed=seed,
-        period=period,
-        config=config,
-        engine=engine,
-        on_row=on_row,
-    )
-    if bar:
-        bar[0].close()
+    rows = sweep(models, out, amplitudes, xis, trials=trials, cycles=cycles, seed=seed,
+                 period=period, config=config, engine=engine, progress=progress)
     legs = []
     for leg, d in read_diagrams(out / DIAGRAM).items():
         png = plot_diagram(

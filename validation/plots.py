@@ -43,7 +43,10 @@ def _boundary_line(ax: object, d: Diagram, label: str, style: str) -> None:
         y = edges[-1] if i is None else edges[i]
         xs += [xi_edges[j], xi_edges[j + 1]]
         ys += [y, y]
-    ax.plot(xs, ys, style, lw=2.5, label=label)
+    from matplotlib import patheffects
+
+    outline = [patheffects.Stroke(linewidth=4.5, foreground="black"), patheffects.Normal()]
+    ax.plot(xs, ys, style, lw=2.5, label=label, path_effects=outline)
 
 
 def plot_diagram(d: Diagram, path: str | Path, title: str) -> Path:

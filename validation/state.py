@@ -77,8 +77,9 @@ class Trial:
         com: CoM path in the world [m], shape (S, 3).
         count: Rolls counted by reduced.protocol.count_rolls (``None`` if invalid).
         health: The health verdict; an invalid trial never counts.
-        lateral_bl_per_cycle: CoM displacement across the initial body axis per cycle [body
-            lengths], positive towards world ẑ × (head → tail).
+        lateral_bl_per_cycle: CoM displacement (start to end of the gait) across the body
+            axis per cycle [body lengths]: along world ẑ × the mean horizontal head → tail
+            direction over the run (a curved, undulating body's instantaneous axis swings).
         displacement_bl_per_cycle: Horizontal CoM displacement per cycle [body lengths].
         tracking_error: Largest |commanded − actual| joint angle during the gait [rad].
         settle_time: Time spent settling before the gait [s].
@@ -209,9 +210,7 @@ class SimState:
             gamma, _ = roll_series(R, o[:, 0], o[:, -1])
             count = count_rolls(gamma, cycles)
         length = model.body_length * cycles
-        axis = o[0, -1] - o[0, 0]
-        axis_h = np.array([axis[0], axis[1], 0.0]) / max(np.hypot(axis[0], axis[1]), 1e-12)
-        normal = np.array([-axis_h[1], axis_h[0], 0.0])
+        normal = _lateral_direction(o[:, -1] - o[:, 0])
         move = com[-1] - com[0]
         return Trial(
             t=a["t"],
@@ -226,6 +225,16 @@ class SimState:
             steps=steps,
             wall_time=wall_time,
         )
+
+
+def _lateral_direction(axes: np.ndarray) -> np.ndarray:
+    """World ẑ × (mean horizontal head → tail direction over the samples), a unit vector."""
+    flat = axes[:, :2] / np.maximum(np.linalg.norm(axes[:, :2], axis=1, keepdims=True), 1e-12)
+    mean = flat.mean(axis=0)
+    if np.linalg.norm(mean) < 1e-6:  # the body turned full circles: use the start
+        mean = flat[0]
+    mean = mean / np.linalg.norm(mean)
+    return np.array([-mean[1], mean[0], 0.0])
 
 
 class Recorder:

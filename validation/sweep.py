@@ -19,12 +19,13 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from reduced import protocol
 from reduced.engine import Engine, LocalEngine
 from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.model import RobotModel
+from validation.progress import Progress
 from validation.sim import SimConfig, Simulator
 from validation.state import Trial
 from validation.store import (
@@ -195,6 +196,7 @@ def sweep(
     config: SimConfig | None = None,
     engine: Engine | None = None,
     on_row: Callable[[TrialRow, int, int], None] | None = None,
+    progress: TextIO | None = None,
 ) -> list[TrialRow]:
     """Run (or resume) the simulated behaviour diagram and write its files in ``out_dir``.
 
@@ -210,6 +212,7 @@ def sweep(
         config: Simulation settings.
         engine: Executor (default: :class:`~reduced.engine.LocalEngine` on every CPU).
         on_row: Called with (row, finished, total) after each trial is stored.
+        progress: Stream for a progress bar with ETA (e.g. ``sys.stderr``); none if ``None``.
 
     Returns:
         The diagram's rows (this grid only), sorted.
@@ -256,11 +259,18 @@ def sweep(
     write_atomic(out_dir / META, json.dumps(json_safe(meta), indent=2) + "\n")
     wall0 = time.perf_counter()
     finished = len(jobs) - len(todo)
-    for row in _rows(engine, todo):
-        journal.append(row)
-        finished += 1
-        if on_row is not None:
-            on_row(row, finished, len(jobs))
+    bar = Progress(len(todo), stream=progress, skipped=finished) if progress else None
+    try:
+        for row in _rows(engine, todo):
+            journal.append(row)
+            finished += 1
+            if bar is not None:
+                bar.update()
+            if on_row is not None:
+                on_row(row, finished, len(jobs))
+    finally:
+        if bar is not None:
+            bar.close()
     rows = [r for r in journal.rows if r.key() in wanted]
     write_diagram(out_dir / DIAGRAM, rows)
     meta["summary"] = {

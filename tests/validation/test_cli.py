@@ -1,0 +1,122 @@
+"""The ``validate`` command: JSON outputs, GIF, one-line errors with nothing written."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from validation.cli import main
+
+
+def test_run_json(capsys: pytest.CaptureFixture[str]) -> None:
+    """``validate run --json`` prints P_sr and per-trial rolls, validity and seeds."""
+    code = main(
+        ["run", "--leg", "0", "--amplitude", "pi/4", "--trials", "2", "--cycles", "1", "--json"]
+    )
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["P_sr"] == 1.0
+    assert len(data["trials"]) == 2
+    assert {"rolls_per_cycle", "valid", "seed"} <= set(data["trials"][0])
+
+
+def test_run_gif(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--gif`` writes an animated GIF of trial 0."""
+    from PIL import Image
+
+    gif = tmp_path / "roll.gif"
+    code = main(
+        ["run", "--amplitude", "pi/4", "--trials", "1", "--cycles", "0.25", "--gif", str(gif)]
+    )
+    assert code == 0
+    with Image.open(gif) as image:
+        assert image.format == "GIF"
+        assert image.n_frames > 10
+    assert str(gif) in capsys.readouterr().out
+
+
+def test_sidewind_json(capsys: pytest.CaptureFixture[str]) -> None:
+    """``validate sidewind --json`` prints the lateral displacement per cycle."""
+    code = main(["sidewind", "--leg", "11", "--cycles", "1", "--workers", "1", "--json"])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert isinstance(data["lateral_bl_per_cycle"], float)
+    assert data["A_vert_rad"] == pytest.approx(3.141592653589793 / 9)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "--amplitude", "quarter"],
+        ["run", "--amplitude", "pi/4", "--trials", "0"],
+        ["run", "--amplitude", "pi/4", "--friction", "-1"],
+        ["run", "--amplitude", "pi/4", "--leg", "-3"],
+        ["sweep", "--xis", "1:0:0.1"],
+        ["sweep", "--amplitudes", "pi/4,abc"],
+        ["sidewind", "--a-lat", "1/0"],
+        ["compare", "--predicted", "nowhere", "--simulated", "nowhere"],
+    ],
+)
+def test_bad_input_exits_2_with_one_line(
+    argv: list[str],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Bad input: exit status 2, one line on stderr, nothing written."""
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_then_compare_with_itself(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A tiny sweep writes its files; comparing it with itself agrees fully."""
+    out = tmp_path / "sim"
+    assert (
+        main(
+            [
+                "sweep",
+                "--leg",
+                "0",
+                "--amplitudes",
+                "pi/4",
+                "--xis",
+                "0",
+                "--trials",
+                "1",
+                "--cycles",
+                "0.5",
+                "--workers",
+                "1",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    assert {"trials.csv", "diagram.csv", "meta.json", "diagram_leg0cm.png"} <= {
+        p.name for p in out.iterdir()
+    }
+    capsys.readouterr()
+    assert main(["compare", "--predicted", str(out), "--simulated", str(out), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["legs"][0]["same_class"] == 1.0
+    assert (out / "compare_leg0cm.png").exists()
+
+
+def test_console_script_help() -> None:
+    """``python -m validation --help`` runs as a real process and explains the units."""
+    done = subprocess.run(
+        [sys.executable, "-m", "validation", "run", "--help"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert "[rad]" in done.stdout and "centimetres" in done.stdout

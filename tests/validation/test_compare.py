@@ -1,0 +1,95 @@
+"""Predicted vs simulated diagrams: reading both formats, agreement, boundary offsets, plots."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reduced.errors import InvalidValue
+from validation.compare import compare, read_diagrams
+from validation.plots import plot_comparison
+
+AMPS = [math.pi / 24 * k for k in (1, 2, 3, 4)]
+XIS = [0.0, 0.1, 0.2]
+
+
+def _write(directory: Path, column: str, grids: dict[float, np.ndarray], extra: str = "") -> Path:
+    """A tidy diagram.csv with two rows (replicas/trials) per cell, P_sr repeated."""
+    directory.mkdir(parents=True, exist_ok=True)
+    lines = [f"leg_cm,A_rad,xi,{column},seed,rolls_per_cycle,P_sr{extra}"]
+    for leg, grid in grids.items():
+        for i, A in enumerate(AMPS):
+            for j, xi in enumerate(XIS):
+                for k in range(2):
+                    tail = ",x" if extra else ""
+                    lines.append(
+                        f"{leg!r},{A!r},{xi!r},{k},{k + 7},1.0,{float(grid[i, j])!r}{tail}"
+                    )
+    (directory / "diagram.csv").write_text("\n".join(lines) + "\n")
+    return directory
+
+
+# Predicted: rights from A index 1 at every ξ. Simulated: from index 2 at ξ=0, 1 at ξ=0.1,
+# never at ξ=0.2.
+PRED = np.array([[0.0, 0.0, 0.2], [1.0, 0.6, 0.9], [1.0, 1.0, 1.0], [1.0, 1.0, 1.0]])
+SIM = np.array([[0.0, 0.0, 0.0], [0.2, 0.8, 0.0], [1.0, 0.6, 0.4], [1.0, 1.0, 0.4]])
+
+
+@pytest.fixture()
+def dirs(tmp_path: Path) -> tuple[Path, Path]:
+    """A predicted (replica column) and a simulated (trial column, more columns) diagram."""
+    pred = _write(tmp_path / "pred", "replica", {0.0: PRED, 11.0: PRED})
+    sim = _write(tmp_path / "sim", "trial", {11.0: SIM}, extra=",health")
+    return pred, sim
+
+
+def test_reads_cells_once_per_grid_point(dirs: tuple[Path, Path]) -> None:
+    """Rows of one cell collapse to that cell's P_sr on the (A, ξ) grid."""
+    diagrams = read_diagrams(dirs[0])
+    assert sorted(diagrams) == [0.0, 11.0]
+    np.testing.assert_array_equal(diagrams[11.0].p_sr, PRED)
+    np.testing.assert_allclose(diagrams[11.0].amplitudes, AMPS)
+
+
+def test_agreement_and_boundary_offsets(dirs: tuple[Path, Path]) -> None:
+    """Class agreement counts matching cells; offsets are simulated − predicted grid steps."""
+    (agr,) = compare(*dirs)
+    same = (PRED >= 0.5) == (SIM >= 0.5)
+    assert agr.leg_cm == 11.0
+    assert agr.cells == PRED.size
+    assert agr.same_class == pytest.approx(same.mean())
+    assert agr.boundary_offset == [1, 0, None]
+    assert agr.mean_abs_offset() == pytest.approx(0.5)
+
+
+def test_identical_diagrams_agree_fully(dirs: tuple[Path, Path]) -> None:
+    """A diagram compared with itself agrees in every cell with zero offsets."""
+    agreements = compare(dirs[0], dirs[0])
+    for agr in agreements:
+        assert agr.same_class == 1.0
+        assert all(o == 0 for o in agr.boundary_offset)
+
+
+def test_no_common_leg_is_an_error(tmp_path: Path) -> None:
+    """Diagrams of different robots cannot be compared."""
+    a = _write(tmp_path / "a", "replica", {0.0: PRED})
+    b = _write(tmp_path / "b", "trial", {11.0: SIM})
+    with pytest.raises(InvalidValue, match="no leg length in common"):
+        compare(a, b)
+
+
+def test_missing_column_is_an_error(tmp_path: Path) -> None:
+    """A file without P_sr is refused with the missing column named."""
+    (tmp_path / "diagram.csv").write_text("leg_cm,A_rad,xi\n0,0.1,0\n")
+    with pytest.raises(InvalidValue, match="P_sr"):
+        read_diagrams(tmp_path)
+
+
+def test_comparison_plot_is_written(dirs: tuple[Path, Path], tmp_path: Path) -> None:
+    """The side-by-side figure is a PNG file."""
+    (agr,) = compare(*dirs)
+    path = plot_comparison(agr, tmp_path / "cmp.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,0 +1,146 @@
+"""PyBullet trials: frames against Pinocchio, settling, rolling, health, shared counting."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reduced import protocol
+from reduced.gait import Gait
+from reduced.model import RobotModel
+from reduced.protocol import Perturbation
+from reduced.urdf import rpy_matrix
+from validation import state as state_module
+from validation.health import PENETRATION_DEPTH, RUNAWAY_SPEED, assess
+from validation.sim import SimConfig, Simulator
+
+ATOL_FRAME = 1e-6  # [m] and rotation-matrix entries: PyBullet vs Pinocchio link frames
+ATOL_COM = 1e-6  # [m]
+ATOL_ROLL_REST = 0.15  # [rad] roll of a body left at rest (settling, perturbation offsets)
+MAX_TRACKING = 0.05  # [rad] tracking error the default gains must stay below (limbless)
+
+
+@pytest.fixture(scope="module")
+def limbless_sim(limbless: RobotModel) -> Simulator:
+    """A simulator of the limbless robot (one PyBullet client for the module)."""
+    with Simulator(limbless) as sim:
+        yield sim
+
+
+@pytest.fixture(scope="module")
+def legged_sim(legged: RobotModel) -> Simulator:
+    """A simulator of the 11 cm legged robot."""
+    with Simulator(legged) as sim:
+        yield sim
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_link_frames_and_com_match_pinocchio(legged_sim: Simulator, seed: int) -> None:
+    """A static configuration placed in PyBullet has Pinocchio's link frames and CoM."""
+    model = legged_sim.model
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-1.0, 1.0, model.n_joints)
+    rotation = rpy_matrix(rng.uniform(-math.pi, math.pi, 3))
+    position = rng.uniform(-0.2, 0.2, 3)
+    legged_sim.reset(friction=0.4)
+    legged_sim.state.place(rotation, position, q)
+    R_pb, o_pb, _ = legged_sim.state.frames()
+    R_pin, o_pin = model.link_placements(q, rotation, position)
+    np.testing.assert_allclose(o_pb, o_pin, atol=ATOL_FRAME)
+    np.testing.assert_allclose(R_pb, R_pin, atol=ATOL_FRAME)
+    np.testing.assert_allclose(
+        legged_sim.state.com(), model.com(q, rotation, position), atol=ATOL_COM
+    )
+    np.testing.assert_allclose(legged_sim.state.joint_angles(), q, atol=ATOL_FRAME)
+
+
+@pytest.mark.parametrize(("inverted", "gamma_rest"), [(False, 0.0), (True, math.pi)])
+def test_zero_amplitude_stays_where_it_settled(
+    limbless_sim: Simulator, inverted: bool, gamma_rest: float
+) -> None:
+    """With A = 0 a settled upright body stays upright and an inverted one never rolls."""
+    trial = limbless_sim.trial(Gait.two_wave(0.0), cycles=1, inverted=inverted)
+    assert trial.valid
+    assert trial.count.rightings == 0
+    assert np.max(np.abs(trial.gamma - gamma_rest)) < ATOL_ROLL_REST
+    assert trial.settle_time < limbless_sim.config.settle_max
+
+
+def test_limbless_rolling_gait_rolls(limbless_sim: Simulator) -> None:
+    """The rolling gait (ξ = 0, A = π/4) rights the limbless robot once per cycle."""
+    trial = limbless_sim.trial(Gait.two_wave(math.pi / 4), cycles=1)
+    assert trial.valid
+    assert abs(trial.rolls_per_cycle) == 1.0
+    assert trial.succeeded()
+    assert trial.tracking_error < MAX_TRACKING
+
+
+def test_counting_is_the_shared_function(
+    limbless_sim: Simulator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Rolls come from reduced.protocol.count_rolls applied to the trial's own γ(t)."""
+    calls = []
+
+    def spy(gamma: np.ndarray, cycles: float = protocol.CYCLES) -> protocol.RollCount:
+        calls.append(np.array(gamma))
+        return protocol.count_rolls(gamma, cycles)
+
+    monkeypatch.setattr(state_module, "count_rolls", spy)
+    trial = limbless_sim.trial(Gait.two_wave(math.pi / 4), cycles=1)
+    assert len(calls) == 1
+    np.testing.assert_array_equal(calls[0], trial.gamma)
+    assert trial.count == protocol.count_rolls(trial.gamma, 1)
+
+
+def test_same_perturbation_same_trial(limbless_sim: Simulator) -> None:
+    """A trial is a pure function of its inputs (fresh world each time)."""
+    pert = protocol.perturbation(protocol.trial_seed(0, 0.0, math.pi / 6, 0.5, 3))
+    gait = Gait.two_wave(math.pi / 6, 0.5)
+    a = limbless_sim.trial(gait, pert, cycles=0.5)
+    b = limbless_sim.trial(gait, pert, cycles=0.5)
+    np.testing.assert_array_equal(a.gamma, b.gamma)
+    np.testing.assert_array_equal(a.com, b.com)
+
+
+def test_perturbation_sets_the_start_roll(limbless_sim: Simulator) -> None:
+    """The start pose has roll π + the perturbation's roll offset before settling."""
+    model = limbless_sim.model
+    pert = Perturbation(0.08, 0.0, 0.0, 1.0, 7)
+    q0 = np.zeros(model.n_joints)
+    rotation, _ = state_module.start_pose(model, q0, math.pi, pert, 0.002)
+    R, o = model.link_placements(q0, rotation)
+    from reduced.roll import roll_angles
+
+    gamma, _ = roll_angles(R, o[0], o[-1])
+    assert math.remainder(float(gamma) - (math.pi + 0.08), 2 * math.pi) == pytest.approx(
+        0.0, abs=1e-9
+    )
+
+
+def test_health_flag_fires_on_a_huge_time_step(limbless: RobotModel) -> None:
+    """A 0.1 s physics step blows the contact solver up and the trial is marked invalid."""
+    config = SimConfig(timestep=0.1, sample_every=1)
+    with Simulator(limbless, config) as sim:
+        trial = sim.trial(Gait.two_wave(math.pi / 2), cycles=1)
+    assert not trial.valid
+    assert trial.count is None
+    assert math.isnan(trial.rolls_per_cycle)
+    assert not trial.succeeded()
+
+
+@pytest.mark.parametrize(
+    ("points_z", "speed", "fragment"),
+    [
+        (np.zeros((3, 4)), np.zeros(3), "ok"),
+        (np.array([[0.0, np.nan]]), np.zeros(1), "non-finite"),
+        (np.zeros((2, 2)), np.array([0.0, 2 * RUNAWAY_SPEED]), "runaway"),
+        (np.full((1, 2), -2 * PENETRATION_DEPTH), np.zeros(1), "penetration"),
+    ],
+)
+def test_health_verdicts(points_z: np.ndarray, speed: np.ndarray, fragment: str) -> None:
+    """NaN, runaway speed and deep penetration each make a trial invalid; else it is valid."""
+    health = assess(points_z, speed, np.zeros_like(speed))
+    assert health.valid == (fragment == "ok")
+    assert fragment in health.reason

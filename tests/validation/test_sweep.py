@@ -1,0 +1,126 @@
+"""The sweep: seeded determinism, interruption and resumption, the stored files."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from reduced import protocol
+from reduced.engine import LocalEngine
+from reduced.errors import InvalidValue
+from reduced.model import RobotModel
+from validation.store import COLUMNS, DIAGRAM, JOURNAL, META, Journal, read_rows
+from validation.sweep import sweep
+
+AMPLITUDES = [math.pi / 4]
+XIS = [0.0, 1.0]
+CYCLES = 1.0
+
+
+def _table(path: Path) -> list[dict[str, str]]:
+    """Rows of a CSV file without the wall-clock column (the only one that varies)."""
+    with open(path, newline="") as fh:
+        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
+
+
+def _run(limbless: RobotModel, out: Path, **kwargs: object) -> list:
+    return sweep(
+        {0.0: limbless},
+        out,
+        AMPLITUDES,
+        XIS,
+        trials=1,
+        cycles=CYCLES,
+        engine=LocalEngine(1),
+        **kwargs,
+    )
+
+
+@pytest.fixture(scope="module")
+def reference(limbless: RobotModel, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One uninterrupted 2-cell × 1-trial sweep."""
+    out = tmp_path_factory.mktemp("reference")
+    _run(limbless, out)
+    return out
+
+
+def test_same_seed_gives_the_same_diagram(
+    limbless: RobotModel, reference: Path, tmp_path: Path
+) -> None:
+    """Two sweeps with the same seed write identical diagram.csv (wall time aside)."""
+    _run(limbless, tmp_path)
+    assert _table(tmp_path / DIAGRAM) == _table(reference / DIAGRAM)
+
+
+def test_interrupted_sweep_resumes_to_the_same_rows(
+    limbless: RobotModel, reference: Path, tmp_path: Path
+) -> None:
+    """A sweep stopped after its first trial and rerun holds each trial exactly once."""
+
+    def stop(row: object, finished: int, total: int) -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _run(limbless, tmp_path, on_row=stop)
+    assert len(read_rows(tmp_path / JOURNAL)) == 1
+    rows = _run(limbless, tmp_path)
+    keys = [r.key() for r in read_rows(tmp_path / JOURNAL)]
+    assert len(keys) == len(set(keys)) == len(rows) == len(AMPLITUDES) * len(XIS)
+    assert _table(tmp_path / DIAGRAM) == _table(reference / DIAGRAM)
+    meta = json.loads((tmp_path / META).read_text())
+    assert meta["summary"]["ran"] == 1
+
+
+def test_diagram_columns_and_cell_p_sr(reference: Path) -> None:
+    """diagram.csv starts with the shared columns and repeats the cell's P_sr on its rows."""
+    with open(reference / DIAGRAM, newline="") as fh:
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+    assert reader.fieldnames[:7] == [
+        "leg_cm",
+        "A_rad",
+        "xi",
+        "trial",
+        "seed",
+        "rolls_per_cycle",
+        "P_sr",
+    ]
+    for row in rows:
+        expected = protocol.p_sr([float(row["rolls_per_cycle"])])
+        assert float(row["P_sr"]) == expected
+        seed = protocol.trial_seed(0, 0.0, float(row["A_rad"]), float(row["xi"]), 0)
+        assert int(row["seed"]) == seed
+
+
+def test_metadata_describes_the_run(limbless: RobotModel, reference: Path) -> None:
+    """meta.json holds the robot hash, package versions and protocol constants."""
+    import hashlib
+
+    meta = json.loads((reference / META).read_text())
+    assert (
+        meta["fingerprint"]["robots"]["0.0"] == hashlib.sha256(limbless.urdf.encode()).hexdigest()
+    )
+    assert meta["protocol"]["CYCLES"] == protocol.CYCLES
+    assert "pybullet" in meta["versions"]
+    assert meta["summary"]["trials"] == len(AMPLITUDES) * len(XIS)
+
+
+def test_resume_with_other_settings_is_refused(limbless: RobotModel, reference: Path) -> None:
+    """A directory holding a sweep with another seed is not mixed with a new one."""
+    with pytest.raises(InvalidValue, match="seed"):
+        _run(limbless, reference, seed=99)
+
+
+def test_torn_journal_line_is_dropped(reference: Path, tmp_path: Path) -> None:
+    """A journal whose last line was cut mid-write keeps its complete rows only."""
+    text = (reference / JOURNAL).read_text()
+    torn = tmp_path / JOURNAL
+    torn.write_text(text + text.splitlines()[1][:10])
+    journal = Journal(torn)
+    assert len(journal.rows) == len(text.splitlines()) - 1
+    assert torn.read_text() == text
+    assert torn.read_text().splitlines()[0] == ",".join(COLUMNS)
