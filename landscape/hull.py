@@ -10,7 +10,9 @@ so every *face* of hull(q) with outward unit normal n and plane offset h_F is th
 
 - **Faces.** Qhull triangulates; triangles whose planes agree within :data:`NORMAL_TOL` (normal,
   unit-vector components) and :data:`OFFSET_TOL` [m] are merged into one face (a max over box
-  corners ties many coplanar points).
+  corners ties many coplanar points). Distinct faces of a convex polytope lie in distinct
+  planes, so the grouping needs no adjacency: triangles are sorted by a generic scalar key of
+  their plane and neighbours in that order are compared.
 - **Rest states.** A face is a rest state (a strict local minimum of h) when the CoM's
   projection h_F n lies inside it farther than :data:`EDGE_TOL` [m] from each of its edges.
 - **Tipping edges.** Two faces A and B that share a hull edge are joined on the sphere by the
@@ -39,6 +41,7 @@ NORMAL_TOL = 1e-9  # max |Δn| component for two triangles to be one face
 OFFSET_TOL = 1e-9  # [m] max plane-offset difference for two triangles to be one face
 EDGE_TOL = 1e-9  # [m] the CoM projection must be this far inside a face to be a rest state
 ARC_TOL = 1e-12  # tolerance on the arc coefficients of the edge's top direction
+_KEY = np.array([0.5773502691896258, 0.6180339887498949, 0.5358983848622454, 1.0])  # generic
 
 
 @dataclass
@@ -72,21 +75,25 @@ class HullGraph:
         return len(self.heights)
 
 
-def _merge_faces(hull: ConvexHull) -> tuple[int, np.ndarray]:
-    """Face label of each triangle: connected groups of coplanar neighbours, labels 0 … F − 1."""
-    eq, nb = hull.equations, hull.neighbors
-    same = (np.abs(eq[:, None, :3] - eq[nb, :3]).max(axis=2) < NORMAL_TOL) & (
-        np.abs(eq[:, None, 3] - eq[nb, 3]) < OFFSET_TOL
-    )
-    label = np.arange(len(eq))
-    while True:  # min-label propagation with pointer jumping; ends after ~log(face size) steps
-        new = np.minimum(label, np.where(same, label[nb], len(eq)).min(axis=1))
-        new = new[new]
-        if np.array_equal(new, label):
-            break
-        label = new
-    uniq, label = np.unique(label, return_inverse=True)
-    return len(uniq), label
+def _merge_faces(eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Face label of each triangle (0 … F − 1) and one representative triangle per face.
+
+    The faces of a convex polytope lie in distinct planes, so triangles are grouped by their
+    plane alone: sorted by a generic scalar key of the plane equation, consecutive triangles
+    whose equations agree within the tolerances belong to one face.
+    """
+    order = np.argsort(eq @ _KEY)
+    srt = eq[order]
+    diff = np.abs(srt[1:] - srt[:-1])
+    new = (diff[:, :3].max(axis=1) >= NORMAL_TOL) | (diff[:, 3] >= OFFSET_TOL)
+    starts = np.concatenate([[True], new])
+    label = np.empty(len(eq), dtype=int)
+    label[order] = np.cumsum(starts) - 1
+    return label, order[starts]
+
+
+def _rowdot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("ij,ij->i", u, v)
 
 
 def hull_graph(points: np.ndarray) -> HullGraph:
@@ -103,48 +110,42 @@ def hull_graph(points: np.ndarray) -> HullGraph:
         hull = ConvexHull(q)
     except QhullError as err:
         raise InvalidValue("shape", f"{len(q)} points", "they span no volume") from err
-    n_faces, label = _merge_faces(hull)
     eq, simp, nb = hull.equations, hull.simplices, hull.neighbors
-    count = np.bincount(label, minlength=n_faces).astype(float)
-    normals = np.zeros((n_faces, 3))
-    np.add.at(normals, label, eq[:, :3])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    heights = -np.bincount(label, weights=eq[:, 3], minlength=n_faces) / count
+    label, rep = _merge_faces(eq)
+    n_faces = len(rep)
+    normals, heights = eq[rep, :3], -eq[rep, 3]
 
     # triangle edges (t, k): the edge opposite vertex k of triangle t, between two faces
+    other = nb.ravel()
     t = np.repeat(np.arange(len(simp)), 3)
-    k = np.tile(np.arange(3), len(simp))
-    other = nb[t, k]
     border = label[t] != label[other]
-    t, k, other = t[border], k[border], other[border]
+    t, other = t[border], other[border]
+    k = np.tile(np.arange(3), len(simp))[border]
     a = q[simp[t, (k + 1) % 3]]
-    b = q[simp[t, (k + 2) % 3]]
-    c = q[simp[t, k]]
-    e = b - a
-    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    e = q[simp[t, (k + 2) % 3]] - a
+    e /= np.sqrt(_rowdot(e, e))[:, None]
+    ca = q[simp[t, k]] - a
 
     # rest states: the CoM projection h_F n_F strictly inside every border edge of its face
     face = label[t]
+    inward = ca - _rowdot(ca, e)[:, None] * e
     foot = heights[face, None] * normals[face]
-    inward = (c - a) - np.sum((c - a) * e, axis=1, keepdims=True) * e
-    inward /= np.linalg.norm(inward, axis=1, keepdims=True)
     margin = np.full(n_faces, np.inf)
-    np.minimum.at(margin, face, np.sum((foot - a) * inward, axis=1))
+    np.minimum.at(margin, face, _rowdot(foot - a, inward) / np.sqrt(_rowdot(inward, inward)))
     rest = margin > EDGE_TOL
 
     # one row per adjacent face pair (collinear pieces of one shared edge give the same row)
-    pair = np.sort(np.stack([face, label[other]], axis=1), axis=1)
-    _, first = np.unique(pair[:, 0] * n_faces + pair[:, 1], return_index=True)
-    pair, a, e = pair[first], a[first], e[first]
-    f = a - np.sum(a * e, axis=1, keepdims=True) * e
+    lo, hi = np.minimum(face, label[other]), np.maximum(face, label[other])
+    _, first = np.unique(lo * n_faces + hi, return_index=True)
+    pair = np.stack([lo[first], hi[first]], axis=1)
+    a, e = a[first], e[first]
+    f = a - _rowdot(a, e)[:, None] * e
     n_a, n_b = normals[pair[:, 0]], normals[pair[:, 1]]
-    g = np.sum(n_a * n_b, axis=1)
-    r_a, r_b = np.sum(f * n_a, axis=1), np.sum(f * n_b, axis=1)
-    det = 1.0 - g * g
-    alpha = (r_a - g * r_b) / det
-    beta = (r_b - g * r_a) / det
-    over = (alpha >= -ARC_TOL) & (beta >= -ARC_TOL)
-    f_norm = np.linalg.norm(f, axis=1)
+    g = _rowdot(n_a, n_b)
+    r_a, r_b = _rowdot(f, n_a), _rowdot(f, n_b)
+    # f = α n_a + β n_b (both normals ⊥ the edge); the top is on the arc when α, β ≥ 0
+    over = (r_a - g * r_b >= -ARC_TOL) & (r_b - g * r_a >= -ARC_TOL)
+    f_norm = np.sqrt(_rowdot(f, f))
     h_a, h_b = heights[pair[:, 0]], heights[pair[:, 1]]
     higher = np.where((h_a >= h_b)[:, None], n_a, n_b)
     edge_height = np.where(over, f_norm, np.maximum(h_a, h_b))

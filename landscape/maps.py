@@ -65,30 +65,54 @@ def roll_profile(graph: HullGraph, frame: Frame, mass: float, gamma: np.ndarray)
     c = np.cross(n_a, n_b)
     cx = c @ x
     keep = np.abs(cx) > ARC_TOL
-    ga = np.arctan2(n_a @ y, n_a @ z)[keep]
-    gb = np.arctan2(n_b @ y, n_b @ z)[keep]
-    up = cx[keep] < 0  # dγ/ds ∝ −c·x_B along the arc from n_a to n_b
-    lo = np.where(up, ga, gb)
-    sweep = np.mod(np.where(up, gb - ga, ga - gb), 2.0 * math.pi)
-    # grid rolls (any order) inside [lo, lo + sweep] modulo 2π, with a small slack
-    rel = np.mod(gamma[None, :] - lo[:, None] + SWEEP_TOL, 2.0 * math.pi)
-    edge, roll = np.nonzero(rel <= sweep[:, None] + 2.0 * SWEEP_TOL)
-    c, point = c[keep][edge], graph.edge_point[keep][edge]
-    cg, sg = np.cos(gamma[roll])[:, None], np.sin(gamma[roll])[:, None]
-    k = cg * np.cross(c, y) + sg * np.cross(z, c)
-    k *= np.sign(k @ z * cg[:, 0] + k @ y * sg[:, 0])[:, None] / np.linalg.norm(k, axis=1)[:, None]
-    h = np.sum(k * point, axis=1)
+    c, point, n_a, n_b, cx = c[keep], graph.edge_point[keep], n_a[keep], n_b[keep], cx[keep]
+    ga, gb = np.arctan2(n_a @ y, n_a @ z), np.arctan2(n_b @ y, n_b @ z)
+    lo = np.where(cx < 0, ga, gb)  # dγ/ds ∝ −c·x_B along the arc from n_a to n_b
+    sweep = np.mod(np.where(cx < 0, gb - ga, ga - gb), 2.0 * math.pi)
+    # grid rolls inside [lo, lo + sweep] modulo 2π, with a small slack; sorted uniform grid
+    # assumed for the index arithmetic, any other order falls back to a dense test
+    edge, roll = _crossed(gamma, lo, sweep)
+    # per edge, k = cos γ k1 + sin γ k2 and the dot products k·w are sums of per-edge scalars
+    k1, k2 = np.cross(c, y), np.cross(z, c)
+    cg, sg = np.cos(gamma)[roll], np.sin(gamma)[roll]
+
+    def dot(w: np.ndarray) -> np.ndarray:
+        w1, w2 = np.sum(k1 * w, axis=-1), np.sum(k2 * w, axis=-1)
+        return cg * w1[edge] + sg * w2[edge]
+
+    norm = np.sqrt(
+        cg * cg * np.sum(k1 * k1, axis=1)[edge]
+        + 2.0 * cg * sg * np.sum(k1 * k2, axis=1)[edge]
+        + sg * sg * np.sum(k2 * k2, axis=1)[edge]
+    )
+    scale = np.sign(cg * dot(z) + sg * dot(y)) / norm  # onto the meridian, unit length
+    h = dot(point) * scale
     best = np.full(len(gamma), np.inf)
     np.minimum.at(best, roll, h)
     pitch = np.zeros(len(gamma))
     hit = h <= best[roll]
-    pitch[roll[hit]] = np.arcsin(np.clip(k[hit] @ x, -1.0, 1.0))
+    pitch[roll[hit]] = np.arcsin(np.clip((dot(x) * scale)[hit], -1.0, 1.0))
     ends = support(graph.vertices, np.stack([x, -x]))  # θ = ±π/2
     end = int(np.argmin(ends))
     use_end = ends[end] < best
     best = np.where(use_end, ends[end], best)
     pitch = np.where(use_end, math.pi / 2 if end == 0 else -math.pi / 2, pitch)
     return RollProfile(gamma, mass * GRAVITY * best, pitch)
+
+
+def _crossed(gamma: np.ndarray, lo: np.ndarray, sweep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(edge, roll) index pairs with roll γ inside [lo, lo + sweep] (mod 2π, slack SWEEP_TOL)."""
+    n = len(gamma)
+    step = 2.0 * math.pi / n
+    if n > 1 and np.allclose(gamma, gamma[0] + step * np.arange(n), atol=1e-12, rtol=0.0):
+        first = np.ceil((lo - SWEEP_TOL - gamma[0]) / step).astype(int)
+        last = np.floor((lo + sweep + SWEEP_TOL - gamma[0]) / step).astype(int)
+        count = np.maximum(last - first + 1, 0)
+        edge = np.repeat(np.arange(len(lo)), count)
+        offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        return edge, np.mod(np.repeat(first, count) + offset, n)
+    rel = np.mod(gamma[None, :] - lo[:, None] + SWEEP_TOL, 2.0 * math.pi)
+    return np.nonzero(rel <= sweep[:, None] + 2.0 * SWEEP_TOL)
 
 
 def roll_profile_grid(

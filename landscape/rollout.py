@@ -24,6 +24,8 @@ a strict local minimum of h). No step size, no tolerance on the energy: only tie
 :data:`ACTIVE_TOL` count as contacts. Per time step the contact triangle is first kept if it
 is still a hull face holding the foot (one pass over the points); otherwise the descent starts
 from the previous d. Points inside their own link's hull can never touch down and are dropped.
+Replicas advance independently (one arc per tipping replica per pass), so the batch is not
+held up by the replica with the longest tipping sequence.
 
 **Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset). One cycle of shapes
 at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves every cycle and replica; a replica starts
@@ -58,6 +60,7 @@ STEPS_PER_CYCLE = 96  # shapes per gait cycle (see the module docstring)
 ACTIVE_TOL = 1e-10  # [m] points this close to the lowest are in contact
 GRAD_TOL = 1e-12  # [m] a minimum-norm subgradient this short is zero (the foot is on the face)
 MAX_EVENTS = 10_000  # touch-down events one descent may take before it is called stuck
+_CHUNK = 20_000  # samples per batch of the roll measure
 
 
 class RolloutError(SelfRightError):
@@ -156,6 +159,56 @@ def _contact_triangle(t: np.ndarray, mask: np.ndarray, cols: np.ndarray) -> np.n
     return out
 
 
+def _active_columns(v: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Columns of the points in contact, highest first (n, k), and which of them are."""
+    active = v >= (h - ACTIVE_TOL)[:, None]
+    k = int(active.sum(axis=1).max())
+    cols = np.argpartition(-v, k - 1, axis=1)[:, :k] if k < v.shape[1] else np.argsort(-v, axis=1)
+    cols = np.take_along_axis(cols, np.argsort(-np.take_along_axis(v, cols, axis=1), axis=1), 1)
+    return cols, np.take_along_axis(active, cols, axis=1)
+
+
+def _descent_step(X: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One arc of the exact descent for each row: the new down directions (n, 3) (unchanged
+    where the row is at rest), whether it is at rest, and its contact triangle (−1 if not)."""
+    v = np.einsum("npi,ni->np", X, d)
+    h = v.max(axis=1)
+    n = len(d)
+    e1, e2 = _tangent_basis(d)
+    g = np.empty((n, 2))
+    inside = np.empty(n, dtype=bool)
+    tri = np.full((n, 3), -1)
+    count = (v >= (h - ACTIVE_TOL)[:, None]).sum(axis=1)
+    for group in (count <= 3, count > 3):  # ties of many coplanar points are few: pay apart
+        if not group.any():
+            continue
+        cols, mask = _active_columns(v[group], h[group])
+        pa = np.take_along_axis(X[group], cols[..., None], axis=1)
+        t = np.stack(
+            [np.einsum("nki,ni->nk", pa, e1[group]), np.einsum("nki,ni->nk", pa, e2[group])], -1
+        )
+        g_group, inside_group = _min_norm(t, mask)
+        rest = inside_group | (np.linalg.norm(g_group, axis=1) < GRAD_TOL)
+        g[group], inside[group] = g_group, inside_group
+        rows = np.flatnonzero(group)[rest]
+        tri[rows] = _contact_triangle(t[rest], mask[rest], cols[rest])
+    gnorm = np.linalg.norm(g, axis=1)
+    stop = inside | (gnorm < GRAD_TOL)
+    move = ~stop
+    out = d.copy()
+    if move.any():
+        gm = gnorm[move, None]
+        e = -(g[move, :1] * e1[move] + g[move, 1:] * e2[move]) / gm
+        b = np.einsum("npi,ni->np", X[move], e)
+        low = v[move] < (h[move] - ACTIVE_TOL)[:, None]
+        rise = np.where(low, np.arctan2(h[move, None] - v[move], b + gm), np.inf)
+        bottom = math.pi - np.arctan2(gm[:, 0], h[move])  # h would rise again past here
+        s = np.minimum(rise.min(axis=1), bottom)[:, None]
+        new = d[move] * np.cos(s) + e * np.sin(s)
+        out[move] = new / np.linalg.norm(new, axis=1, keepdims=True)
+    return out, stop, tri
+
+
 def descend(points: np.ndarray, down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Steepest descent of h(d) = max_i d·p_i on the sphere to the rest state of each row.
 
@@ -177,30 +230,8 @@ def descend(points: np.ndarray, down: np.ndarray) -> tuple[np.ndarray, np.ndarra
     for _ in range(MAX_EVENTS):
         if todo.size == 0:
             return d, tri
-        X, ds = points[todo], d[todo]
-        v = np.einsum("npi,ni->np", X, ds)
-        h = v.max(axis=1)
-        active = v >= (h - ACTIVE_TOL)[:, None]
-        k = int(active.sum(axis=1).max())
-        cols = np.argsort(-v, axis=1)[:, :k]
-        mask = np.take_along_axis(active, cols, axis=1)
-        pa = np.take_along_axis(X, cols[..., None], axis=1)
-        e1, e2 = _tangent_basis(ds)
-        t = np.stack([np.einsum("nki,ni->nk", pa, e1), np.einsum("nki,ni->nk", pa, e2)], -1)
-        g, inside = _min_norm(t, mask)
-        gnorm = np.linalg.norm(g, axis=1)
-        stop = inside | (gnorm < GRAD_TOL)
-        tri[todo[stop]] = _contact_triangle(t[stop], mask[stop], cols[stop])
-        move = ~stop
-        gm = gnorm[move, None]
-        e = -(g[move, :1] * e1[move] + g[move, 1:] * e2[move]) / gm
-        b = np.einsum("npi,ni->np", X[move], e)
-        rise = np.where(active[move], np.inf, np.arctan2(h[move, None] - v[move], b + gm))
-        bottom = math.pi - np.arctan2(gm[:, 0], h[move])  # h would rise again past here
-        s = np.minimum(rise.min(axis=1), bottom)[:, None]
-        new = ds[move] * np.cos(s) + e * np.sin(s)
-        d[todo[move]] = new / np.linalg.norm(new, axis=1, keepdims=True)
-        todo = todo[move]
+        d[todo], stop, tri[todo] = _descent_step(points[todo], d[todo])
+        todo = todo[~stop]
     raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
 
 
@@ -258,6 +289,50 @@ class _Table:
         ends = np.einsum("nij,nkj->nki", turn, self.ends[rows])
         body, _ = roll_angles(turn[:, None] @ self.rotations[rows], ends[:, 0], ends[:, 1])
         return body
+
+
+def _follow(
+    points: np.ndarray,
+    rows: np.ndarray,
+    d: np.ndarray,
+    tri: np.ndarray,
+    downs: np.ndarray,
+    progress: Callable[[int, int], None] | None,
+) -> None:
+    """Follow every replica through its shapes ``rows`` (N, L), filling ``downs`` (N, L, 3).
+
+    Replicas advance independently: each loop pass moves every resting replica to its next
+    shape (keeping its contact when it still holds) and takes one descent arc for every
+    replica that is tipping, so a long tipping sequence of one replica does not hold up the
+    others.
+    """
+    N, L = rows.shape
+    at = np.zeros(N, dtype=int)  # sample each replica is at
+    tipping = np.zeros(N, dtype=bool)
+    arcs = np.zeros(N, dtype=int)
+    while True:
+        ready = np.flatnonzero(~tipping & (at < L - 1))
+        if ready.size:
+            at[ready] += 1
+            ok, n, valid = _keep_contact(points[rows[ready, at[ready]]], tri[ready])
+            d[ready[valid]] = n[valid]
+            held = ready[ok]
+            downs[held, at[held]] = d[held]
+            tipping[ready[~ok]] = True
+            arcs[ready[~ok]] = 0
+        moving = np.flatnonzero(tipping)
+        if moving.size:
+            d[moving], stop, tri_new = _descent_step(points[rows[moving, at[moving]]], d[moving])
+            done = moving[stop]
+            tri[done], tipping[done] = tri_new[stop], False
+            downs[done, at[done]] = d[done]
+            arcs[moving] += 1
+            if arcs.max() > MAX_EVENTS:
+                raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
+        elif not ready.size:
+            return
+        if progress is not None:
+            progress(int(at.sum()), N * (L - 1))
 
 
 def rollouts(
@@ -318,22 +393,17 @@ def rollouts(
     frame = roll_frame(table.rotations[start], table.ends[start, 0], table.ends[start, 1])
     roll0 = np.array([math.pi + p.roll_offset for p in reps])
     up0 = up_direction(roll0, np.array([p.pitch_offset for p in reps]), frame)
-    d, tri = descend(table.points[start], -up0)
     downs = np.empty((N, length, 3))
-    gamma = np.empty((N, length))
+    d, tri = descend(table.points[start], -up0)
     downs[:, 0] = d
-    gamma[:, 0] = table.roll(start, -d)
-    for i in range(1, length):
-        X = table.points[rows[:, i]]
-        ok, n, valid = _keep_contact(X, tri)
-        d[valid] = n[valid]  # the contact held at least until this shape (see _keep_contact)
-        if not ok.all():
-            bad = np.flatnonzero(~ok)
-            d[bad], tri[bad] = descend(X[bad], d[bad])
-        downs[:, i] = d
-        gamma[:, i] = table.roll(rows[:, i], -d)
-        if progress is not None:
-            progress(i, length - 1)
+    _follow(table.points, rows, d, tri, downs, progress)
+    flat = rows.reshape(-1)
+    gamma = np.concatenate(
+        [
+            table.roll(flat[i : i + _CHUNK], -downs.reshape(-1, 3)[i : i + _CHUNK])
+            for i in range(0, len(flat), _CHUNK)
+        ]
+    ).reshape(N, length)
     gamma = unwrap_roll(gamma.T).T
 
     out: list[list[Rollout]] = [[] for _ in gaits]

@@ -77,3 +77,13 @@ def test_map_minimum_over_pitch_bounds_the_profile() -> None:
     prof = roll_profile(a.graph, a.frame, a.mass, emap.gamma)
     assert np.all(emap.energy_J.min(axis=0) >= prof.energy_J - ATOL_EXACT)
     assert emap.energy_J.shape == (181, 72)
+
+
+def test_profile_does_not_depend_on_the_roll_order() -> None:
+    """Shuffled rolls (the general path) give the same U(γ) as the sorted uniform grid."""
+    _, a = _analysis(11.0, math.pi / 4, 2.6)
+    gamma = roll_grid(180)
+    order = np.random.default_rng(5).permutation(180)
+    sorted_u = roll_profile(a.graph, a.frame, a.mass, gamma).energy_J
+    shuffled = roll_profile(a.graph, a.frame, a.mass, gamma[order]).energy_J
+    np.testing.assert_allclose(shuffled, sorted_u[order], atol=ATOL_EXACT)

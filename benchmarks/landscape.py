@@ -1,0 +1,117 @@
+"""Timings of the quasi-static landscape: U(γ), exact barrier, 2-D map, gait-phase scans.
+
+Run: ``python benchmarks/landscape.py``. Prints best-of-repeats and median wall times; the
+machine's load average is printed with them (the machine may be shared).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+# this script is named like the package it measures: keep its own folder off the import path
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+
+import numpy as np  # noqa: E402
+
+from landscape.barrier import analyse, gait_barriers  # noqa: E402
+from landscape.energy import Shapes  # noqa: E402
+from landscape.hull import hull_graph  # noqa: E402
+from landscape.maps import energy_map, roll_grid, roll_profile  # noqa: E402
+from landscape.sphere import grid_pass, sphere_grid  # noqa: E402
+from reduced.gait import Gait, rolling  # noqa: E402
+from reduced.model import RobotModel  # noqa: E402
+from reduced.morphology import Morphology  # noqa: E402
+from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
+
+SCAN_PHASES = 64  # phases of one gait-phase scan
+GRID_SCAN_PHASES = 16  # phases per scan in the 12 × 16 (A, ξ) grid
+
+
+def _time(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """Best and median wall time [s] of ``fn`` over ``repeats`` calls (after one warm-up)."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times), statistics.median(times)
+
+
+def _line(name: str, best: float, median: float, unit: float = 1e-3, label: str = "ms") -> None:
+    print(f"  {name:<52} best {best / unit:9.3f} {label}   median {median / unit:9.3f} {label}")
+
+
+def main() -> None:
+    """Print every figure."""
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs (shared)")
+    gamma = roll_grid(360)
+    for leg in (0.0, 11.0):
+        model = RobotModel.from_morphology(Morphology.reference(leg))
+        q = rolling(math.pi / 4).angles_at_phase(np.array([1.9]), model.roles)
+        shapes = Shapes.from_angles(model, q)
+        a = analyse(shapes)
+        print(
+            f"legs {leg:g} cm: {shapes.points.shape[1]} body points, "
+            f"{len(a.graph.vertices)} hull vertices, {a.graph.n_faces} faces, "
+            f"{len(a.graph.edges)} tipping edges (A = π/4 shape at ωt = 1.9)"
+        )
+        _line(
+            "U(γ), 360 rolls, pitch relaxed (hull given)",
+            *_time(lambda a=a: roll_profile(a.graph, a.frame, a.mass, gamma), 50),
+        )
+        _line(
+            "U(γ), 360 rolls, pitch relaxed (from body points)",
+            *_time(
+                lambda a=a, s=shapes: roll_profile(hull_graph(s.points[0]), a.frame, a.mass, gamma),
+                50,
+            ),
+        )
+        _line(
+            "hull graph (ConvexHull + faces + tipping edges)",
+            *_time(lambda s=shapes: hull_graph(s.points[0]), 50),
+        )
+        _line(
+            "exact barrier (hull, rest states, mountain pass)",
+            *_time(lambda s=shapes: analyse(s), 50),
+        )
+        _line(
+            "2-D map, 360 rolls × 181 pitches",
+            *_time(lambda a=a: energy_map(a.graph, a.frame, a.mass), 10),
+        )
+        sphere_grid(40_000)
+        b = a.barrier
+        _line(
+            "sphere-grid check, 40 000 points (grid cached)",
+            *_time(
+                lambda a=a, b=b: grid_pass(
+                    a.graph.vertices, a.mass, b.start.up, b.target.up, 40_000
+                ),
+                3,
+            ),
+        )
+        _line(
+            f"gait-phase scan, {SCAN_PHASES} phases (A = π/4, ξ = 0)",
+            *_time(lambda m=model: gait_barriers(m, rolling(math.pi / 4), SCAN_PHASES), 5),
+        )
+        gaits = [Gait.two_wave(float(amp), float(xi)) for amp in GRID_AMPLITUDES for xi in GRID_XIS]
+        t = time.perf_counter()
+        lows = [gait_barriers(model, g, GRID_SCAN_PHASES).min_barrier_J for g in gaits]
+        total = time.perf_counter() - t
+        print(
+            f"  whole {len(GRID_AMPLITUDES)} × {len(GRID_XIS)} (A, ξ) grid of scans, "
+            f"{GRID_SCAN_PHASES} phases each: {total:.2f} s "
+            f"({total / (len(gaits) * GRID_SCAN_PHASES) * 1e3:.3f} ms per shape); "
+            f"min barrier over the grid {min(lows) * 1e3:.1f} mJ"
+        )
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
