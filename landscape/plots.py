@@ -29,6 +29,8 @@ DPI = 120
 def _rest_markers(ax: plt.Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
     seen = set()
     for s in shape.states:
+        if s.kind == "end" and not pitch_axis:
+            continue  # standing on an end is far off the pitch-relaxed curve
         marker, colour = MARKERS[s.kind]
         y = s.pitch_rad if pitch_axis else s.energy_J * 1e3
         ax.plot(
@@ -63,7 +65,7 @@ def plot_straight(report: LandscapeReport, path: Path) -> None:
             ls="--",
             label=f"mountain pass: barrier {b.barrier_J * 1e3:.1f} mJ",
         )
-    ax.set_xlabel("roll γ [rad]  (0 upright, ±π inverted)")
+    ax.set_xlabel("roll γ [rad]  (0 upright, ±π inverted; states standing on an end omitted)")
     ax.set_ylabel("potential energy U [mJ]")
     ax.set_xticks(np.linspace(-math.pi, math.pi, 5), ["−π", "−π/2", "0", "π/2", "π"])
     ax.set_title(f"Straight body: U(γ) — {_title(report)}")
@@ -91,7 +93,7 @@ def plot_gait(report: LandscapeReport, path: Path) -> None:
     seen = set()
     for ph, a in zip(report.phases, report.shapes, strict=True):
         for s in a.states:
-            if s.kind in ("upright", "inverted"):
+            if s.kind in ("upright", "inverted", "side"):
                 marker, colour = MARKERS[s.kind]
                 ax.plot(
                     s.roll_rad,
@@ -133,7 +135,7 @@ def plot_map(report: LandscapeReport, path: Path) -> None:
     if b.start is not None and b.target is not None:
         g, p = roll_pitch(barrier_path(st.graph, b), st.frame)
         for k, (gs, ps) in enumerate(_split_wraps(g, p)):
-            ax.plot(gs, ps, "w-", lw=2, label="barrier path" if k == 0 else None)
+            ax.plot(gs, ps, "-", color="magenta", lw=2, label="barrier path" if k == 0 else None)
         sg, sp = roll_pitch(b.saddle_up, st.frame)
         ax.plot(
             sg,
@@ -144,6 +146,7 @@ def plot_map(report: LandscapeReport, path: Path) -> None:
             ms=11,
             label=f"saddle ({b.saddle_J * 1e3:.1f} mJ)",
         )
+    ax.set_xlim(-math.pi, math.pi)
     ax.set_xlabel("roll γ [rad]")
     ax.set_ylabel("pitch θ [rad]")
     ax.set_title(f"Straight body: U(γ, θ) — {_title(report)}")
@@ -161,12 +164,13 @@ def plot_barrier(report: LandscapeReport, path: Path) -> None:
     ax.plot(gb.phase, finite * 1e3, "k.-", label="mountain-pass barrier")
     none = ~np.isfinite(gb.barrier_J)
     if none.any():
+        top = np.nanmax(finite) * 1.08e3 if np.isfinite(finite).any() else 1.0
         ax.plot(
             gb.phase[none],
-            np.zeros(none.sum()),
-            "x",
+            np.full(none.sum(), top),
+            "^",
             color="tab:gray",
-            label="no upright rest state (∞)",
+            label="no upright rest state (barrier ∞, drawn at the top)",
         )
     ax.plot(
         gb.min_phase_rad,
