@@ -29,7 +29,7 @@ def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> None:
     leg = diagram.legs_cm[index]
     a_deg = np.degrees(diagram.amplitudes)
     x_edges, y_edges = _edges(diagram.xis), _edges(a_deg)
-    fig, ax = plt.subplots(figsize=(7.0, 5.0), dpi=110)
+    fig, ax = plt.subplots(figsize=(7.0, 5.4), dpi=110)
     mesh = ax.pcolormesh(
         x_edges, y_edges, diagram.p_sr[index], cmap="viridis", vmin=0.0, vmax=1.0, shading="flat"
     )
@@ -51,8 +51,10 @@ def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> None:
         )
     ax.set_xlabel("spatial frequency ξ [waves per N lateral joints]")
     ax.set_ylabel("amplitude A [deg]")
-    ax.set_title(f"Predicted self-righting, legs {leg:g} cm ({diagram.rolls.shape[-1]} replicas)")
-    ax.legend(loc="upper right", fontsize=8, framealpha=0.9)
+    ax.set_title(
+        f"Predicted self-righting, legs {leg:g} cm ({diagram.rolls.shape[-1]} replicas)", pad=12
+    )
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
