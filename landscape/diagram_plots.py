@@ -78,6 +78,7 @@ def plot_design_chart(chart: DesignChart, path: str | Path) -> None:
     ax.set_xlabel("leg length [cm]")
     ax.set_ylabel("minimal righting amplitude A* [deg]")
     ax.set_title("Design chart (quasi-static prediction; missing point = no grid amplitude rights)")
+    ax.set_ylim(bottom=0.0)
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
