@@ -110,8 +110,19 @@ def run_sweep(
 ) -> dict[str, Any]:
     """Run or resume a sweep, plot one heatmap per leg; the summary as plain data."""
     total = len(models) * len(amplitudes) * len(xis) * trials
-    rows = sweep(models, out, amplitudes, xis, trials=trials, cycles=cycles, seed=seed,
-                 period=period, config=config, engine=engine, progress=progress)
+    rows = sweep(
+        models,
+        out,
+        amplitudes,
+        xis,
+        trials=trials,
+        cycles=cycles,
+        seed=seed,
+        period=period,
+        config=config,
+        engine=engine,
+        progress=progress,
+    )
     legs = []
     for leg, d in read_diagrams(out / DIAGRAM).items():
         png = plot_diagram(

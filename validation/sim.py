@@ -3,10 +3,12 @@ r"""One dynamic trial in PyBullet: the robot description of reduced/, a gait, a 
 **World.** The URDF text of the :class:`~reduced.model.RobotModel` is loaded with inertias from
 the file (``URDF_USE_INERTIA_FROM_FILE``) and a free base on the plane z = 0, gravity
 9.81 m/s² along −z. Self-collision is on between non-adjacent links (parent–child pairs are
-excluded, since adjacent boxes overlap at large bends); pairs that the *commanded* gait makes
-interpenetrate somewhere in its cycle (e.g. the curl of the rolling gait closing on itself at
-A ≳ 2π/5) are excluded too, for that trial: the real robot would jam there, the quasi-static
-model lets them pass, and forcing PyBullet to separate them only blows the chain apart.
+excluded, since adjacent boxes overlap at large bends); pairs that the *commanded* gait brings
+into contact somewhere in its cycle (checked at 96 phases: the curl of the rolling gait closing
+on itself at A ≳ 2π/5, 11 cm legs of modules two apart crossing at large lateral bends) are
+excluded too, for that trial. The quasi-static model assumes the commanded shape is realised;
+with those contacts the joints jam (tracking errors up to 2.7 rad were measured) or the chain
+is blown apart. Contacts that arise only from deviations from the commanded shape remain.
 
 **Friction.** Bullet multiplies the two bodies' coefficients, so the links carry μ = 1 and the
 floor carries the trial's coefficient :attr:`SimConfig.friction` × the perturbation's friction
@@ -79,7 +81,7 @@ class SimConfig:
     friction: float = 0.4
     position_gain: float = 0.5
     velocity_gain: float = 1.0
-    solver_iterations: int = 20
+    solver_iterations: int = 10
     sample_every: int = 4
     settle_max: float = 2.0  # [s]
     settle_speed: float = 0.005  # [m/s]

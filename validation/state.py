@@ -21,8 +21,8 @@ from reduced.protocol import Perturbation, RollCount, count_rolls
 from reduced.roll import roll_frame, roll_series, rotation_from_up, up_direction
 from validation.health import Health, assess
 
-OVERLAP_PHASES = 24  # gait phases per cycle checked for self-interpenetration
-OVERLAP_DEPTH = 5e-4  # [m] deeper than this counts as interpenetrating
+OVERLAP_PHASES = 96  # commanded gait phases per cycle checked for self-contact (thin legs
+# sweep through each other between coarser samples)
 
 
 def quat_matrices(quats: np.ndarray) -> np.ndarray:
@@ -166,7 +166,7 @@ class SimState:
         return float(max(base, max(np.linalg.norm(s[6]) for s in states)))
 
     def exclude_overlaps(self, gait: Gait, q0: np.ndarray) -> int:
-        """Stop collisions between links the commanded gait makes interpenetrate; restore ``q0``.
+        """Stop collisions between links the commanded gait brings into contact; restore ``q0``.
 
         Returns:
             Number of link pairs excluded.
@@ -181,7 +181,7 @@ class SimState:
                 p.resetJointState(self.body, j, float(angle), 0.0, physicsClientId=cid)
             for a, b in sorted(pairs - excluded):
                 hits = p.getClosestPoints(self.body, self.body, 0.0, a, b, physicsClientId=cid)
-                if any(h[8] < -OVERLAP_DEPTH for h in hits):
+                if hits:  # touching or interpenetrating
                     excluded.add((a, b))
         for a, b in excluded:
             p.setCollisionFilterPair(self.body, self.body, a, b, 0, physicsClientId=cid)

@@ -144,3 +144,18 @@ def test_health_verdicts(points_z: np.ndarray, speed: np.ndarray, fragment: str)
     health = assess(points_z, speed, np.zeros_like(speed))
     assert health.valid == (fragment == "ok")
     assert fragment in health.reason
+
+
+@pytest.mark.parametrize(
+    ("amplitude", "expect_pairs"), [(math.pi / 12, False), (math.pi / 2, True)]
+)
+def test_commanded_self_contacts_are_excluded(
+    limbless_sim: Simulator, amplitude: float, expect_pairs: bool
+) -> None:
+    """The rolling gait's curl closes on itself at A = π/2 (pairs excluded), not at π/12."""
+    model = limbless_sim.model
+    gait = Gait.two_wave(amplitude)
+    limbless_sim.reset(friction=0.4)
+    q0 = gait.angles(0.0, model.roles)[0]
+    assert (limbless_sim.state.exclude_overlaps(gait, q0) > 0) == expect_pairs
+    np.testing.assert_allclose(limbless_sim.state.joint_angles(), q0, atol=ATOL_FRAME)

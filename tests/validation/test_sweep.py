@@ -124,3 +124,15 @@ def test_torn_journal_line_is_dropped(reference: Path, tmp_path: Path) -> None:
     assert len(journal.rows) == len(text.splitlines()) - 1
     assert torn.read_text() == text
     assert torn.read_text().splitlines()[0] == ",".join(COLUMNS)
+
+
+@pytest.mark.slow
+def test_parallel_sweep_equals_serial(
+    limbless: RobotModel, legged: RobotModel, tmp_path: Path
+) -> None:
+    """Full-protocol trials on 2 workers give the rows of a serial run, both leg lengths."""
+    models = {0.0: limbless, 11.0: legged}
+    grid = {"amplitudes": [math.pi / 6, math.pi / 3], "xis": [0.0, 0.8], "trials": 2}
+    sweep(models, tmp_path / "serial", engine=LocalEngine(1), **grid)
+    sweep(models, tmp_path / "pooled", engine=LocalEngine(2), **grid)
+    assert _table(tmp_path / "serial" / DIAGRAM) == _table(tmp_path / "pooled" / DIAGRAM)
