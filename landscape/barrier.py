@@ -9,12 +9,14 @@ body axis is nearer vertical than horizontal (|θ| > :data:`END_PITCH` = π/4): 
 
 **Barrier.** The mountain pass from the inverted basin to the upright basin,
 
-.. math:: B = \min_{\text{paths } u(s)}\ \max_s\, U(u(s)) \;-\; U_\text{inverted},
+.. math:: B = \min_{\text{paths } u(s)}\ \max_s\, U(u(s)) \;-\; U_\text{start},
 
-from the lowest-energy ``inverted`` rest state to any ``upright`` rest state, computed exactly
-as the minimax path of the hull's face graph (:mod:`landscape.hull`). When the shape has no
-inverted rest state the barrier is 0 (nothing holds the body inverted); with no upright rest
-state it is +∞ (the shape cannot rest upright).
+computed exactly as the minimax path of the hull's face graph (:mod:`landscape.hull`), from
+the *start* to the nearest (lowest-saddle) ``upright`` rest state. The start is the deepest
+``inverted`` rest state; a curled shape may have none while it still holds the body far from
+upright in a ``side`` state, and then the start is the side state nearest inverted (largest
+|γ|). When every lying rest state is upright the barrier is 0 (nothing holds the body away
+from upright); when the shape has no upright rest state it is +∞ (it cannot rest upright).
 """
 
 from __future__ import annotations
@@ -95,11 +97,11 @@ class RestState:
 
 @dataclass
 class Barrier:
-    """The mountain pass from the inverted basin to the upright basin of one shape.
+    """The mountain pass from the inverted basin of one shape to its upright basin.
 
     Attributes:
-        barrier_J: Saddle energy minus the inverted rest energy [J] (0 or +∞, see module).
-        start: The inverted rest state (``None`` when there is none).
+        barrier_J: Saddle energy minus the start's energy [J] (0 or +∞, see module).
+        start: The start rest state (``None`` when every lying rest state is upright).
         target: The upright rest state reached over the lowest saddle (``None`` if none).
         saddle_J: Energy at the saddle [J] (NaN without start or target).
         saddle_m: CoM height at the saddle [m] (NaN without start or target).
@@ -216,12 +218,16 @@ def pass_path(
 
 
 def shape_barrier(graph: HullGraph, states: list[RestState], mass: float) -> Barrier:
-    """The inverted → upright mountain pass of one shape (definitions in the module docstring)."""
+    """The barrier from the inverted basin to upright (definitions in the module docstring)."""
     inverted = [s for s in states if s.kind == "inverted"]
+    sides = [s for s in states if s.kind == "side"]
     upright = [s for s in states if s.kind == "upright"]
-    if not inverted:
+    if inverted:
+        start = inverted[0]  # states are sorted by energy: the deepest inverted state
+    elif sides:
+        start = max(sides, key=lambda s: (abs(s.roll_rad), -s.energy_J))
+    else:
         return Barrier(0.0, None, upright[0] if upright else None)
-    start = inverted[0]
     if not upright:
         return Barrier(math.inf, start, None)
     level, top, reached = mountain_pass(graph, start.face, [s.face for s in upright])
@@ -250,14 +256,14 @@ def barrier_path(graph: HullGraph, barrier: Barrier, samples: int = ARC_SAMPLES)
 
 @dataclass
 class ShapeAnalysis:
-    """Hull graph, rest states and inverted → upright barrier of one frozen shape.
+    """Hull graph, rest states and barrier out of the inverted basin of one frozen shape.
 
     Attributes:
         graph: The hull's face graph.
         frame: Roll frame x_B, y_B, z_B in the head frame.
         mass: Total mass [kg].
         states: Rest states, lowest energy first.
-        barrier: The inverted → upright mountain pass.
+        barrier: The mountain pass out of the inverted basin.
     """
 
     graph: HullGraph
@@ -284,12 +290,13 @@ def straight(model: RobotModel) -> ShapeAnalysis:
 
 @dataclass
 class GaitBarriers:
-    """The inverted → upright barrier along one gait cycle.
+    """The barrier out of the inverted basin along one gait cycle.
 
     Attributes:
         phase: Gait phases ωt [rad], (M,), uniform over [0, 2π).
         barrier_J: Barrier at each phase (M,) [J].
-        inverted_J: Energy of the inverted rest state at each phase (M,) [J], NaN if none.
+        inverted_J: Energy of the start rest state at each phase (M,) [J], NaN when there
+            is none (every lying rest state upright).
     """
 
     phase: np.ndarray
@@ -322,7 +329,7 @@ def gait_phases(phases: int) -> np.ndarray:
 
 
 def gait_barriers(model: RobotModel, gait: Gait, phases: int = 64) -> GaitBarriers:
-    """Barrier out of the inverted basin (to the upright one) versus gait phase over a cycle."""
+    """Barrier out of the inverted basin versus gait phase over one cycle."""
     if isinstance(phases, bool) or not isinstance(phases, int) or phases < 1:
         raise InvalidValue("phases", phases, "must be an integer ≥ 1")
     phase = gait_phases(phases)
