@@ -161,11 +161,17 @@ def _contact_triangle(t: np.ndarray, mask: np.ndarray, cols: np.ndarray) -> np.n
 
 def _active_columns(v: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Columns of the points in contact, highest first (n, k), and which of them are."""
-    active = v >= (h - ACTIVE_TOL)[:, None]
-    k = int(active.sum(axis=1).max())
-    cols = np.argpartition(-v, k - 1, axis=1)[:, :k] if k < v.shape[1] else np.argsort(-v, axis=1)
-    cols = np.take_along_axis(cols, np.argsort(-np.take_along_axis(v, cols, axis=1), axis=1), 1)
-    return cols, np.take_along_axis(active, cols, axis=1)
+    rows, cols = np.nonzero(v >= (h - ACTIVE_TOL)[:, None])
+    count = np.bincount(rows, minlength=len(v))
+    k = int(count.max())
+    rank = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
+    out = np.zeros((len(v), k), dtype=int)
+    mask = np.zeros((len(v), k), dtype=bool)
+    out[rows, rank], mask[rows, rank] = cols, True
+    if k > 3:  # order ties by height so that the contact triangle is sought among the highest
+        order = np.argsort(-np.where(mask, np.take_along_axis(v, out, axis=1), -np.inf), axis=1)
+        out, mask = np.take_along_axis(out, order, 1), np.take_along_axis(mask, order, 1)
+    return out, mask
 
 
 def _descent_step(X: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -263,8 +269,14 @@ def _keep_contact(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.n
 # ---- shape tables and the rollout loop --------------------------------------------------------
 @dataclass
 class _Table:
-    """Frozen shapes: contact points relative to the CoM (S, P, 3) [m], link rotations
-    (S, K, 3, 3) and head and tail link origins (S, 2, 3) [m], head frame."""
+    r"""Frozen shapes, head frame: contact points relative to the CoM (S, P, 3) [m], the sum
+    of the link rotations :math:`\sum_k R_k` (S, 1, 3, 3) and the head and tail link origins
+    (S, 2, 3) [m].
+
+    The roll measure and its frame read the links' rotations only through the sum of their
+    dorsal (third) columns, so one summed "link" gives them exactly the same body roll and
+    frame as the K links, for a K-th of the work.
+    """
 
     points: np.ndarray
     rotations: np.ndarray
@@ -281,7 +293,7 @@ class _Table:
             a, b = sel[0], sel[-1] + 1
             np.matmul(local[None, a:b], R[:, k].swapaxes(1, 2), out=pts[:, a:b])
             pts[:, a:b] += (p[:, k] - com)[:, None]
-        return cls(pts, R, p[:, [0, -1]])
+        return cls(pts, R.sum(axis=1, keepdims=True), p[:, [0, -1]])
 
     def roll(self, rows: np.ndarray, up: np.ndarray) -> np.ndarray:
         """Body roll γ [rad] of shapes ``rows`` held with world up ``up`` (head frame)."""
