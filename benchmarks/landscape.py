@@ -33,19 +33,23 @@ SCAN_PHASES = 64  # phases of one gait-phase scan
 GRID_SCAN_PHASES = 16  # phases per scan in the 12 × 16 (A, ξ) grid
 
 
-def _time(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
-    """Best and median wall time [s] of ``fn`` over ``repeats`` calls (after one warm-up)."""
+def _time(fn: Callable[[], object], repeats: int) -> tuple[float, float, float]:
+    """Best and median wall time and median CPU time [s] of ``fn`` over ``repeats`` calls."""
     fn()
-    times = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t)
-    return min(times), statistics.median(times)
+        wall.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+    return min(wall), statistics.median(wall), statistics.median(cpu)
 
 
-def _line(name: str, best: float, median: float, unit: float = 1e-3, label: str = "ms") -> None:
-    print(f"  {name:<52} best {best / unit:9.3f} {label}   median {median / unit:9.3f} {label}")
+def _line(name: str, best: float, median: float, cpu: float) -> None:
+    print(
+        f"  {name:<50} wall best {best * 1e3:8.3f} ms, median {median * 1e3:8.3f} ms; "
+        f"CPU {cpu * 1e3:8.3f} ms"
+    )
 
 
 def main() -> None:
@@ -101,14 +105,15 @@ def main() -> None:
             *_time(lambda m=model: gait_barriers(m, rolling(math.pi / 4), SCAN_PHASES), 5),
         )
         gaits = [Gait.two_wave(float(amp), float(xi)) for amp in GRID_AMPLITUDES for xi in GRID_XIS]
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         lows = [gait_barriers(model, g, GRID_SCAN_PHASES).min_barrier_J for g in gaits]
-        total = time.perf_counter() - t
+        total, cpu = time.perf_counter() - t, time.process_time() - c
+        n_shapes = len(gaits) * GRID_SCAN_PHASES
         print(
             f"  whole {len(GRID_AMPLITUDES)} × {len(GRID_XIS)} (A, ξ) grid of scans, "
-            f"{GRID_SCAN_PHASES} phases each: {total:.2f} s "
-            f"({total / (len(gaits) * GRID_SCAN_PHASES) * 1e3:.3f} ms per shape); "
-            f"min barrier over the grid {min(lows) * 1e3:.1f} mJ"
+            f"{GRID_SCAN_PHASES} phases each ({n_shapes} shapes): wall {total:.2f} s, CPU "
+            f"{cpu:.2f} s ({cpu / n_shapes * 1e3:.3f} ms CPU per shape); lowest barrier in the "
+            f"grid {min(lows) * 1e3:.1f} mJ"
         )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 

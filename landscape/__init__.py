@@ -3,7 +3,6 @@
 from landscape.barrier import (
     Barrier,
     GaitBarriers,
-    RestState,
     ShapeAnalysis,
     analyse,
     barrier_path,
@@ -22,6 +21,7 @@ from landscape.diagram import (
 from landscape.energy import Shapes, energy, height
 from landscape.hull import HullGraph, hull_graph
 from landscape.maps import EnergyMap, RollProfile, energy_map, roll_barrier, roll_profile
+from landscape.rest import RestState
 from landscape.rollout import Rollout, RolloutError, descend, rollout, rollouts
 from landscape.sphere import GridPass, grid_pass
 

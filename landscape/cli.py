@@ -48,9 +48,9 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--grid",
-        default="20000",
+        default="40000",
         metavar="N",
-        help="points of the sphere grid that checks the exact barrier (default 20000)",
+        help="points of the sphere grid that checks the exact barrier (default 40000)",
     )
     p.add_argument(
         "--out",

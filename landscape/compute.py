@@ -22,17 +22,17 @@ from landscape.barrier import (
     ShapeAnalysis,
     gait_analyses,
     gait_phases,
-    roll_pitch,
     straight,
 )
 from landscape.maps import EnergyMap, RollProfile, energy_map, roll_barrier, roll_grid, roll_profile
+from landscape.rest import roll_pitch
 from landscape.sphere import GridPass, grid_pass
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
 from reduced.model import RobotModel
 
 ROLLS = 360  # roll samples of every U(γ)
-GRID_POINTS = 20_000  # points of the sphere grid that checks the exact barrier
+GRID_POINTS = 40_000  # points of the sphere grid that checks the exact barrier
 
 
 @dataclass
@@ -88,7 +88,7 @@ class LandscapeReport:
             }
         if self.grid is not None:
             out_straight["grid_check"] = {
-                "points": GRID_POINTS,
+                "points": self.grid.n_points,
                 "barrier_J": self.grid.level_J - b.start.energy_J,
                 "resolution_J": self.grid.resolution_J,
             }

@@ -12,7 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from landscape.barrier import ShapeAnalysis, barrier_path, roll_pitch
+from landscape.barrier import ShapeAnalysis, barrier_path
+from landscape.rest import roll_pitch
 
 if TYPE_CHECKING:
     from landscape.compute import LandscapeReport

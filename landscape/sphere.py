@@ -56,12 +56,14 @@ class GridPass:
         saddle_up: Up direction of the grid saddle point (3,).
         path_up: Up directions of the grid path (N, 3) through the saddle.
         resolution_J: Largest energy difference along grid edges at the saddle point [J].
+        n_points: Number of grid points.
     """
 
     level_J: float  # noqa: N815
     saddle_up: np.ndarray
     path_up: np.ndarray
     resolution_J: float  # noqa: N815
+    n_points: int
 
 
 def grid_energy(vertices: np.ndarray, mass: float, up: np.ndarray) -> np.ndarray:
@@ -93,4 +95,4 @@ def grid_pass(
     top = int(path[np.argmax(energy[path])])
     around = edges[(edges[:, 0] == top) | (edges[:, 1] == top)]
     resolution = float(np.max(np.abs(energy[around[:, 0]] - energy[around[:, 1]])))
-    return GridPass(float(energy[top]), points[top], points[path], resolution)
+    return GridPass(float(energy[top]), points[top], points[path], resolution, n)

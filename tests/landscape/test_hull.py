@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from landscape.barrier import analyse, rest_states, straight
+from landscape.barrier import analyse, straight
 from landscape.energy import GRAVITY, Shapes
 from landscape.hull import hull_graph, support
+from landscape.rest import rest_states
 from reduced.gait import rolling
 from reduced.model import RobotModel
 from reduced.morphology import Morphology, ServoModule
