@@ -25,6 +25,7 @@ from reduced.roll import up_direction
 
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
 SWEEP_TOL = 1e-9  # [rad] slack when deciding which meridians an arc crosses
+REFINE_SAMPLES = 21  # rolls per refinement of the roll-only barrier's top
 
 
 @dataclass
@@ -158,28 +159,30 @@ def roll_barrier(
     start: tuple[float, float],
     target_roll: float,
     samples: int = 361,
-    refine: int = 41,
+    refine: int = 3,
 ) -> float:
     """The roll-only (1-D) barrier [J]: pitch relaxed, the cheaper way round in γ.
 
     The largest pitch-relaxed U(γ) from ``start`` = (γ, U) [rad, J] to ``target_roll`` [rad],
     over whichever of the two ways round is lower, minus the start's U. Each way is sampled at
-    ``samples`` rolls, then ``refine`` more within one sample of its highest one.
+    ``samples`` rolls, then ``refine`` times resampled within one sample of its highest one
+    (:data:`REFINE_SAMPLES` rolls each time).
     """
     g0, u0 = start
     forward = np.mod(target_roll - g0, 2.0 * math.pi)
     tops = []
     for span in (forward, forward - 2.0 * math.pi):
         rolls = g0 + span * np.linspace(0.0, 1.0, samples)
-        energy = roll_profile(graph, frame, mass, _wrap(rolls)).energy_J
-        i = int(np.argmax(energy))
-        step = abs(span) / (samples - 1)
-        lo, hi = (
-            max(rolls[i] - step, min(rolls[0], rolls[-1])),
-            min(rolls[i] + step, max(rolls[0], rolls[-1])),
-        )
-        fine = roll_profile(graph, frame, mass, _wrap(np.linspace(lo, hi, refine))).energy_J
-        tops.append(max(energy[i], fine.max()))
+        lo_end, hi_end = min(rolls[0], rolls[-1]), max(rolls[0], rolls[-1])
+        step, top = abs(span) / (samples - 1), -math.inf
+        for _ in range(refine + 1):
+            energy = roll_profile(graph, frame, mass, _wrap(rolls)).energy_J
+            i = int(np.argmax(energy))
+            top = max(top, float(energy[i]))
+            lo, hi = max(rolls[i] - step, lo_end), min(rolls[i] + step, hi_end)
+            rolls = np.linspace(lo, hi, REFINE_SAMPLES)
+            step = (hi - lo) / (REFINE_SAMPLES - 1)
+        tops.append(top)
     return float(min(tops) - u0)
 
 

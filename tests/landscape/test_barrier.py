@@ -18,7 +18,7 @@ from reduced.morphology import Morphology
 
 GRID_POINTS = 40_000
 ATOL_EXACT = 1e-12  # [J] the grid can never beat the exact minimax
-ROLL_SAMPLING_TOL = 1e-6  # [J] the roll-only barrier samples γ, so it may miss its top by this
+ROLL_SAMPLING_TOL = 1e-9  # [J] the roll-only barrier samples γ, so it may miss its top by this
 
 
 def _model(leg_cm: float) -> RobotModel:
