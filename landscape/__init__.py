@@ -22,7 +22,7 @@ from landscape.energy import Shapes, energy, height
 from landscape.hull import HullGraph, hull_graph
 from landscape.maps import EnergyMap, RollProfile, energy_map, roll_barrier, roll_profile
 from landscape.rest import RestState
-from landscape.rollout import Rollout, RolloutError, descend, rollout, rollouts
+from landscape.rollout import Rollout, RolloutError, descend, rollouts
 from landscape.sphere import GridPass, grid_pass
 
 __all__ = [
@@ -56,7 +56,6 @@ __all__ = [
     "predict_diagram",
     "roll_barrier",
     "roll_profile",
-    "rollout",
     "rollouts",
     "straight",
     "write_outputs",
