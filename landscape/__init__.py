@@ -20,7 +20,14 @@ from landscape.diagram import (
 )
 from landscape.energy import Shapes, energy, height
 from landscape.hull import HullGraph, hull_graph
-from landscape.maps import EnergyMap, RollProfile, energy_map, roll_barrier, roll_profile
+from landscape.maps import (
+    EnergyMap,
+    RollProfile,
+    energy_map,
+    roll_barrier,
+    roll_grid,
+    roll_profile,
+)
 from landscape.rest import RestState
 from landscape.rollout import Rollout, RolloutError, descend, rollouts
 from landscape.sphere import GridPass, grid_pass
@@ -55,6 +62,7 @@ __all__ = [
     "one_shot_minimal_amplitude",
     "predict_diagram",
     "roll_barrier",
+    "roll_grid",
     "roll_profile",
     "rollouts",
     "straight",
