@@ -34,15 +34,12 @@ def _rest_markers(ax: plt.Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
             continue  # standing on an end is far off the pitch-relaxed curve
         marker, colour = MARKERS[s.kind]
         y = s.pitch_rad if pitch_axis else s.energy_J * 1e3
-        ax.plot(
-            s.roll_rad,
-            y,
-            marker,
-            color=colour,
-            mec="k",
-            ms=8,
-            label=None if s.kind in seen else f"rest: {s.kind}",
-        )
+        rolls = [s.roll_rad]
+        if abs(abs(s.roll_rad) - math.pi) < 1e-6:
+            rolls.append(-s.roll_rad)  # γ = ±π is one orientation: draw it at both edges
+        for k, roll in enumerate(rolls):
+            label = None if s.kind in seen or k else f"rest: {s.kind}"
+            ax.plot(roll, y, marker, color=colour, mec="k", ms=8, label=label, clip_on=False)
         seen.add(s.kind)
 
 
@@ -55,7 +52,7 @@ def _title(report: LandscapeReport) -> str:
 def plot_straight(report: LandscapeReport, path: Path) -> None:
     """U(γ) of the straight body with pitch relaxed, its rest states and barrier."""
     prof, st = report.straight_profile, report.straight
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4.6))
     ax.plot(prof.gamma, prof.energy_J * 1e3, "k-", label="U(γ), pitch relaxed")
     _rest_markers(ax, st, pitch_axis=False)
     b = st.barrier
@@ -70,7 +67,7 @@ def plot_straight(report: LandscapeReport, path: Path) -> None:
     ax.set_ylabel("potential energy U [mJ]")
     ax.set_xticks(np.linspace(-math.pi, math.pi, 5), ["−π", "−π/2", "0", "π/2", "π"])
     ax.set_title(f"Straight body: U(γ) — {_title(report)}")
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=8, loc="upper center", ncol=3, bbox_to_anchor=(0.5, -0.2))
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
