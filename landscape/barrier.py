@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from landscape.energy import GRAVITY, Shapes
-from landscape.hull import HullGraph, hull_graph
+from landscape.hull import HullGraph, hull_graph, hull_graphs
 from landscape.rest import Frame, RestState, rest_states
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
@@ -191,14 +191,23 @@ class ShapeAnalysis:
     barrier: Barrier
 
 
+def _analysis(graph: HullGraph, frame: Frame, mass: float) -> ShapeAnalysis:
+    states = rest_states(graph, frame, mass)
+    return ShapeAnalysis(graph, frame, mass, states, shape_barrier(graph, states, mass))
+
+
 def analyse(shapes: Shapes, index: int = 0) -> ShapeAnalysis:
     """Analyse shape ``index`` of a batch of shapes."""
-    graph = hull_graph(shapes.points[index])
     frame = tuple(v[index] for v in shapes.frame)
-    states = rest_states(graph, frame, shapes.mass)
-    return ShapeAnalysis(
-        graph, frame, shapes.mass, states, shape_barrier(graph, states, shapes.mass)
-    )
+    return _analysis(hull_graph(shapes.points[index]), frame, shapes.mass)
+
+
+def analyse_all(shapes: Shapes) -> list[ShapeAnalysis]:
+    """Analyse every shape of a batch (the hull post-processing vectorised over all of them)."""
+    graphs = hull_graphs(shapes.points)
+    return [
+        _analysis(g, tuple(v[s] for v in shapes.frame), shapes.mass) for s, g in enumerate(graphs)
+    ]
 
 
 def straight(model: RobotModel) -> ShapeAnalysis:
@@ -256,5 +265,4 @@ def gait_barriers(model: RobotModel, gait: Gait, phases: int = 64) -> GaitBarrie
 
 def gait_analyses(model: RobotModel, gait: Gait, phase: np.ndarray) -> list[ShapeAnalysis]:
     """Analyses of the gait's shapes at phases ωt [rad]."""
-    shapes = Shapes.from_angles(model, gait.angles_at_phase(phase, model.roles))
-    return [analyse(shapes, s) for s in range(len(shapes))]
+    return analyse_all(Shapes.from_angles(model, gait.angles_at_phase(phase, model.roles)))

@@ -75,17 +75,19 @@ class HullGraph:
         return len(self.heights)
 
 
-def _merge_faces(eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Face label of each triangle (0 … F − 1) and one representative triangle per face.
+def _merge_faces(eq: np.ndarray, shape: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Face label of each triangle and one representative triangle per face, for many shapes.
 
     The faces of a convex polytope lie in distinct planes, so triangles are grouped by their
-    plane alone: sorted by a generic scalar key of the plane equation, consecutive triangles
-    whose equations agree within the tolerances belong to one face.
+    plane alone: sorted by shape, then by a generic scalar key of the plane equation,
+    consecutive triangles of one shape whose equations agree within the tolerances belong to
+    one face. Labels run 0 … F − 1 over all shapes, shape by shape.
     """
-    order = np.argsort(eq @ _KEY)
+    order = np.lexsort((eq @ _KEY, shape))
     srt = eq[order]
     diff = np.abs(srt[1:] - srt[:-1])
     new = (diff[:, :3].max(axis=1) >= NORMAL_TOL) | (diff[:, 3] >= OFFSET_TOL)
+    new |= shape[order][1:] != shape[order][:-1]
     starts = np.concatenate([[True], new])
     label = np.empty(len(eq), dtype=int)
     label[order] = np.cumsum(starts) - 1
@@ -94,6 +96,13 @@ def _merge_faces(eq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _rowdot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.einsum("ij,ij->i", u, v)
+
+
+def _hulls(q: np.ndarray) -> list[ConvexHull]:
+    try:
+        return [ConvexHull(qs) for qs in q]
+    except QhullError as err:
+        raise InvalidValue("shape", f"{q.shape[1]} points", "they span no volume") from err
 
 
 def hull_graph(points: np.ndarray) -> HullGraph:
@@ -105,13 +114,27 @@ def hull_graph(points: np.ndarray) -> HullGraph:
     Raises:
         InvalidValue: the points span no volume (Qhull cannot build a 3-D hull).
     """
+    return hull_graphs(np.asarray(points, dtype=float)[None])[0]
+
+
+def hull_graphs(points: np.ndarray) -> list[HullGraph]:
+    """The face graphs of S shapes, points (S, P, 3) [m]; one Qhull call per shape, the rest
+    vectorised over all shapes at once.
+
+    Raises:
+        InvalidValue: the points of a shape span no volume.
+    """
     q = -np.asarray(points, dtype=float)
-    try:
-        hull = ConvexHull(q)
-    except QhullError as err:
-        raise InvalidValue("shape", f"{len(q)} points", "they span no volume") from err
-    eq, simp, nb = hull.equations, hull.simplices, hull.neighbors
-    label, rep = _merge_faces(eq)
+    n_shapes, n_points = q.shape[:2]
+    hulls = _hulls(q)
+    n_tri = np.array([len(h.simplices) for h in hulls])
+    first_tri = np.concatenate([[0], np.cumsum(n_tri)[:-1]])
+    eq = np.concatenate([h.equations for h in hulls])
+    shape = np.repeat(np.arange(n_shapes), n_tri)
+    simp = np.concatenate([h.simplices for h in hulls]) + (shape * n_points)[:, None]
+    nb = np.concatenate([h.neighbors for h in hulls]) + first_tri[shape][:, None]
+    flat = q.reshape(-1, 3)
+    label, rep = _merge_faces(eq, shape)
     n_faces = len(rep)
     normals, heights = eq[rep, :3], -eq[rep, 3]
 
@@ -121,10 +144,10 @@ def hull_graph(points: np.ndarray) -> HullGraph:
     border = label[t] != label[other]
     t, other = t[border], other[border]
     k = np.tile(np.arange(3), len(simp))[border]
-    a = q[simp[t, (k + 1) % 3]]
-    e = q[simp[t, (k + 2) % 3]] - a
+    a = flat[simp[t, (k + 1) % 3]]
+    e = flat[simp[t, (k + 2) % 3]] - a
     e /= np.sqrt(_rowdot(e, e))[:, None]
-    ca = q[simp[t, k]] - a
+    ca = flat[simp[t, k]] - a
 
     # rest states: the CoM projection h_F n_F strictly inside every border edge of its face
     face = label[t]
@@ -150,7 +173,26 @@ def hull_graph(points: np.ndarray) -> HullGraph:
     higher = np.where((h_a >= h_b)[:, None], n_a, n_b)
     edge_height = np.where(over, f_norm, np.maximum(h_a, h_b))
     edge_top = np.where(over[:, None], f / f_norm[:, None], higher)
-    return HullGraph(normals, heights, rest, pair, edge_height, edge_top, a, q[hull.vertices])
+
+    # split per shape: faces are numbered shape by shape, so are the sorted face pairs
+    face_cut = np.searchsorted(shape[rep], np.arange(n_shapes + 1))
+    edge_cut = np.searchsorted(pair[:, 0], face_cut)
+    graphs = []
+    for s, hull in enumerate(hulls):
+        fs, es = slice(face_cut[s], face_cut[s + 1]), slice(edge_cut[s], edge_cut[s + 1])
+        graphs.append(
+            HullGraph(
+                normals[fs],
+                heights[fs],
+                rest[fs],
+                pair[es] - face_cut[s],
+                edge_height[es],
+                edge_top[es],
+                a[es],
+                q[s][hull.vertices],
+            )
+        )
+    return graphs
 
 
 def support(vertices: np.ndarray, up: np.ndarray) -> np.ndarray:

@@ -9,7 +9,7 @@ import pytest
 
 from landscape.barrier import analyse, straight
 from landscape.energy import GRAVITY, Shapes
-from landscape.hull import hull_graph, support
+from landscape.hull import hull_graph, hull_graphs, support
 from landscape.rest import rest_states
 from reduced.gait import rolling
 from reduced.model import RobotModel
@@ -160,3 +160,12 @@ def test_rest_states_need_the_face_graph_frame() -> None:
     energies = [s.energy_J for s in states]
     assert energies == sorted(energies)
     np.testing.assert_allclose(energies, np.sort(graph.heights[graph.rest]) * shapes.mass * GRAVITY)
+
+
+def test_batched_hull_graphs_equal_one_by_one() -> None:
+    """hull_graphs over a batch gives, shape by shape, the graphs of separate calls."""
+    shapes = _gait_shapes(11.0, math.pi / 4, np.linspace(0.0, 6.0, 7))
+    for s, graph in enumerate(hull_graphs(shapes.points)):
+        single = hull_graph(shapes.points[s])
+        for name in ("normals", "heights", "rest", "edges", "edge_height", "edge_top"):
+            np.testing.assert_array_equal(getattr(graph, name), getattr(single, name))
