@@ -5,6 +5,7 @@ from landscape.barrier import (
     GaitBarriers,
     ShapeAnalysis,
     analyse,
+    analyse_all,
     barrier_path,
     gait_barriers,
     straight,
@@ -19,7 +20,7 @@ from landscape.diagram import (
     predict_diagram,
 )
 from landscape.energy import Shapes, energy, height
-from landscape.hull import HullGraph, hull_graph
+from landscape.hull import HullGraph, hull_graph, hull_graphs
 from landscape.maps import (
     EnergyMap,
     RollProfile,
@@ -48,6 +49,7 @@ __all__ = [
     "ShapeAnalysis",
     "Shapes",
     "analyse",
+    "analyse_all",
     "barrier_path",
     "compute",
     "descend",
@@ -58,6 +60,7 @@ __all__ = [
     "grid_pass",
     "height",
     "hull_graph",
+    "hull_graphs",
     "minimal_righting_amplitude",
     "one_shot_minimal_amplitude",
     "predict_diagram",
