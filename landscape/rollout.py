@@ -13,8 +13,9 @@ edge, until the next point touches down.
 
 **Descent (exact, event-driven).** The steepest-descent direction is −g, g the minimum-norm
 point of the convex hull of the active points' components across d (the CoM's foot is the
-origin); h is piecewise a sum of sinusoids along great circles, so each arc is taken to the
-exact angle at which the next point touches down,
+origin). Along the great circle d cos s + e sin s every d·p_j is a sinusoid in s and the
+direction stays the steepest one until a new point touches down, so each arc is taken to that
+exact angle,
 
 .. math:: s_j = \operatorname{atan2}\big(h - d\cdot p_j,\ e\cdot p_j + |g|\big),
           \qquad d \leftarrow d\cos s + e \sin s, \quad e = -g/|g|,
@@ -23,9 +24,11 @@ and the descent stops where the foot lies inside the active points' hull (a face
 a strict local minimum of h). No step size, no tolerance on the energy: only ties within
 :data:`ACTIVE_TOL` count as contacts. Per time step the contact triangle is first kept if it
 is still a hull face holding the foot (one pass over the points); otherwise the descent starts
-from the previous d. Points inside their own link's hull can never touch down and are dropped.
-Replicas advance independently (one arc per tipping replica per pass), so the batch is not
-held up by the replica with the longest tipping sequence.
+from that triangle's normal in the new shape (the contact held until some instant of the
+step; the start is that instant's nearest sample). Points inside their own link's hull can
+never touch down and are dropped. Replicas advance independently (one arc per tipping
+replica per pass), so the batch is not held up by the replica with the longest tipping
+sequence.
 
 **Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset). One cycle of shapes
 at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves every cycle and replica; a replica starts
@@ -34,8 +37,12 @@ at φ0 + 2π·cycles, so its shapes lie exactly on the gait path (only the first
 steps are shorter). Start: the gait's initial shape, up = the inverted orientation γ = π of
 that shape's roll frame tilted by the perturbation's roll and pitch offsets, descended to rest.
 
-**Step.** Rolls counted at M = 24, 48, 96, 192 agree on the grid cells tested
-(tests/landscape/test_rollout.py checks M against 2M); :data:`STEPS_PER_CYCLE` = 96 is kept.
+**Step.** Whole predicted diagram (legs 0 and 11 cm, 12 × 16 cells, 5 replicas) at M and 2M:
+M = 48 → 96 changes 30 of 1920 replicas, 96 → 192 changes 20 (two limbless cells near the
+edge of the rolling region change P_sr; two legged cells with more than two rolls per cycle
+keep P_sr = 1), 192 → 384 changes 5 (one cell: limbless, A = 11π/24, ξ = 1.5, P_sr 1 → 0).
+:data:`STEPS_PER_CYCLE` = 192 is kept (1.9° of gait phase per step); the tests check M against
+2M on cells away from those edges.
 
 **Roll.** γ(t) is :func:`reduced.roll.roll_angles` of the link rotations turned into the world
 by :func:`reduced.roll.rotation_from_up`, unwrapped, and counted by
@@ -56,7 +63,7 @@ from reduced.model import RobotModel
 from reduced.protocol import CYCLES, Perturbation, RollCount, count_rolls
 from reduced.roll import roll_angles, roll_frame, rotation_from_up, unwrap_roll, up_direction
 
-STEPS_PER_CYCLE = 96  # shapes per gait cycle (see the module docstring)
+STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 ACTIVE_TOL = 1e-10  # [m] points this close to the lowest are in contact
 GRAD_TOL = 1e-12  # [m] a minimum-norm subgradient this short is zero (the foot is on the face)
 MAX_EVENTS = 10_000  # touch-down events one descent may take before it is called stuck

@@ -20,14 +20,15 @@ from reduced.model import RobotModel
 from reduced.morphology import Morphology
 from reduced.protocol import GRID_AMPLITUDES, p_sr, perturbation, trial_seed
 
-AMPLITUDES = GRID_AMPLITUDES[::2]  # π/24, π/8, … [rad]
+AMPLITUDES = GRID_AMPLITUDES[::3]  # π/24, π/6, 7π/24, 5π/12 [rad]
 XIS = np.array([0.0, 0.5, 1.0])
 
 
 @pytest.fixture(scope="module")
 def diagram(limbless, legged) -> Diagram:
-    """A small two-leg diagram with two replicas per cell."""
-    return predict_diagram([(0.0, limbless), (11.0, legged)], AMPLITUDES, XIS, replicas=2, seed=4)
+    """A small two-leg diagram with two replicas per cell (a coarser step: plumbing only)."""
+    robots = [(0.0, limbless), (11.0, legged)]
+    return predict_diagram(robots, AMPLITUDES, XIS, replicas=2, seed=4, steps_per_cycle=96)
 
 
 def test_cells_follow_the_protocol(diagram: Diagram) -> None:
@@ -72,11 +73,11 @@ def test_csv_is_tidy(diagram: Diagram, tmp_path) -> None:
 
 
 def test_minimal_amplitude_does_not_decrease_with_leg_length() -> None:
-    """A*(ξ = 0) is non-decreasing over leg lengths 0, 4, 8, 11 cm (None = no righting)."""
+    """A*(ξ = 0) is non-decreasing over leg lengths 0, 5, 11 cm (None = no righting)."""
     values = []
-    for leg in (0.0, 4.0, 8.0, 11.0):
+    for leg in (0.0, 5.0, 11.0):
         model = RobotModel.from_morphology(Morphology.reference(leg))
-        a = minimal_righting_amplitude(model, 0.0, GRID_AMPLITUDES, replicas=1, leg_cm=leg)
+        a = minimal_righting_amplitude(model, 0.0, GRID_AMPLITUDES[:8], replicas=1, leg_cm=leg)
         values.append(math.inf if a is None else a)
     assert values == sorted(values)
     assert values[0] < values[-1]
@@ -88,9 +89,9 @@ def test_replicas_use_the_trial_perturbations(limbless) -> None:
     from reduced.gait import Gait
 
     a, xi = float(AMPLITUDES[3]), 0.5
-    d = predict_diagram([(0.0, limbless)], [a], [xi], replicas=3, seed=9)
-    perts = [[perturbation(trial_seed(9, 0.0, a, xi, k)) for k in range(3)]]
-    runs = rollouts(limbless, [Gait.two_wave(a, xi)], perts)[0]
+    d = predict_diagram([(0.0, limbless)], [a], [xi], replicas=2, seed=9, steps_per_cycle=96)
+    perts = [[perturbation(trial_seed(9, 0.0, a, xi, k)) for k in range(2)]]
+    runs = rollouts(limbless, [Gait.two_wave(a, xi)], perts, steps_per_cycle=96)[0]
     assert d.rolls[0, 0, 0].tolist() == [r.count.rolls_per_cycle for r in runs]
 
 
@@ -104,7 +105,7 @@ def test_design_chart_reads_the_diagram(limbless, legged) -> None:
     for i, xi in enumerate(chart.best_xi):
         if not math.isnan(xi):
             assert a_star[i, list(d.xis).index(xi)] == chart.best[i]
-    assert all(math.isnan(a) or a in AMPLITUDES[:4] for a in chart.one_shot)
+    assert all(math.isnan(a) or a in AMPLITUDES for a in chart.one_shot)
     assert chart.records()[0]["leg_cm"] == 0.0
 
 

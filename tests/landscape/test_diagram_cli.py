@@ -13,7 +13,7 @@ import pytest
 from landscape.cli import main
 from landscape.diagram import CSV_HEADER
 
-SMALL = ["--amplitudes", "pi/24,pi/4", "--xis", "0,1", "--replicas", "1"]
+SMALL = ["--amplitudes", "pi/24,pi/4", "--xis", "0,1", "--replicas", "1", "--steps-per-cycle", "48"]
 
 
 def test_diagram_writes_csv_heatmaps_and_json(tmp_path, capsys) -> None:
@@ -80,7 +80,8 @@ def test_leg_sweep_writes_the_design_chart(tmp_path, capsys) -> None:
 
 def test_subprocess_json(tmp_path) -> None:
     """``python -m landscape diagram --json`` as a real process prints one JSON object."""
-    argv = [sys.executable, "-m", "landscape", "diagram", "--leg", "0", *SMALL]
+    argv = [sys.executable, "-m", "landscape", "diagram", "--leg", "0", "--amplitudes", "pi/24"]
+    argv += ["--xis", "1", "--replicas", "1", "--steps-per-cycle", "48"]
     proc = subprocess.run(
         [*argv, "--out", str(tmp_path), "--json"], capture_output=True, text=True, timeout=300
     )

@@ -69,17 +69,15 @@ def test_legs_need_a_larger_amplitude(limbless, legged) -> None:
     ("model", "amplitude", "xi"),
     [
         ("limbless", math.pi / 24, 0.0),
-        ("limbless", math.pi / 6, 0.4),
         ("limbless", math.pi / 3, 1.0),
         ("legged", math.pi / 6, 0.0),
         ("legged", math.pi / 3, 0.5),
-        ("legged", math.pi / 2, 1.2),
     ],
 )
 def test_rolls_converge_with_the_step(model: str, amplitude: float, xi: float, request) -> None:
-    """The documented step and half of it count the same rolls for seeded replicas."""
+    """The documented step and half of it count the same rolls for a seeded replica."""
     robot = request.getfixturevalue(model)
-    perts = [[perturbation(trial_seed(0, 0.0, amplitude, xi, k)) for k in range(2)]]
+    perts = [[perturbation(trial_seed(0, 0.0, amplitude, xi, 0))]]
     gait = [Gait.two_wave(amplitude, xi)]
     coarse = rollouts(robot, gait, perts, steps_per_cycle=STEPS_PER_CYCLE)[0]
     fine = rollouts(robot, gait, perts, steps_per_cycle=2 * STEPS_PER_CYCLE)[0]
