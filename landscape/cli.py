@@ -304,6 +304,7 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     except OSError as err:
         raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
     result = {
+        "robot": "reference" if args.robot is None else str(args.robot),
         "legs_cm": diagram.legs_cm.tolist(),
         "amplitudes_rad": diagram.amplitudes.tolist(),
         "xis": diagram.xis.tolist(),
@@ -332,6 +333,8 @@ def _angle_text(value: float | None) -> str:
 
 def _print_diagram(result: dict, elapsed: float) -> None:
     legs = [f"{leg:g}" for leg in result["legs_cm"]]
+    if result["robot"].lower().endswith(".urdf"):
+        print(f"robot {result['robot']}: its own legs, labelled leg 0 cm in the outputs")
     print(
         f"predicted diagram: legs {', '.join(legs)} cm; {len(result['amplitudes_rad'])} "
         f"amplitudes × {len(result['xis'])} ξ; {result['replicas']} replicas × "
