@@ -1,1 +1,23 @@
-"""optimize package."""
+"""optimize: CasADi kinematics, righting as an NLP, gait families and the optimal-gait search."""
+
+from optimize.families import FAMILIES, Family, FamilyGait
+from optimize.rest import Branch, RestCalculus, track
+from optimize.righting import Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.search import Optimum, Searcher
+from optimize.symbolic import SymbolicRobot
+
+__all__ = [
+    "FAMILIES",
+    "Branch",
+    "Family",
+    "FamilyGait",
+    "Limits",
+    "NlpSolution",
+    "Optimum",
+    "RestCalculus",
+    "Searcher",
+    "SolverFailure",
+    "SymbolicRobot",
+    "solve_righting",
+    "track",
+]

@@ -18,7 +18,9 @@ The smooth CoM height is the log-sum-exp support function with sharpness β [1/m
 .. math:: h_\beta(u) = \frac1\beta \log \sum_i e^{\beta\,(-u)\cdot(p_i - c)},
           \qquad h(u) \le h_\beta(u) \le h(u) + \frac{\log n}{\beta}
 
-(n bounding points). Its softmax weights :math:`w_i = \partial h_\beta/\partial(\beta\,d\cdot
+over the n *contact points*: the bounding points that are vertices of their own link's hull
+(:func:`landscape.rollout.extreme_points`; the others never touch the ground, so h is
+unchanged). Its softmax weights :math:`w_i = \partial h_\beta/\partial(\beta\,d\cdot
 p_i)` are used as the ground reaction's distribution over the points (see
 :attr:`SymbolicRobot.supported_torques`).
 """
@@ -28,6 +30,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from landscape.rollout import extreme_points
 from reduced.model import RobotModel
 
 GRAVITY = 9.81  # [m/s^2]
@@ -51,6 +54,8 @@ class SymbolicRobot:
         placements: ``q -> (R (3, 3K), p (3, K))``: link rotations side by side and origins [m].
         com: ``q -> c (3,)``: centre of mass [m].
         points: ``q -> P (n_points, 3)``: bounding points [m] (rows match ``point_link``).
+        contact_index: Rows of ``points`` that can touch the ground (hull vertices per link).
+        contacts: ``q -> P_c - c (n_contacts, 3)``: those points relative to the CoM [m].
         frame: ``q -> (x_B, y_B, z_B)``: the roll frame of :func:`reduced.roll.roll_frame`.
         up: ``(q, γ, θ) -> u (3,)``: world up for roll γ and pitch θ [rad] in that frame.
         height: ``(q, u, β) -> h_β``: smooth CoM height [m] above the ground (log-sum-exp).
@@ -87,26 +92,43 @@ class SymbolicRobot:
         up = ca.cos(theta) * (ca.cos(gamma) * z_b + ca.sin(gamma) * y_b) + ca.sin(theta) * x_b
         self.up = ca.Function("up", [q, gamma, theta], [up])
 
+        self.contact_index = extreme_points(model)
+        contacts = [pts[i] - com for i in self.contact_index]
+        self.contacts = ca.Function("contacts", [q], [ca.horzcat(*contacts).T])
         u, beta = ca.SX.sym("u", 3), ca.SX.sym("beta")
-        depth = -(P - ca.repmat(com.T, P.shape[0], 1)) @ u  # (n_points,) heights above CoM's foot
+        depth = -(ca.horzcat(*contacts).T @ u)  # (n_contacts,) depths below the CoM along −u
         h_beta = ca.logsumexp(beta * depth) / beta
         weights = ca.exp(beta * depth - ca.logsumexp(beta * depth))
         self.height = ca.Function("height", [q, u, beta], [h_beta])
 
         _, _, axes = model.joint_frames
-        hanging, supported = [], []
-        for j in range(n):
+        # Per link: mass moment m_k c_k, and the reaction's weight W_k and moment Σ w_i p_i;
+        # suffix sums over links give each joint's distal totals in O(links + points).
+        K = model.n_links
+        owner = idx[self.contact_index]
+        link_w = [sum((weights[c] for c in np.flatnonzero(owner == k)), ca.SX(0)) for k in range(K)]
+        link_wp = [
+            sum(
+                (weights[c] * pts[self.contact_index[c]] for c in np.flatnonzero(owner == k)),
+                ca.SX.zeros(3),
+            )
+            for k in range(K)
+        ]
+        m_tail, mc_tail, w_tail, wp_tail = 0.0, ca.SX.zeros(3), ca.SX(0), ca.SX.zeros(3)
+        hanging, supported = [None] * n, [None] * n
+        for j in reversed(range(n)):
+            k = j + 1
+            m_tail, mc_tail = m_tail + masses[k], mc_tail + masses[k] * centres[k]
+            w_tail, wp_tail = w_tail + link_w[k], wp_tail + link_wp[k]
             o_j, a_j = p[j + 1], R[j + 1] @ axes[j]
-            moment = sum(masses[k] * (centres[k] - o_j) for k in range(j + 1, model.n_links))
-            distal = [i for i in range(len(idx)) if idx[i] > j]
-            reaction = sum(weights[i] * (pts[i] - o_j) for i in distal) if distal else 0.0
-            hanging.append(GRAVITY * ca.dot(a_j, ca.cross(moment, u)))
-            supported.append(GRAVITY * ca.dot(a_j, ca.cross(moment - total * reaction, u)))
+            moment = mc_tail - m_tail * o_j
+            reaction = wp_tail - w_tail * o_j
+            hanging[j] = GRAVITY * ca.dot(a_j, ca.cross(moment, u))
+            supported[j] = GRAVITY * ca.dot(a_j, ca.cross(moment - total * reaction, u))
         self.gravity_torques = ca.Function("gravity_torques", [q, u], [ca.vertcat(*hanging)])
         self.supported_torques = ca.Function(
             "supported_torques", [q, u, beta], [ca.vertcat(*supported)]
         )
-        self.n_points = len(idx)
 
     def _placements(self, q: ca.SX) -> tuple[list[ca.SX], list[ca.SX]]:
         """Link rotations and origins [m] in the head frame, head to tail."""
@@ -118,5 +140,5 @@ class SymbolicRobot:
         return R, p
 
     def smoothing_bound(self, beta: float) -> float:
-        """Largest overestimate log(n)/β [m] of the CoM height by h_β (n bounding points)."""
-        return float(np.log(self.n_points) / beta)
+        """Largest overestimate log(n)/β [m] of the CoM height by h_β (n contact points)."""
+        return float(np.log(len(self.contact_index)) / beta)

@@ -125,7 +125,8 @@ def test_supported_torques_equal_virtual_work(robot: SymbolicRobot, seed: int) -
     m = robot.model
     q = _q(robot, seed)
     _, u = _up(seed + 40)
-    pts0 = m.body_points(q) - m.com(q)
+    contact = robot.contact_index
+    pts0 = m.body_points(q)[contact] - m.com(q)
     depth = -(pts0 @ u)
     w = np.exp(BETA * (depth - depth.max()))
     w /= w.sum()
@@ -136,7 +137,7 @@ def test_supported_torques_equal_virtual_work(robot: SymbolicRobot, seed: int) -
         R, p = m.link_placements(qq)
         centres = np.einsum("kij,kj->ki", R, levers) + p
         potential = 9.81 * masses @ (centres @ u)
-        return potential - m.total_mass * 9.81 * w @ (m.body_points(qq) @ u)
+        return potential - m.total_mass * 9.81 * w @ (m.body_points(qq)[contact] @ u)
 
     fd = np.array(
         [(work(q + FD_STEP * e) - work(q - FD_STEP * e)) / (2 * FD_STEP) for e in np.eye(len(q))]

@@ -1,0 +1,5 @@
+"""``python -m optimize``: the ``optimal-gait`` command."""
+
+from optimize.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,195 @@
+"""``optimal-gait``: the smallest righting gait of a family, as a schedule a robot can play."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from optimize.families import FAMILIES
+from optimize.righting import SolverFailure
+from optimize.schedule import (
+    optimum_record,
+    plot_barrier,
+    plot_joint_angles,
+    write_gait_json,
+    write_schedule,
+)
+from optimize.search import TORQUE_FRACTION, Optimum, Searcher
+from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
+from reduced.errors import InvalidValue
+from reduced.gait import DEFAULT_PERIOD
+from reduced.model import RobotModel
+from reduced.protocol import GRID_XIS, TRIALS, p_sr, perturbation, trial_seed
+from reduced.units import parse_float
+
+
+def _fraction(text: str) -> float | None:
+    if text.strip().lower() in ("none", "0"):
+        return None
+    value = parse_float(text, "--torque-fraction")
+    if not 0 < value <= 1:
+        raise InvalidValue("--torque-fraction", text, "must be in (0, 1] or 'none'")
+    return value
+
+
+def _positive(text: str, name: str) -> float:
+    value = parse_float(text, name)
+    if value <= 0:
+        raise InvalidValue(name, text, "must be > 0")
+    return value
+
+
+def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None) -> Optimum:
+    searcher = Searcher(model, fraction, args.period)
+    try:
+        if args.xi is not None:
+            base = searcher.two_wave(args.xi)
+        else:
+            base, _ = searcher.best_two_wave(GRID_XIS)
+        if args.family == "two-wave":
+            return base
+        return searcher.free_form(args.family, base)
+    except SolverFailure as err:
+        hint = ""
+        if fraction is not None:
+            hint = f" under the torque limit {fraction:g} × stall (try a larger --torque-fraction)"
+        raise SolverFailure(err.status, f"the {args.family} family{hint}") from err
+
+
+def _validate(model: RobotModel, opt: Optimum, leg_cm: float, seed: int) -> dict[str, Any]:
+    """PyBullet trials of the optimum (validation/), protocol seeds, as plain data."""
+    try:
+        from validation.sim import Simulator
+    except ImportError as err:
+        raise UsageError(f"--validate needs the validation package ({err})") from err
+    xi = float(optimum_record(opt, model)["xi"])
+    rolls = []
+    with Simulator(model) as sim:
+        for k in range(TRIALS):
+            s = trial_seed(seed, leg_cm, opt.peak_rad, xi, k)
+            trial = sim.trial(opt.gait, perturbation(s))
+            rolls.append(math.nan if trial.count is None else trial.count.rolls_per_cycle)
+    valid = [r for r in rolls if math.isfinite(r)]
+    return {"trials": TRIALS, "rolls_per_cycle": rolls, "P_sr": p_sr(valid) if valid else None}
+
+
+def _print(record: dict[str, Any], out: Path) -> None:
+    deg = math.degrees
+    print(f"family          {record['family']}   ξ = {record['xi']:.3f}")
+    print(
+        f"A* (peak)       {record['A_star_rad']:.4f} rad = {deg(record['A_star_rad']):.2f}°"
+        f"   (NLP {record['nlp_A_rad']:.4f} rad, {record['refine_steps']} rollout steps up)"
+    )
+    for name, value in record["parameters"].items():
+        if isinstance(value, list):
+            unit = "rad" if name.endswith("_rad") else ""
+            print(f"  {name:<22} " + " ".join(f"{v:7.3f}" for v in value) + f" {unit}")
+        elif name != "xi":
+            print(f"  {name:<22} {value:.4f} rad = {deg(value):.2f}°")
+    rp = record["righting_phase_rad"]
+    print(
+        f"fold (NLP)      ωt = {record['nlp_fold_phase_rad']:.3f} rad; rollout upright at ωt = "
+        + ("never" if rp is None else f"{rp:.3f} rad")
+    )
+    limit = record["torque_limit_Nm"]
+    print(
+        f"peak torque     {record['torque_peak_Nm']:.3f} N·m (supported, along the rollout) vs "
+        + ("no limit" if limit is None else f"limit {limit:.3f} N·m")
+    )
+    print(f"peak speed      {record['peak_speed_rad_s']:.3f} rad/s at T = {record['period_s']:g} s")
+    verdict = "rights" if record["rights_in_rollout"] else "does NOT right"
+    print(f"rollout         {verdict} ({record['rolls_per_cycle']:.2f} rolls per cycle)")
+    if "validation" in record:
+        v = record["validation"]
+        print(f"PyBullet        P_sr = {v['P_sr']}, rolls per cycle {v['rolls_per_cycle']}")
+    print(f"written         {out / 'gait.json'}, {out / 'schedule.csv'}, plots in {out}")
+
+
+def _cmd(args: argparse.Namespace) -> int:
+    fraction = _fraction(args.torque_fraction)
+    args.period = _positive(args.period, "--period")
+    rate = _positive(args.rate, "--rate")
+    if args.xi is not None:
+        args.xi = parse_float(args.xi, "--xi")
+    model = robot_from_args(args)
+    opt = _search(args, model, fraction)
+    record = optimum_record(opt, model)
+    if args.validate:
+        leg_cm = 0.0 if model.morphology is None else 100 * model.morphology.legs.length
+        record["validation"] = _validate(model, opt, leg_cm, args.seed)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        write_gait_json(record, out / "gait.json")
+        record["schedule_rows"] = write_schedule(opt, model, out / "schedule.csv", rate, 1)
+        plot_joint_angles(opt, model, out / "joint_angles.png")
+        plot_barrier(opt, model, out / "barrier.png")
+    except OSError as err:
+        raise UsageError(f"cannot write to {out}: {err.strerror}") from err
+    if args.json:
+        print(json.dumps(record))
+    else:
+        _print(record, out)
+    sys.stdout.flush()
+    return 0
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The ``optimal-gait`` argument parser."""
+    parser = OneLineParser(
+        prog="optimal-gait",
+        description="Minimal-amplitude righting gait by CasADi/IPOPT, confirmed by the exact "
+        "quasi-static rollout. Angles in [rad] (and [deg] where said), torques [N·m], --leg in cm.",
+    )
+    robot_arguments(parser)
+    parser.add_argument(
+        "--family",
+        choices=FAMILIES,
+        default="two-wave",
+        help="gait family (default two-wave: A_lat = A_vert = A)",
+    )
+    parser.add_argument(
+        "--xi",
+        default=None,
+        metavar="X",
+        help="spatial frequency ξ (default: the best of the grid 0…1.5)",
+    )
+    parser.add_argument(
+        "--torque-fraction",
+        default=str(TORQUE_FRACTION),
+        metavar="F",
+        help="torque limit as a fraction of stall, or 'none' (default 0.2)",
+    )
+    parser.add_argument(
+        "--period",
+        default=str(DEFAULT_PERIOD),
+        metavar="S",
+        help=f"gait period T in seconds (default {DEFAULT_PERIOD:g})",
+    )
+    parser.add_argument(
+        "--rate", default="50", metavar="HZ", help="schedule.csv sample rate in Hz (default 50)"
+    )
+    parser.add_argument(
+        "--out",
+        default="optimal-gait",
+        metavar="DIR",
+        help="output directory for gait.json, schedule.csv and plots",
+    )
+    parser.add_argument("--json", action="store_true", help="print the optimum as one JSON object")
+    parser.add_argument(
+        "--validate",
+        action="store_true",
+        help="also run PyBullet trials of the optimum (validation package)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the --validate trials")
+    parser.set_defaults(func=_cmd)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``optimal-gait`` console script."""
+    return run_main(get_argument_parser(), argv)

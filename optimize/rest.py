@@ -1,0 +1,215 @@
+r"""Rest states on the smooth landscape, and branches of them tracked along a gait.
+
+For a frozen shape q, a rest orientation is a local minimum over the sphere of the smooth CoM
+height :math:`f(z) = h_\beta(u(z))`, z = (γ, θ) roll and pitch [rad] in the roll frame of the
+shape (see :mod:`optimize.symbolic`). At a rest state :math:`\nabla_z f = 0` and the 2 × 2
+Hessian H is positive definite; the rest state disappears in a **fold** (saddle-node) where
+:math:`\det H = 0`. A *branch* is a rest state followed continuously while the gait phase φ
+advances; it ends at its first fold, where the quasi-static body falls.
+
+:func:`track` follows branches for many gaits at once with damped Newton steps (the cheap
+tracker that gives the NLP its starting points); :class:`RestCalculus` holds the CasADi
+functions both use.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from landscape.energy import Shapes
+from optimize.symbolic import SymbolicRobot
+from reduced.model import RobotModel
+
+BETA = 1000.0  # [1/m] log-sum-exp sharpness: overestimate ≤ log(n)/β ≈ 5 mm for 224 points
+JUMP = 0.25  # [rad] a Newton step larger than this between phase samples is a fold
+NEWTON_STEPS = 12
+STEP_MAX = 0.08  # [rad] Newton step clamp
+BACKTRACKS = 8  # step halvings of the line search
+GRAD_TOL = 1e-8  # [m/rad] stationarity accepted by the tracker
+
+
+class RestCalculus:
+    r"""CasADi functions of (q, z) for one robot: f, ∇f, H, det H, tr H and the torques.
+
+    Attributes:
+        robot: The symbolic robot.
+        beta: Sharpness β [1/m].
+        local: ``(q, z) -> (f [m], ∇f (2,), H (2, 2))``, in closed form from the softmax
+            weights w: :math:`\nabla_u h_\beta = -\bar p`,
+            :math:`\nabla^2_u h_\beta = \beta(\sum_i w_i p_i p_i^\top - \bar p\bar p^\top)`,
+            :math:`\bar p = \sum_i w_i p_i`, chained through u(z).
+        conditions: ``(q, z) -> (∇f (2,), det H, tr H)`` (the NLP's rest-state constraints).
+        torques: ``(q, z) -> τ (n,)`` [N·m]: supported gravity torques at that rest state.
+    """
+
+    def __init__(self, robot: SymbolicRobot, beta: float = BETA) -> None:
+        self.robot, self.beta = robot, beta
+        q = ca.SX.sym("q", robot.model.n_joints)
+        z = ca.SX.sym("z", 2)
+        x, y, zb = robot.frame(q)
+        cg, sg, ct, st = ca.cos(z[0]), ca.sin(z[0]), ca.cos(z[1]), ca.sin(z[1])
+        ring = cg * zb + sg * y
+        u = ct * ring + st * x
+        du = ca.horzcat(ct * (cg * y - sg * zb), ct * x - st * ring)
+        d_gg, d_gt, d_tt = -ct * ring, st * (sg * zb - cg * y), -u
+        P = robot.contacts(q)
+        e = -beta * (P @ u)
+        lse = ca.logsumexp(e)
+        w = ca.exp(e - lse)
+        mean = P.T @ w
+        second = P.T @ (P * ca.repmat(w, 1, 3))
+        g_u = -mean
+        H_u = beta * (second - mean @ mean.T)
+        grad = du.T @ g_u
+        curv = ca.vertcat(
+            ca.horzcat(ca.dot(g_u, d_gg), ca.dot(g_u, d_gt)),
+            ca.horzcat(ca.dot(g_u, d_gt), ca.dot(g_u, d_tt)),
+        )
+        H = du.T @ H_u @ du + curv
+        det = H[0, 0] * H[1, 1] - H[0, 1] * H[1, 0]
+        tau = robot.supported_torques(q, u, beta)
+        self.local = ca.Function("local", [q, z], [lse / beta, grad, H])
+        self.conditions = ca.Function("conditions", [q, z], [grad, det, H[0, 0] + H[1, 1]])
+        self.torques = ca.Function("torques", [q, z], [tau])
+
+
+@dataclass
+class Branch:
+    """Rest states of one gait followed from φ = 0 until the first fold.
+
+    Attributes:
+        phases: Phase samples φ_k [rad] the branch exists at.
+        z: Roll and pitch (len(phases), 2) [rad] of the rest state there.
+        fold_phase: Phase [rad] of the first sample where it no longer exists, or NaN.
+    """
+
+    phases: np.ndarray
+    z: np.ndarray
+    fold_phase: float
+
+    @property
+    def folds(self) -> bool:
+        """Whether the branch ends in a fold within the tracked phases."""
+        return bool(np.isfinite(self.fold_phase))
+
+    def resample(
+        self, model: RobotModel, angles: np.ndarray, phases: np.ndarray, beta: float = BETA
+    ) -> np.ndarray:
+        """Rest states (len(phases), 2) [rad] at other phases within the branch, by Newton
+        from the nearest earlier tracked sample; ``angles`` (len(phases), n) [rad] there."""
+        last = len(self.phases) - 1
+        near = np.clip(np.searchsorted(self.phases, phases, side="right") - 1, 0, last)
+        shapes = Shapes.from_angles(model, angles)
+        z, _ = _newton(shapes.points, shapes.frame, self.z[near], beta)
+        return z
+
+    def travel(self, gamma_start: float) -> float:
+        """Roll the rest state has travelled from ``gamma_start`` by its last sample [rad]."""
+        return float(abs(self.z[-1, 0] - gamma_start))
+
+
+def _local(
+    points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """f (S,), ∇f (S, 2), H (S, 2, 2) of f(z) = h_β(u(z)) for S shapes (points from the CoM)."""
+    x, y, z = frame
+    cg, sg = np.cos(Z[:, 0])[:, None], np.sin(Z[:, 0])[:, None]
+    ct, st = np.cos(Z[:, 1])[:, None], np.sin(Z[:, 1])[:, None]
+    ring = cg * z + sg * y
+    u = ct * ring + st * x
+    du = np.stack([ct * (cg * y - sg * z), ct * x - st * ring], axis=2)  # (S, 3, 2)
+    d2 = [-ct * ring, st * (sg * z - cg * y), -u]  # u_γγ, u_γθ, u_θθ
+    e = -beta * (points @ u[:, :, None])[..., 0]
+    top = e.max(axis=1, keepdims=True)
+    w = np.exp(e - top)
+    total = w.sum(axis=1, keepdims=True)
+    f = (top[:, 0] + np.log(total[:, 0])) / beta
+    w /= total
+    weighted = points.transpose(0, 2, 1) * w[:, None, :]  # (S, 3, P)
+    mean = weighted.sum(axis=2)
+    g_u = -mean
+    H_u = beta * (weighted @ points - mean[:, :, None] * mean[:, None])
+    grad = np.einsum("sik,si->sk", du, g_u)
+    c = [np.einsum("si,si->s", g_u, v) for v in d2]
+    H = np.einsum("sik,sij,sjl->skl", du, H_u, du) + np.stack(
+        [np.stack([c[0], c[1]], -1), np.stack([c[1], c[2]], -1)], -2
+    )
+    return f, grad, H
+
+
+def _newton(
+    points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Damped Newton minimisation for S shapes at once; returns z (S, 2) and success (S,)."""
+    Z = Z.copy()
+    f, g, H = _local(points, frame, Z, beta)
+    active = np.linalg.norm(g, axis=1) >= GRAD_TOL
+    for _ in range(NEWTON_STEPS):
+        if not active.any():
+            break
+        idx = np.flatnonzero(active)
+        sub = points[idx], tuple(v[idx] for v in frame)
+        w = np.linalg.eigvalsh(H[idx])
+        shift = np.maximum(0.0, 1e-3 - w[:, 0])  # make H positive definite before solving
+        step = -np.linalg.solve(H[idx] + shift[:, None, None] * np.eye(2), g[idx, :, None])[..., 0]
+        norm = np.linalg.norm(step, axis=1, keepdims=True)
+        step *= np.minimum(1.0, STEP_MAX / np.maximum(norm, 1e-300))
+        slope = np.einsum("sk,sk->s", g[idx], step)
+        todo = np.ones(len(idx), dtype=bool)
+        for _ in range(BACKTRACKS):  # halve the step until f decreases (Armijo)
+            f_t, g_t, H_t = _local(*sub, Z[idx] + step, beta)
+            good = todo & (f_t <= f[idx] + 1e-4 * slope)
+            j = idx[good]
+            Z[j], f[j], g[j], H[j] = Z[j] + step[good], f_t[good], g_t[good], H_t[good]
+            todo &= ~good
+            if not todo.any():
+                break
+            step[todo] *= 0.5
+        active = np.linalg.norm(g, axis=1) >= GRAD_TOL
+    ok = ~active & (np.linalg.eigvalsh(H)[:, 0] > 0)
+    return Z, ok
+
+
+def track(
+    model: RobotModel,
+    angles: np.ndarray,
+    phases: np.ndarray,
+    z0: np.ndarray,
+    beta: float = BETA,
+) -> list[Branch]:
+    """Follow the rest state of G gaits from ``z0`` along the phase samples.
+
+    Args:
+        model: The robot.
+        angles: Joint angles (G, M, n) [rad] of each gait at each phase sample.
+        phases: Phase samples (M,) [rad], starting at the branch's start.
+        z0: Starting guess of (γ, θ) [rad], shape (2,) or (G, 2).
+        beta: Sharpness β [1/m].
+
+    Returns:
+        One branch per gait; a branch whose start does not converge is empty, with fold
+        phase ``phases[0]``.
+    """
+    G, M, n = angles.shape
+    shapes = Shapes.from_angles(model, angles.reshape(G * M, n))
+    points = shapes.points.reshape(G, M, -1, 3)
+    frames = [v.reshape(G, M, 3) for v in shapes.frame]
+    Z, ok = _newton(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
+    paths = np.full((G, M, 2), np.nan)
+    paths[:, 0] = Z
+    end = np.where(ok, M, 0)
+    for k in range(1, M):
+        Z_new, ok = _newton(points[:, k], [v[:, k] for v in frames], Z, beta)
+        ok &= np.linalg.norm(Z_new - Z, axis=1) < JUMP
+        end = np.where((end == M) & ~ok, k, end)
+        alive = end == M
+        paths[alive, k] = Z_new[alive]
+        Z = np.where(alive[:, None], Z_new, Z)
+    return [
+        Branch(phases[: end[g]], paths[g, : end[g]], phases[end[g]] if end[g] < M else math.nan)
+        for g in range(G)
+    ]

@@ -1,0 +1,238 @@
+r"""Righting as a nonlinear program: the smallest gait whose rest states fold away (IPOPT).
+
+**Criterion.** For gait parameters θ of a family, follow a *branch*: the rest state of the
+smooth landscape (:mod:`optimize.rest`) starting at phase 0 within :data:`CAPTURE` of a start
+roll γ_s, sampled at M + 1 phases :math:`\varphi_k = k\,\varphi^*/M`. The branch must
+
+- be a rest state at every sample: :math:`\nabla_z f(z_k; q(\theta, \varphi_k)) = 0`, with
+  :math:`\det H_k \ge 0` and :math:`\operatorname{tr} H_k \ge 0` (a minimum, k < M),
+- move continuously: :math:`|z_{k+1} - z_k| \le \Delta` per component,
+- end in a fold at φ* ∈ (0, 2π]: :math:`\det H_M = 0`, having rolled out of the start
+  state's capture band, :math:`|\gamma_M - \gamma_s| \ge` :data:`CAPTURE`.
+
+One roll per cycle needs both the inverted (γ_s = π) and the upright (γ_s = 0) branch to fold
+this way, so both are imposed on the same θ. Besides: joint limits, servo speed
+:math:`\omega\,|\partial q/\partial\varphi| \le \dot q_\max` and the supported gravity torque
+:math:`|\tau_j| \le` fraction × stall at every branch sample; the objective is the peak
+amplitude :math:`s \ge |q_j(\theta, \varphi_m)|` over :data:`PEAK_SAMPLES` phases.
+
+**What it guarantees.** A solution is a gait for which, on the smooth landscape (height
+overestimated by at most log(n)/β), the quasi-static body cannot stay in the inverted state
+nor in the upright state for a whole cycle: each of these basins disappears at some phase
+after the rest state has rolled a quarter turn. It does not say where the body lands after
+a fold, so it is neither a proof of righting nor of its absence: every optimum is re-checked
+with the exact quasi-static rollout (:mod:`optimize.search`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from optimize.families import Family
+from optimize.rest import Branch, RestCalculus
+from reduced.errors import SelfRightError
+
+CAPTURE = math.pi / 4  # [rad] the fold must lie beyond this roll from the start state
+SAMPLES = 24  # M: phase intervals per branch
+CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
+PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
+TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
+STARTS = (math.pi, 0.0)  # [rad] start rolls of the inverted and upright branches
+IPOPT_OPTIONS = {
+    "ipopt.print_level": 0,
+    "ipopt.sb": "yes",
+    "ipopt.max_iter": 80,
+    "ipopt.tol": 1e-8,
+    "ipopt.hessian_approximation": "limited-memory",
+    "print_time": False,
+}
+_SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+class SolverFailure(SelfRightError):
+    """IPOPT did not find a solution.
+
+    Attributes:
+        status: IPOPT's return status.
+    """
+
+    def __init__(self, status: str, what: str) -> None:
+        self.status = status
+        super().__init__(f"IPOPT failed on {what}: {status}")
+
+
+@dataclass
+class Limits:
+    """The constraints a gait must respect.
+
+    Attributes:
+        lower: Joint lower limits (n,) [rad].
+        upper: Joint upper limits (n,) [rad].
+        speed: Joint speed limits (n,) [rad/s].
+        torque: Torque limits (n,) [N·m] (a fraction of stall), or ``None`` for none.
+        period: Gait period T [s].
+    """
+
+    lower: np.ndarray
+    upper: np.ndarray
+    speed: np.ndarray
+    torque: np.ndarray | None
+    period: float
+
+
+@dataclass
+class NlpSolution:
+    """One IPOPT solution of the righting program.
+
+    Attributes:
+        theta: Gait parameters θ.
+        peak: Peak amplitude s [rad].
+        fold_phases: Phase φ* [rad] at which each branch folds.
+        branches: Roll and pitch (M + 1, 2) [rad] along each branch.
+        torque_peak: Largest |τ_j| / limit over the branch samples (0 without a torque limit).
+        status: IPOPT's return status.
+    """
+
+    theta: np.ndarray
+    peak: float
+    fold_phases: list[float]
+    branches: list[np.ndarray]
+    torque_peak: float
+    status: str
+    torques: list[np.ndarray] = field(default_factory=list)
+
+
+def _guess(
+    calc: RestCalculus, family: Family, theta: np.ndarray, branch: Branch, samples: int
+) -> tuple[float, np.ndarray]:
+    """Fold phase and rest states (samples + 1, 2) [rad] at the NLP's phases for a branch."""
+    end = float(branch.phases[-1])
+    phases = np.linspace(0.0, end, samples + 1)
+    angles = np.array(family.angles_function().map(samples + 1)(theta, phases[None, :])).T
+    return end, branch.resample(calc.robot.model, angles, phases, calc.beta)
+
+
+def solve_righting(
+    calc: RestCalculus,
+    family: Family,
+    theta0: np.ndarray,
+    guesses: Sequence[Branch],
+    limits: Limits,
+    a_max: float,
+    starts: Sequence[float] = STARTS,
+    samples: int = SAMPLES,
+) -> NlpSolution:
+    """Minimise the peak amplitude subject to the folding of every branch (see module doc).
+
+    Args:
+        calc: The robot's rest calculus.
+        family: The gait family.
+        theta0: Starting parameters.
+        guesses: One tracked branch per start roll, for the starting point.
+        limits: Joint, speed and torque limits.
+        a_max: Largest amplitude allowed [rad].
+        starts: Start rolls γ_s [rad] of the branches.
+        samples: M.
+
+    Raises:
+        SolverFailure: IPOPT's status is not a success.
+    """
+    n = family.n_joints
+    angles = family.angles_function()
+    theta = ca.MX.sym("theta", family.n_params)
+    s = ca.MX.sym("s")
+    lo_t, hi_t = family.bounds(a_max)
+    x, x0, lbx, ubx = [theta, s], [theta0, [a_max]], [lo_t, [0.0]], [hi_t, [a_max]]
+    g, lbg, ubg = [], [], []
+
+    def add(expr: ca.MX, lo: float | np.ndarray, hi: float | np.ndarray) -> None:
+        size = expr.numel()
+        g.append(ca.vec(expr))
+        lbg.append(np.broadcast_to(lo, (size,)).ravel())
+        ubg.append(np.broadcast_to(hi, (size,)).ravel())
+
+    conditions = calc.conditions.map(samples + 1)
+    ramp = np.linspace(0.0, 1.0, samples + 1)[None, :]
+    taus = []
+    for gamma_s, guess in zip(starts, guesses, strict=True):
+        phi_end, z_guess = _guess(calc, family, theta0, guess, samples)
+        phi = ca.MX.sym("phi")
+        z_flat = ca.MX.sym("Z", 2 * (samples + 1))
+        Z = ca.reshape(z_flat, 2, samples + 1)  # column k = (γ_k, θ_k)
+        x += [phi, z_flat]
+        x0 += [[phi_end], z_guess.ravel()]
+        lbx += [[1e-3], np.full(2 * (samples + 1), -np.inf)]
+        ubx += [[2 * math.pi], np.full(2 * (samples + 1), np.inf)]
+        Q = angles.map(samples + 1)(theta, phi * ramp)
+        grad, det, tr = conditions(Q, Z)
+        tau = calc.torques.map(samples + 1)(Q, Z)
+        add(grad, 0.0, 0.0)
+        add(det[:-1], 0.0, np.inf)
+        add(tr[:-1], 0.0, np.inf)
+        add(det[-1], 0.0, 0.0)
+        add(Z[:, 1:] - Z[:, :-1], -CONTINUITY, CONTINUITY)
+        add(Z[0, 0] - gamma_s, -CAPTURE, CAPTURE)
+        add((Z[0, -1] - gamma_s) ** 2, CAPTURE**2, np.inf)
+        if limits.torque is not None:
+            add(tau / limits.torque[:, None], -1.0, 1.0)
+        taus.append(tau)
+
+    omega = 2 * math.pi / limits.period
+    amps = family.amplitudes_expr(theta)
+    if amps is not None:  # single sinusoids: peak |q_j| and speed are amplitude and amplitude·ω
+        reach = np.minimum(limits.upper, -limits.lower)
+        add(s - amps, 0.0, np.inf)
+        add(amps / reach, -np.inf, 1.0)
+        add(omega * amps / limits.speed, -np.inf, 1.0)
+    else:
+        peak_phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES, endpoint=False)[None, :]
+        q_peak = angles.map(PEAK_SAMPLES)(theta, peak_phases)
+        phi_sym = ca.MX.sym("phi")
+        dq = ca.Function("dq", [theta, phi_sym], [ca.jacobian(angles(theta, phi_sym), phi_sym)])
+        dq_peak = dq.map(PEAK_SAMPLES)(theta, peak_phases)
+        add(ca.repmat(s, n, PEAK_SAMPLES) - q_peak, 0.0, np.inf)
+        add(ca.repmat(s, n, PEAK_SAMPLES) + q_peak, 0.0, np.inf)
+        add(q_peak, np.repeat(limits.lower, PEAK_SAMPLES), np.repeat(limits.upper, PEAK_SAMPLES))
+        add(omega * dq_peak / limits.speed[:, None], -1.0, 1.0)
+
+    nlp = {"x": ca.vertcat(*x), "f": s, "g": ca.vertcat(*g)}
+    solver = ca.nlpsol("righting", "ipopt", nlp, IPOPT_OPTIONS)
+    try:
+        sol = solver(
+            x0=np.concatenate([np.ravel(v) for v in x0]),
+            lbx=np.concatenate([np.ravel(v) for v in lbx]),
+            ubx=np.concatenate([np.ravel(v) for v in ubx]),
+            lbg=np.concatenate(lbg),
+            ubg=np.concatenate(ubg),
+        )
+    except RuntimeError as err:
+        raise SolverFailure(str(err), f"the {family.name} family") from err
+    status = solver.stats()["return_status"]
+    if status not in _SUCCESS:
+        raise SolverFailure(status, f"the {family.name} family")
+    xs = np.array(sol["x"]).ravel()
+    p = family.n_params
+    out_theta, peak = xs[:p], float(xs[p])
+    offset, folds, paths = p + 1, [], []
+    for _ in starts:
+        folds.append(float(xs[offset]))
+        paths.append(xs[offset + 1 : offset + 1 + 2 * (samples + 1)].reshape(samples + 1, 2))
+        offset += 1 + 2 * (samples + 1)
+    torques = [np.array(ca.Function("t", [*x], [t])(*_split(xs, x))) for t in taus]
+    ratio = 0.0
+    if limits.torque is not None:
+        ratio = float(max(np.abs(t / limits.torque[:, None]).max() for t in torques))
+    return NlpSolution(out_theta, peak, folds, paths, ratio, status, torques)
+
+
+def _split(xs: np.ndarray, parts: Sequence[ca.MX]) -> list[np.ndarray]:
+    out, offset = [], 0
+    for v in parts:
+        out.append(xs[offset : offset + v.numel()])
+        offset += v.numel()
+    return out

@@ -1,0 +1,245 @@
+r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact rollout.
+
+For one family the search (1) finds starting points by tracking the inverted rest state of
+two-wave gaits on an amplitude grid (:func:`optimize.rest.track`), keeping the amplitudes whose
+branch ends in a fold beyond the capture band, (2) solves the righting NLP
+(:func:`optimize.righting.solve_righting`) from the best of them, and (3) runs the exact
+quasi-static rollout (:func:`landscape.rollout.rollout`, nominal trial) of the optimum. If it
+does not right there, the amplitudes are raised in steps of :data:`REFINE_STEP` (at most
+:data:`REFINE_STEPS` of them, all rolled out at once) and the first gait that rights is
+reported; if none does, the result says so (``rights_in_rollout`` false).
+
+A richer family starts from the best two-wave gait it contains and falls back to it whenever
+its own optimum is not better or does not right in the rollout, so it is never worse.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from landscape.rollout import Rollout, rollouts
+from optimize.families import Family, FamilyGait
+from optimize.rest import Branch, RestCalculus, track
+from optimize.righting import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.symbolic import SymbolicRobot
+from reduced.gait import DEFAULT_PERIOD
+from reduced.model import RobotModel
+from reduced.protocol import GRID_XIS, Perturbation
+
+SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
+SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
+NLP_STARTS = 2  # smallest qualifying scan amplitudes the NLP is started from
+SCAN_BATCH = 6  # amplitudes tracked together
+REFINE_STEP = math.pi / 192  # [rad] amplitude step of the rollout refinement
+REFINE_STEPS = 8
+A_MAX = math.pi / 2  # [rad] largest amplitude searched
+TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
+
+
+@dataclass
+class Optimum:
+    """An optimal gait and how it was confirmed.
+
+    Attributes:
+        gait: The gait (family and parameters).
+        peak_rad: Its peak joint amplitude [rad] (the reported A*).
+        nlp_peak_rad: Peak amplitude of the NLP optimum before the rollout refinement [rad].
+        fold_phase_rad: Phase at which the NLP's inverted branch folds [rad].
+        rights_in_rollout: Whether the exact rollout rights once per cycle with ``gait``.
+        rollout: That rollout.
+        torque_peak_Nm: Largest |τ_j| along the rollout's rest states, per joint [N·m].
+        torque_limit_Nm: The torque limit per joint [N·m], or None.
+        nlp: The NLP solution.
+        refine_steps: Rollout refinement steps taken.
+        fallback: Whether a richer family fell back to the two-wave gait it contains.
+        seconds: Wall time of the search [s].
+    """
+
+    gait: FamilyGait
+    peak_rad: float
+    nlp_peak_rad: float
+    fold_phase_rad: float
+    rights_in_rollout: bool
+    rollout: Rollout
+    torque_peak_Nm: np.ndarray  # noqa: N815
+    torque_limit_Nm: np.ndarray | None  # noqa: N815
+    nlp: NlpSolution
+    refine_steps: int = 0
+    fallback: bool = False
+    seconds: float = 0.0
+
+    @property
+    def family(self) -> Family:
+        """The gait family."""
+        return self.gait.family
+
+    @property
+    def torque_binds(self) -> bool:
+        """Whether the NLP's torque constraint is active at the optimum (within 1 %)."""
+        return self.torque_limit_Nm is not None and self.nlp.torque_peak >= 0.99
+
+
+class Searcher:
+    """The search for one robot: its CasADi functions are built once and reused.
+
+    Args:
+        model: The robot.
+        torque_fraction: Torque limit as a fraction of stall; ``None`` for no limit.
+        period: Gait period T [s].
+    """
+
+    def __init__(
+        self,
+        model: RobotModel,
+        torque_fraction: float | None = TORQUE_FRACTION,
+        period: float = DEFAULT_PERIOD,
+    ) -> None:
+        self.model = model
+        self.calc = RestCalculus(SymbolicRobot(model))
+        torque = None if torque_fraction is None else torque_fraction * model.effort_limit
+        self.limits = Limits(
+            model.joint_lower, model.joint_upper, model.velocity_limit, torque, period
+        )
+        self.a_max = float(min(A_MAX, np.min(model.joint_upper), -np.max(model.joint_lower)))
+
+    def _scan(self, family: Family) -> list[tuple[float, Branch]]:
+        """The first :data:`NLP_STARTS` (amplitude, inverted branch) whose branch qualifies.
+
+        Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`.
+        """
+        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
+        angles = family.angles_function().map(SCAN_PHASES)
+        amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
+        found: list[tuple[float, Branch]] = []
+        for lo in range(0, len(amps), SCAN_BATCH):
+            batch = amps[lo : lo + SCAN_BATCH]
+            Q = np.array([np.array(angles(family.from_two_wave(a), phases[None])).T for a in batch])
+            branches = track(self.model, Q, phases, np.array([math.pi, 0.0]), self.calc.beta)
+            found += [
+                (float(a), b)
+                for a, b in zip(batch, branches, strict=True)
+                if b.folds and len(b.z) > 1 and b.travel(math.pi) >= CAPTURE - 0.1
+            ]
+            if len(found) >= NLP_STARTS:
+                break
+        return found[:NLP_STARTS]
+
+    def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch]]) -> NlpSolution:
+        best, failure = None, None
+        for theta0, branch in starts:
+            try:
+                sol = solve_righting(
+                    self.calc, family, theta0, [branch], self.limits, self.a_max, (math.pi,)
+                )
+            except SolverFailure as err:
+                failure = err
+                continue
+            if best is None or sol.peak < best.peak:
+                best = sol
+        if best is None:
+            if failure is None:
+                raise SolverFailure("no starting point", f"the {family.name} family")
+            raise failure
+        return best
+
+    def two_wave(self, xi: float, warm: Optimum | None = None) -> Optimum:
+        """A*(ξ): the minimal righting two-wave amplitude at ``xi``, confirmed by rollout."""
+        t0 = time.perf_counter()
+        family = Family("two-wave", self.model.roles, float(xi))
+        sol = None
+        if warm is not None:
+            try:
+                sol = self._solve(family, [(warm.nlp.theta[:1], _as_branch(warm.nlp))])
+            except SolverFailure:
+                sol = None
+        if sol is None:
+            starts = self._scan(family)
+            sol = self._solve(family, [(family.from_two_wave(a), b) for a, b in starts])
+        return self._confirm(family, sol, t0)
+
+    def free_form(self, name: str, base: Optimum) -> Optimum:
+        """The optimum of family ``name`` started from (and never worse than) ``base``."""
+        t0 = time.perf_counter()
+        xi = base.family.xi
+        family = Family(name, self.model.roles, xi)
+        theta0 = family.from_two_wave(base.peak_rad, xi)
+        fallback = replace(base, gait=FamilyGait(family, tuple(theta0), base.gait.period))
+        fallback.fallback = True
+        try:
+            sol = self._solve(family, [(theta0, _as_branch(base.nlp))])
+        except SolverFailure:
+            return fallback
+        found = self._confirm(family, sol, t0)
+        if not found.rights_in_rollout or found.peak_rad > base.peak_rad:
+            fallback.seconds = time.perf_counter() - t0
+            return fallback
+        return found
+
+    def best_two_wave(self, xis: np.ndarray = GRID_XIS) -> tuple[Optimum, list[Optimum]]:
+        """A*(ξ) over ``xis`` (warm-started along ξ) and the best righting one."""
+        curve, warm = [], None
+        for xi in xis:
+            try:
+                opt = self.two_wave(float(xi), warm)
+            except SolverFailure:
+                curve.append(None)
+                continue
+            curve.append(opt)
+            warm = opt
+        righting = [o for o in curve if o is not None and o.rights_in_rollout]
+        if not righting:
+            raise SolverFailure("no two-wave gait rights in the rollout", "the grid of ξ")
+        return min(righting, key=lambda o: o.peak_rad), curve
+
+    def _confirm(self, family: Family, sol: NlpSolution, t0: float) -> Optimum:
+        """Roll the optimum out; if it does not right, raise its amplitudes in steps."""
+        scales = 1.0 + REFINE_STEP * np.arange(REFINE_STEPS + 1) / max(sol.peak, 1e-9)
+        gaits = [_scaled(family, sol.theta, s, self.limits.period) for s in scales]
+        runs = rollouts(self.model, gaits[:1], [[Perturbation.none()]])
+        if not runs[0][0].rights():
+            runs += rollouts(self.model, gaits[1:], [[Perturbation.none()]] * REFINE_STEPS)
+        rights = [r[0].rights() for r in runs]
+        k = rights.index(True) if True in rights else 0
+        gait, run = gaits[k], runs[k][0]
+        return Optimum(
+            gait=gait,
+            peak_rad=gait.peak_amplitude(),
+            nlp_peak_rad=sol.peak,
+            fold_phase_rad=sol.fold_phases[0],
+            rights_in_rollout=rights[k],
+            rollout=run,
+            torque_peak_Nm=self.rollout_torques(gait, run),
+            torque_limit_Nm=self.limits.torque,
+            nlp=sol,
+            refine_steps=k,
+            seconds=time.perf_counter() - t0,
+        )
+
+    def rollout_torques(self, gait: FamilyGait, run: Rollout) -> np.ndarray:
+        """Largest supported gravity torque per joint along a rollout's rest states [N·m]."""
+        Q = gait.angles_at_phase(run.phase, self.model.roles)
+        f = self.calc.robot.supported_torques.map(len(Q))
+        tau = np.array(f(Q.T, run.up.T, self.calc.beta))
+        return np.abs(tau).max(axis=1)
+
+
+def _scaled(family: Family, theta: np.ndarray, scale: float, period: float) -> FamilyGait:
+    """The gait with every amplitude parameter of θ multiplied by ``scale``."""
+    theta = np.array(theta, dtype=float)
+    n = family.n_joints
+    amp = {"two-wave": [0], "separate": [0, 1], "per-joint": list(range(n))}.get(
+        family.name, list(range(n)) + list(range(2 * n, 3 * n))
+    )
+    theta[amp] *= scale
+    return FamilyGait(family, tuple(float(x) for x in theta), period)
+
+
+def _as_branch(sol: NlpSolution) -> Branch:
+    """The NLP's inverted branch as a tracked branch (a warm start)."""
+    z = sol.branches[0]
+    phases = np.linspace(0.0, sol.fold_phases[0], len(z))
+    return Branch(phases, z, math.nan)
