@@ -131,8 +131,8 @@ def _cells(
     cycles: float,
     steps_per_cycle: int,
     progress: Progress | None,
-) -> tuple[np.ndarray, np.ndarray, list[list]]:
-    """Seeds (C, R), signed rolls per cycle (C, R) and the rollouts of cells (A, ξ)."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """Seeds (C, R) and signed rolls per cycle (C, R) of the replicas of cells (A, ξ)."""
     seeds = np.array(
         [[trial_seed(seed, leg_cm, a, x, k) for k in range(replicas)] for a, x in cells]
     )
@@ -140,7 +140,7 @@ def _cells(
     perts = [[perturbation(int(s)) for s in row] for row in seeds]
     runs = rollouts(model, gaits, perts, cycles, steps_per_cycle, progress)
     rolls = np.array([[r.count.rolls_per_cycle for r in cell] for cell in runs])
-    return seeds, rolls, runs
+    return seeds, rolls
 
 
 def predict_diagram(
@@ -182,7 +182,7 @@ def predict_diagram(
             def report(done: int, total: int, i: int = i) -> None:
                 progress(i * total + done, len(robots) * total)
 
-        s, r, _ = _cells(model, leg, cells, int(replicas), seed, cycles, steps_per_cycle, report)
+        s, r = _cells(model, leg, cells, int(replicas), seed, cycles, steps_per_cycle, report)
         seeds[i], rolls[i] = s.reshape(shape[1:]), r.reshape(shape[1:])
     p = np.apply_along_axis(p_sr, -1, rolls)
     return Diagram(legs, amps, grid_xi, seeds, rolls, p)
@@ -220,7 +220,7 @@ def one_shot_minimal_amplitude(
     which at least :data:`SUCCESS_P_SR` of the replicas right once, or None."""
     amps = _grid(amplitudes, "amplitudes", 0.0)
     cells = [(float(a), 0.0) for a in amps]
-    _, rolls, _ = _cells(model, leg_cm, cells, replicas, seed, 0.5, steps_per_cycle, progress)
+    _, rolls = _cells(model, leg_cm, cells, replicas, seed, 0.5, steps_per_cycle, progress)
     frac = np.mean(rolls != 0, axis=1)
     a = float(_first_righting(frac[:, None], amps)[0])
     return None if math.isnan(a) else a
