@@ -117,12 +117,24 @@ def extreme_points(model: RobotModel) -> np.ndarray:
     return np.sort(np.asarray(keep, dtype=int))
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross costs more for small batches)."""
+    return np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=1,
+    )
+
+
 def _tangent_basis(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Two unit vectors (n, 3) completing unit vectors d (n, 3) to right-handed frames."""
     helper = np.where((np.abs(d[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    e1 = np.cross(d, helper)
+    e1 = _cross(d, helper)
     e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(d, e1)
+    return e1, _cross(d, e1)
 
 
 def _min_norm(t: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -257,7 +269,7 @@ def _keep_contact(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.n
     closest sample of that instant (within one step, like every other event)."""
     rows = np.arange(len(tri))[:, None]
     A, B, C = np.moveaxis(points[rows, np.maximum(tri, 0)], 1, 0)
-    n = np.cross(B - A, C - A)
+    n = _cross(B - A, C - A)
     norm = np.linalg.norm(n, axis=1)
     n = n / np.where(norm > 0, norm, 1.0)[:, None]
     h = np.einsum("ni,ni->n", n, A)
@@ -265,9 +277,7 @@ def _keep_contact(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.n
     h = np.abs(h)
     top = np.einsum("npi,ni->np", points, n).max(axis=1)
     foot = h[:, None] * n
-    sides = [
-        np.einsum("ni,ni->n", np.cross(Q - P, foot - P), n) for P, Q in ((A, B), (B, C), (C, A))
-    ]
+    sides = [np.einsum("ni,ni->n", _cross(Q - P, foot - P), n) for P, Q in ((A, B), (B, C), (C, A))]
     inside = np.all(np.stack(sides) > 0, axis=0) | np.all(np.stack(sides) < 0, axis=0)
     valid = (tri[:, 0] >= 0) & (norm > 0)
     return valid & (top <= h + ACTIVE_TOL) & inside, n, valid
