@@ -42,15 +42,16 @@ def main() -> None:
     )
     per_leg = {}
     for leg, model in robots:
-        best = math.inf
+        best, cpu = math.inf, math.inf
         for _ in range(args.repeat):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             d = predict_diagram([(leg, model)], steps_per_cycle=args.steps_per_cycle)
             best = min(best, time.perf_counter() - start)
+            cpu = min(cpu, time.process_time() - start_cpu)
         per_leg[leg] = (best, d)
         print(
-            f"leg {leg:g} cm: {best:.2f} s, {1000 * best / cells:.1f} ms/cell, "
-            f"{1000 * best / cells / TRIALS:.2f} ms/replica"
+            f"leg {leg:g} cm: {best:.2f} s wall ({cpu:.2f} s CPU), {1000 * best / cells:.1f} "
+            f"ms/cell, {1000 * best / cells / TRIALS:.2f} ms/replica"
         )
     total = sum(t for t, _ in per_leg.values())
     n = cells * len(robots)
