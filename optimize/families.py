@@ -102,6 +102,14 @@ class Family:
         theta, phi = ca.SX.sym("theta", self.n_params), ca.SX.sym("phi")
         return ca.Function("angles", [theta, phi], [self.angles_expr(theta, phi)])
 
+    def angles_batch(self, thetas: np.ndarray, phases: np.ndarray) -> np.ndarray:
+        """Joint angles (G, M, n) [rad] of G parameter vectors (G, p) at phases (M,) [rad]."""
+        thetas = np.atleast_2d(np.asarray(thetas, dtype=float))
+        G, M = len(thetas), len(phases)
+        f = self.angles_function().map(G * M)
+        q = f(np.repeat(thetas, M, axis=0).T, np.tile(np.asarray(phases, dtype=float), G)[None])
+        return np.array(q).T.reshape(G, M, self.n_joints)
+
     def from_two_wave(self, amplitude: float, xi: float | None = None) -> np.ndarray:
         """θ of this family that reproduces the two-wave gait (A, ξ) [rad]."""
         xi = self.xi if xi is None else xi

@@ -5,7 +5,7 @@ height :math:`f(z) = h_\beta(u(z))`, z = (γ, θ) roll and pitch [rad] in the ro
 shape (see :mod:`optimize.symbolic`). At a rest state :math:`\nabla_z f = 0` and the 2 × 2
 Hessian H is positive definite; the rest state disappears in a **fold** (saddle-node) where
 :math:`\det H = 0`. A *branch* is a rest state followed continuously while the gait phase φ
-advances; it ends at its first fold, where the quasi-static body falls.
+advances; it ends at a fold, where the quasi-static body falls to another rest state.
 
 :func:`track` follows branches for many gaits at once with damped Newton steps (the cheap
 tracker that gives the NLP its starting points); :class:`RestCalculus` holds the CasADi
@@ -15,6 +15,7 @@ functions both use.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import casadi as ca
@@ -29,6 +30,7 @@ JUMP = 0.25  # [rad] a Newton step larger than this between phase samples is a f
 NEWTON_STEPS = 12
 STEP_MAX = 0.08  # [rad] Newton step clamp
 BACKTRACKS = 8  # step halvings of the line search
+SUBSTEPS = 6  # substeps of a step that jumps
 GRAD_TOL = 1e-8  # [m/rad] stationarity accepted by the tracker
 
 
@@ -79,22 +81,49 @@ class RestCalculus:
 
 @dataclass
 class Branch:
-    """Rest states of one gait followed from φ = 0 until the first fold.
+    """Rest states of one gait followed from its first phase sample.
+
+    The path goes on after a fold: the body falls to where Newton's method from the last
+    rest state lands (a quasi-static rollout on the smooth landscape).
 
     Attributes:
-        phases: Phase samples φ_k [rad] the branch exists at.
+        phases: Phase samples φ_k [rad] the path has a rest state at.
         z: Roll and pitch (len(phases), 2) [rad] of the rest state there.
-        fold_phase: Phase [rad] of the first sample where it no longer exists, or NaN.
+        falls: Indices k where the body fell (a fold) between samples k − 1 and k.
+        lost_phase: Phase [rad] where no rest state was found any more, or NaN.
     """
 
     phases: np.ndarray
     z: np.ndarray
-    fold_phase: float
+    falls: tuple[int, ...] = ()
+    lost_phase: float = math.nan
 
     @property
     def folds(self) -> bool:
-        """Whether the branch ends in a fold within the tracked phases."""
-        return bool(np.isfinite(self.fold_phase))
+        """Whether the path contains a fold (a fall or the loss of its rest state)."""
+        return bool(self.falls) or bool(np.isfinite(self.lost_phase))
+
+    def segment(self, start: int, stop: int) -> Branch:
+        """The fold-free piece of samples ``start`` … ``stop − 1``."""
+        return Branch(self.phases[start:stop], self.z[start:stop])
+
+    def exit_segment(self, gamma_start: float, capture: float) -> tuple[Branch, bool] | None:
+        """The fold-free piece that ends in the fold taking the body out of the capture band.
+
+        Returns the piece and whether its last rest state is itself out of the band (else it
+        is the fall that leaves it), or ``None`` if the body stays within ``capture`` [rad]
+        of ``gamma_start`` [rad].
+        """
+        ends = list(self.falls) + ([len(self.z)] if np.isfinite(self.lost_phase) else [])
+        begin = 0
+        for k in ends:
+            if k - begin >= 2:
+                if abs(self.z[k - 1, 0] - gamma_start) >= capture:
+                    return self.segment(begin, k), True
+                if k < len(self.z) and abs(self.z[k, 0] - gamma_start) >= capture:
+                    return self.segment(begin, k), False
+            begin = k
+        return None
 
     def resample(
         self, model: RobotModel, angles: np.ndarray, phases: np.ndarray, beta: float = BETA
@@ -106,10 +135,6 @@ class Branch:
         shapes = Shapes.from_angles(model, angles)
         z, _ = _newton(shapes.points, shapes.frame, self.z[near], beta)
         return z
-
-    def travel(self, gamma_start: float) -> float:
-        """Roll the rest state has travelled from ``gamma_start`` by its last sample [rad]."""
-        return float(abs(self.z[-1, 0] - gamma_start))
 
 
 def _local(
@@ -176,16 +201,19 @@ def _newton(
 
 def track(
     model: RobotModel,
-    angles: np.ndarray,
+    angles: Callable[[np.ndarray], np.ndarray],
     phases: np.ndarray,
     z0: np.ndarray,
     beta: float = BETA,
 ) -> list[Branch]:
     """Follow the rest state of G gaits from ``z0`` along the phase samples.
 
+    A step whose rest state moves by more than :data:`JUMP` (or is lost) is retaken in
+    :data:`SUBSTEPS` substeps; only if it still jumps is it a fold.
+
     Args:
         model: The robot.
-        angles: Joint angles (G, M, n) [rad] of each gait at each phase sample.
+        angles: Joint angles (G, len(φ), n) [rad] of the G gaits at phases φ (M,) [rad].
         phases: Phase samples (M,) [rad], starting at the branch's start.
         z0: Starting guess of (γ, θ) [rad], shape (2,) or (G, 2).
         beta: Sharpness β [1/m].
@@ -194,22 +222,45 @@ def track(
         One branch per gait; a branch whose start does not converge is empty, with fold
         phase ``phases[0]``.
     """
-    G, M, n = angles.shape
-    shapes = Shapes.from_angles(model, angles.reshape(G * M, n))
-    points = shapes.points.reshape(G, M, -1, 3)
-    frames = [v.reshape(G, M, 3) for v in shapes.frame]
+
+    def shapes_at(phi: np.ndarray, rows: np.ndarray | slice) -> tuple[np.ndarray, list]:
+        Q = angles(phi)[rows]
+        G_, M_, n = Q.shape
+        sh = Shapes.from_angles(model, Q.reshape(G_ * M_, n))
+        return sh.points.reshape(G_, M_, -1, 3), [v.reshape(G_, M_, 3) for v in sh.frame]
+
+    points, frames = shapes_at(phases, slice(None))
+    G, M = points.shape[:2]
     Z, ok = _newton(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
     paths = np.full((G, M, 2), np.nan)
     paths[:, 0] = Z
     end = np.where(ok, M, 0)
+    falls: list[list[int]] = [[] for _ in range(G)]
     for k in range(1, M):
-        Z_new, ok = _newton(points[:, k], [v[:, k] for v in frames], Z, beta)
-        ok &= np.linalg.norm(Z_new - Z, axis=1) < JUMP
-        end = np.where((end == M) & ~ok, k, end)
+        Z_new, converged = _newton(points[:, k], [v[:, k] for v in frames], Z, beta)
+        ok = converged & (np.linalg.norm(Z_new - Z, axis=1) < JUMP)
+        retry = np.flatnonzero((end == M) & ~ok)
+        if len(retry):
+            sub = np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:]
+            sp, sf = shapes_at(sub, retry)
+            Zs, good = Z[retry], np.ones(len(retry), dtype=bool)
+            for j in range(SUBSTEPS):
+                Zj, okj = _newton(sp[:, j], [v[:, j] for v in sf], Zs, beta)
+                good &= okj & (np.linalg.norm(Zj - Zs, axis=1) < JUMP)
+                Zs = np.where(good[:, None], Zj, Zs)
+            Z_new[retry[good]], ok[retry[good]] = Zs[good], True
+        for g in np.flatnonzero((end == M) & ~ok & converged):
+            falls[g].append(k)  # a fold: the body fell to the rest state Newton landed on
+        end = np.where((end == M) & ~ok & ~converged, k, end)
         alive = end == M
         paths[alive, k] = Z_new[alive]
         Z = np.where(alive[:, None], Z_new, Z)
     return [
-        Branch(phases[: end[g]], paths[g, : end[g]], phases[end[g]] if end[g] < M else math.nan)
+        Branch(
+            phases[: end[g]],
+            paths[g, : end[g]],
+            tuple(falls[g]),
+            phases[end[g]] if end[g] < M else math.nan,
+        )
         for g in range(G)
     ]

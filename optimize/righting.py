@@ -1,8 +1,11 @@
 r"""Righting as a nonlinear program: the smallest gait whose rest states fold away (IPOPT).
 
 **Criterion.** For gait parameters θ of a family, follow a *branch*: the rest state of the
-smooth landscape (:mod:`optimize.rest`) starting at phase 0 within :data:`CAPTURE` of a start
-roll γ_s, sampled at M + 1 phases :math:`\varphi_k = k\,\varphi^*/M`. The branch must
+smooth landscape (:mod:`optimize.rest`) starting at a phase φ_s within :data:`CAPTURE` of a
+start roll γ_s, sampled at M + 1 phases :math:`\varphi_k = \varphi_s + k(\varphi^* -
+\varphi_s)/M`. φ_s is where the scan's smooth rollout last landed inside the capture band
+(0 when the first fold already leaves it), so earlier folds that keep the body inverted are
+allowed. The branch must
 
 - be a rest state at every sample: :math:`\nabla_z f(z_k; q(\theta, \varphi_k)) = 0`, with
   :math:`\det H_k \ge 0` and :math:`\operatorname{tr} H_k \ge 0` (a minimum, k < M),
@@ -96,6 +99,8 @@ class NlpSolution:
         branches: Roll and pitch (M + 1, 2) [rad] along each branch.
         torque_peak: Largest |τ_j| / limit over the branch samples (0 without a torque limit).
         status: IPOPT's return status.
+        start_phases: Phase φ_s [rad] at which each branch starts.
+        torques: Supported torques (n, M + 1) [N·m] along each branch.
     """
 
     theta: np.ndarray
@@ -104,6 +109,7 @@ class NlpSolution:
     branches: list[np.ndarray]
     torque_peak: float
     status: str
+    start_phases: list[float] = field(default_factory=list)
     torques: list[np.ndarray] = field(default_factory=list)
 
 
@@ -112,7 +118,7 @@ def _guess(
 ) -> tuple[float, np.ndarray]:
     """Fold phase and rest states (samples + 1, 2) [rad] at the NLP's phases for a branch."""
     end = float(branch.phases[-1])
-    phases = np.linspace(0.0, end, samples + 1)
+    phases = np.linspace(float(branch.phases[0]), end, samples + 1)
     angles = np.array(family.angles_function().map(samples + 1)(theta, phases[None, :])).T
     return end, branch.resample(calc.robot.model, angles, phases, calc.beta)
 
@@ -125,6 +131,7 @@ def solve_righting(
     limits: Limits,
     a_max: float,
     starts: Sequence[float] = STARTS,
+    exits: Sequence[bool] | None = None,
     samples: int = SAMPLES,
 ) -> NlpSolution:
     """Minimise the peak amplitude subject to the folding of every branch (see module doc).
@@ -133,10 +140,13 @@ def solve_righting(
         calc: The robot's rest calculus.
         family: The gait family.
         theta0: Starting parameters.
-        guesses: One tracked branch per start roll, for the starting point.
+        guesses: One fold-free tracked piece per start roll: the starting point; its first
+            phase is the (fixed) phase φ_s at which the branch starts.
         limits: Joint, speed and torque limits.
         a_max: Largest amplitude allowed [rad].
         starts: Start rolls γ_s [rad] of the branches.
+        exits: Per branch, whether its fold must lie out of the capture band (default all);
+            ``False`` when the scan found the fall itself leaving the band.
         samples: M.
 
     Raises:
@@ -158,17 +168,20 @@ def solve_righting(
 
     conditions = calc.conditions.map(samples + 1)
     ramp = np.linspace(0.0, 1.0, samples + 1)[None, :]
-    taus = []
-    for gamma_s, guess in zip(starts, guesses, strict=True):
+    taus, phi_starts = [], []
+    exits = [True] * len(starts) if exits is None else list(exits)
+    for gamma_s, guess, exit_ in zip(starts, guesses, exits, strict=True):
+        phi_s = float(guess.phases[0])
+        phi_starts.append(phi_s)
         phi_end, z_guess = _guess(calc, family, theta0, guess, samples)
         phi = ca.MX.sym("phi")
         z_flat = ca.MX.sym("Z", 2 * (samples + 1))
         Z = ca.reshape(z_flat, 2, samples + 1)  # column k = (γ_k, θ_k)
         x += [phi, z_flat]
         x0 += [[phi_end], z_guess.ravel()]
-        lbx += [[1e-3], np.full(2 * (samples + 1), -np.inf)]
-        ubx += [[2 * math.pi], np.full(2 * (samples + 1), np.inf)]
-        Q = angles.map(samples + 1)(theta, phi * ramp)
+        lbx += [[phi_s + 1e-3], np.full(2 * (samples + 1), -np.inf)]
+        ubx += [[phi_s + 2 * math.pi], np.full(2 * (samples + 1), np.inf)]
+        Q = angles.map(samples + 1)(theta, phi_s + (phi - phi_s) * ramp)
         grad, det, tr = conditions(Q, Z)
         tau = calc.torques.map(samples + 1)(Q, Z)
         add(grad, 0.0, 0.0)
@@ -177,7 +190,8 @@ def solve_righting(
         add(det[-1], 0.0, 0.0)
         add(Z[:, 1:] - Z[:, :-1], -CONTINUITY, CONTINUITY)
         add(Z[0, 0] - gamma_s, -CAPTURE, CAPTURE)
-        add((Z[0, -1] - gamma_s) ** 2, CAPTURE**2, np.inf)
+        if exit_:
+            add((Z[0, -1] - gamma_s) ** 2, CAPTURE**2, np.inf)
         if limits.torque is not None:
             add(tau / limits.torque[:, None], -1.0, 1.0)
         taus.append(tau)
@@ -227,7 +241,7 @@ def solve_righting(
     ratio = 0.0
     if limits.torque is not None:
         ratio = float(max(np.abs(t / limits.torque[:, None]).max() for t in torques))
-    return NlpSolution(out_theta, peak, folds, paths, ratio, status, torques)
+    return NlpSolution(out_theta, peak, folds, paths, ratio, status, phi_starts, torques)
 
 
 def _split(xs: np.ndarray, parts: Sequence[ca.MX]) -> list[np.ndarray]:

@@ -106,34 +106,47 @@ class Searcher:
         )
         self.a_max = float(min(A_MAX, np.min(model.joint_upper), -np.max(model.joint_lower)))
 
-    def _scan(self, family: Family) -> list[tuple[float, Branch]]:
-        """The first :data:`NLP_STARTS` (amplitude, inverted branch) whose branch qualifies.
+    def _scan(self, family: Family) -> list[tuple[float, Branch, bool]]:
+        """The first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the scan whose
+        smooth rollout from the inverted state leaves its capture band
+        (:meth:`optimize.rest.Branch.exit_segment`).
 
         Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`.
         """
         phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
-        angles = family.angles_function().map(SCAN_PHASES)
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
-        found: list[tuple[float, Branch]] = []
+        found: list[tuple[float, Branch, bool]] = []
         for lo in range(0, len(amps), SCAN_BATCH):
             batch = amps[lo : lo + SCAN_BATCH]
-            Q = np.array([np.array(angles(family.from_two_wave(a), phases[None])).T for a in batch])
-            branches = track(self.model, Q, phases, np.array([math.pi, 0.0]), self.calc.beta)
-            found += [
-                (float(a), b)
-                for a, b in zip(batch, branches, strict=True)
-                if b.folds and len(b.z) > 1 and b.travel(math.pi) >= CAPTURE - 0.1
-            ]
+            thetas = np.array([family.from_two_wave(a) for a in batch])
+            branches = track(
+                self.model,
+                lambda phi, thetas=thetas: family.angles_batch(thetas, phi),
+                phases,
+                np.array([math.pi, 0.0]),
+                self.calc.beta,
+            )
+            for a, b in zip(batch, branches, strict=True):
+                exit_ = b.exit_segment(math.pi, CAPTURE)
+                if exit_ is not None:
+                    found.append((float(a), *exit_))
             if len(found) >= NLP_STARTS:
                 break
         return found[:NLP_STARTS]
 
-    def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch]]) -> NlpSolution:
+    def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch, bool]]) -> NlpSolution:
         best, failure = None, None
-        for theta0, branch in starts:
+        for theta0, branch, exit_ in starts:
             try:
                 sol = solve_righting(
-                    self.calc, family, theta0, [branch], self.limits, self.a_max, (math.pi,)
+                    self.calc,
+                    family,
+                    theta0,
+                    [branch],
+                    self.limits,
+                    self.a_max,
+                    (math.pi,),
+                    (exit_,),
                 )
             except SolverFailure as err:
                 failure = err
@@ -142,7 +155,10 @@ class Searcher:
                 best = sol
         if best is None:
             if failure is None:
-                raise SolverFailure("no starting point", f"the {family.name} family")
+                raise SolverFailure(
+                    "no start: no scanned gait leaves the inverted state",
+                    f"the {family.name} family",
+                )
             raise failure
         return best
 
@@ -153,12 +169,12 @@ class Searcher:
         sol = None
         if warm is not None:
             try:
-                sol = self._solve(family, [(warm.nlp.theta[:1], _as_branch(warm.nlp))])
+                sol = self._solve(family, [(warm.nlp.theta[:1], *_as_branch(warm.nlp))])
             except SolverFailure:
                 sol = None
         if sol is None:
             starts = self._scan(family)
-            sol = self._solve(family, [(family.from_two_wave(a), b) for a, b in starts])
+            sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
         return self._confirm(family, sol, t0)
 
     def free_form(self, name: str, base: Optimum) -> Optimum:
@@ -170,7 +186,7 @@ class Searcher:
         fallback = replace(base, gait=FamilyGait(family, tuple(theta0), base.gait.period))
         fallback.fallback = True
         try:
-            sol = self._solve(family, [(theta0, _as_branch(base.nlp))])
+            sol = self._solve(family, [(theta0, *_as_branch(base.nlp))])
         except SolverFailure:
             return fallback
         found = self._confirm(family, sol, t0)
@@ -238,8 +254,8 @@ def _scaled(family: Family, theta: np.ndarray, scale: float, period: float) -> F
     return FamilyGait(family, tuple(float(x) for x in theta), period)
 
 
-def _as_branch(sol: NlpSolution) -> Branch:
-    """The NLP's inverted branch as a tracked branch (a warm start)."""
+def _as_branch(sol: NlpSolution) -> tuple[Branch, bool]:
+    """The NLP's inverted branch as a tracked piece and its exit flag (a warm start)."""
     z = sol.branches[0]
-    phases = np.linspace(0.0, sol.fold_phases[0], len(z))
-    return Branch(phases, z, math.nan)
+    phases = np.linspace(sol.start_phases[0], sol.fold_phases[0], len(z))
+    return Branch(phases, z), bool(abs(z[-1, 0] - math.pi) >= CAPTURE - 1e-6)

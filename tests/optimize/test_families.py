@@ -1,0 +1,77 @@
+"""Gait families reproduce the two-wave gait they contain; richer optima are never worse."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from optimize.families import FAMILIES, Family, FamilyGait
+from optimize.search import Optimum, Searcher
+from reduced.errors import InvalidValue
+from reduced.gait import Gait
+from reduced.robot import load_robot
+
+ATOL_ANGLE = 1e-12  # [rad]
+ATOL_PEAK = 1e-4  # [rad] dense sampling of the peak
+ROLES = load_robot(None, 0.0).roles
+PHASES = np.linspace(0.0, 2 * math.pi, 37)
+
+
+@pytest.mark.parametrize("name", FAMILIES)
+@pytest.mark.parametrize(("amplitude", "xi"), [(0.3, 0.0), (math.pi / 5, 0.7), (0.5, -1.2)])
+def test_family_contains_the_two_wave_gait(name: str, amplitude: float, xi: float) -> None:
+    """Each family's embedding of (A, ξ) gives reduced.gait's two-wave joint angles."""
+    family = Family(name, ROLES, xi)
+    gait = FamilyGait(family, tuple(family.from_two_wave(amplitude, xi)))
+    expected = Gait.two_wave(amplitude, xi).angles_at_phase(PHASES, ROLES)
+    np.testing.assert_allclose(gait.angles_at_phase(PHASES, ROLES), expected, atol=ATOL_ANGLE)
+    lo, hi = family.bounds(math.pi / 2)
+    theta = family.from_two_wave(amplitude, xi)
+    assert np.all(lo <= theta) and np.all(theta <= hi)
+
+
+@pytest.mark.parametrize("name", FAMILIES)
+def test_peak_amplitude_and_speed_match_the_two_wave_gait(name: str) -> None:
+    """Peak amplitude and peak speed of an embedded gait are A and A·ω."""
+    family = Family(name, ROLES, 0.4)
+    gait = FamilyGait(family, tuple(family.from_two_wave(0.6)), period=3.0)
+    reference = Gait.two_wave(0.6, 0.4, period=3.0)
+    assert gait.peak_amplitude() == pytest.approx(0.6, abs=ATOL_PEAK)
+    assert gait.peak_speed() == pytest.approx(reference.peak_speed(), rel=1e-3)
+
+
+def test_phase_offset_shifts_the_gait() -> None:
+    """A gait's phase offset φ0 shifts it like reduced.gait's phase."""
+    family = Family("per-joint", ROLES, 0.3)
+    gait = FamilyGait(family, tuple(family.from_two_wave(0.4)), phase=0.7)
+    expected = Gait.two_wave(0.4, 0.3, phase=0.7).angles(np.array([0.0, 1.3]), ROLES)
+    np.testing.assert_allclose(gait.angles(np.array([0.0, 1.3]), ROLES), expected, atol=ATOL_ANGLE)
+
+
+def test_unknown_family_is_rejected() -> None:
+    """A family name outside FAMILIES raises InvalidValue."""
+    with pytest.raises(InvalidValue, match="family"):
+        Family("zigzag", ROLES)
+
+
+def test_separate_family_is_never_worse_than_two_wave(
+    legged_optimum: Optimum, searcher_of: Callable[..., Searcher]
+) -> None:
+    """The separate-amplitude optimum rights in the rollout with a peak ≤ the two-wave A*."""
+    found = searcher_of(0.11).free_form("separate", legged_optimum)
+    assert found.rights_in_rollout
+    assert found.peak_rad <= legged_optimum.peak_rad + ATOL_PEAK
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["per-joint", "harmonic"])
+def test_free_form_families_are_never_worse(
+    legged_optimum: Optimum, searcher_of: Callable[..., Searcher], name: str
+) -> None:
+    """Per-joint and harmonic optima right in the rollout with a peak ≤ the two-wave A*."""
+    found = searcher_of(0.11).free_form(name, legged_optimum)
+    assert found.rights_in_rollout
+    assert found.peak_rad <= legged_optimum.peak_rad + ATOL_PEAK
