@@ -8,6 +8,8 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any, TextIO
 
+import numpy as np
+
 from reduced.engine import Engine
 from reduced.model import RobotModel
 from reduced.protocol import SUCCESS_P_SR
@@ -244,6 +246,9 @@ def run_sidewind(
             "xi": c.xi,
             "lateral_bl_per_cycle": c.mean_lateral(),
             "valid_trials": sum(r.valid for r in c.rows),
+            "rolls_per_cycle": float(
+                np.mean([r.rolls_per_cycle for r in c.rows if r.valid] or [math.nan])
+            ),
             "trials": [asdict(r) for r in c.rows],
         }
         for c in cells
@@ -274,8 +279,8 @@ def print_sidewind(r: dict[str, Any]) -> None:
     for c in r["curves"]:
         print(
             f"  leg {c['leg_cm']:g} cm, ξ = {c['xi']:.1f}: lateral "
-            f"{c['lateral_bl_per_cycle']:+.3f} body lengths per cycle "
-            f"({c['valid_trials']} valid trials)"
+            f"{c['lateral_bl_per_cycle']:+.3f} body lengths per cycle, "
+            f"{c['rolls_per_cycle']:+.2f} rolls per cycle ({c['valid_trials']} valid trials)"
         )
     if "plot" in r:
         print(f"plot written to {r['plot']}")

@@ -8,14 +8,13 @@ distance, yaw and pitch, and :meth:`GifRecorder.save` writes the frames as an an
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
 from reduced.errors import InvalidValue
 
-FRAME_RATE = 15.0  # [frames per simulated second]
+FRAME_RATE = 20.0  # [frames per simulated second]: 50 ms, a whole number of GIF centiseconds
 CAMERA_DISTANCE = 0.75  # [m]
 CAMERA_YAW = 35.0  # [deg] PyBullet's camera yaw
 CAMERA_PITCH = -30.0  # [deg]
@@ -73,6 +72,6 @@ class GifRecorder:
             raise InvalidValue("GIF", str(path), "no frame was recorded")
         path = Path(path)
         images = [Image.fromarray(f) for f in self.frames]
-        duration = max(20, math.floor(1000.0 * self.frame_time))  # [ms] per frame
+        duration = max(20, 10 * round(100.0 * self.frame_time))  # [ms], GIF counts 10 ms units
         images[0].save(path, save_all=True, append_images=images[1:], duration=duration, loop=0)
         return path
