@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -60,15 +63,30 @@ def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None)
         raise SolverFailure(err.status, f"the {args.family} family{hint}") from err
 
 
+@contextmanager
+def _stdout_to_stderr() -> Iterator[None]:
+    """Send file descriptor 1 to stderr (PyBullet prints its banner there from C)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    try:
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _validate(model: RobotModel, opt: Optimum, leg_cm: float, seed: int) -> dict[str, Any]:
     """PyBullet trials of the optimum (validation/), protocol seeds, as plain data."""
     try:
-        from validation.sim import Simulator
+        with _stdout_to_stderr():
+            from validation.sim import Simulator
     except ImportError as err:
         raise UsageError(f"--validate needs the validation package ({err})") from err
     xi = float(optimum_record(opt, model)["xi"])
     rolls = []
-    with Simulator(model) as sim:
+    with _stdout_to_stderr(), Simulator(model) as sim:
         for k in range(TRIALS):
             s = trial_seed(seed, leg_cm, opt.peak_rad, xi, k)
             trial = sim.trial(opt.gait, perturbation(s))
