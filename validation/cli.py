@@ -9,113 +9,19 @@ from pathlib import Path
 
 from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
 from reduced.engine import LocalEngine, cpu_count
-from reduced.gait import DEFAULT_PERIOD
-from reduced.protocol import CYCLES, GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
+from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
 from reduced.robot import load_robot, parse_roles
 from reduced.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
 from validation import commands
-from validation.sim import SimConfig
-from validation.store import json_safe
-
-_UNITS = (
-    "Units: amplitudes [rad] as 0.785, pi/4 or 45deg; --leg in centimetres; times [s]; "
-    "lateral displacement in body lengths per cycle."
+from validation.options import (
+    UNITS,
+    cycles_period,
+    positive_int,
+    sim_arguments,
+    sim_config,
+    writable,
 )
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError as err:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from err
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be ≥ 1, got {value}")
-    return value
-
-
-def _sim_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
-    d = SimConfig()
-    parser.add_argument(
-        "--trials",
-        type=_positive_int,
-        default=trials,
-        help=f"seeded trials per cell (default {trials})",
-    )
-    parser.add_argument(
-        "--cycles",
-        default=str(CYCLES),
-        metavar="N",
-        help=f"gait cycles per trial (default {CYCLES})",
-    )
-    parser.add_argument(
-        "--period",
-        default=str(DEFAULT_PERIOD),
-        metavar="S",
-        help=f"gait period T [s] (default {DEFAULT_PERIOD})",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="base seed of the trials (default 0)")
-    parser.add_argument(
-        "--timestep",
-        default=None,
-        metavar="S",
-        help=f"physics step [s] (default 1/240 = {d.timestep:.6f})",
-    )
-    parser.add_argument(
-        "--friction",
-        default=str(d.friction),
-        metavar="MU",
-        help=f"floor friction coefficient (default {d.friction}, acrylic/ABS "
-        "on a hard floor; scaled per trial by the perturbation)",
-    )
-    parser.add_argument(
-        "--kp",
-        default=str(d.position_gain),
-        help=f"servo position gain (default {d.position_gain})",
-    )
-    parser.add_argument(
-        "--kd",
-        default=str(d.velocity_gain),
-        help=f"servo velocity gain (default {d.velocity_gain})",
-    )
-    parser.add_argument(
-        "--solver-iterations",
-        type=_positive_int,
-        default=d.solver_iterations,
-        help=f"constraint solver iterations per step (default {d.solver_iterations})",
-    )
-    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
-
-
-def sim_config(args: argparse.Namespace) -> SimConfig:
-    """The simulation settings the options select."""
-    base = SimConfig()
-    timestep = base.timestep if args.timestep is None else parse_float(args.timestep, "--timestep")
-    return SimConfig(
-        timestep=timestep,
-        friction=parse_float(args.friction, "--friction"),
-        position_gain=parse_float(args.kp, "--kp"),
-        velocity_gain=parse_float(args.kd, "--kd"),
-        solver_iterations=args.solver_iterations,
-    )
-
-
-def _cycles_period(args: argparse.Namespace) -> tuple[float, float]:
-    cycles = parse_float(args.cycles, "--cycles")
-    period = parse_float(args.period, "--period")
-    if cycles <= 0:
-        raise UsageError(f"--cycles must be > 0, got {args.cycles}")
-    if period <= 0:
-        raise UsageError(f"--period must be > 0 s, got {args.period}")
-    return cycles, period
-
-
-def _writable(path: str, what: str) -> Path:
-    out = Path(path)
-    if out.exists() and out.is_dir():
-        raise UsageError(f"{what} {path} is a directory")
-    if not out.parent.exists():
-        raise UsageError(f"{what} {path}: directory {out.parent} does not exist")
-    return out
+from validation.store import json_safe
 
 
 def _print_json(data: dict) -> None:
@@ -127,9 +33,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     model = robot_from_args(args)
     amplitude = parse_angle(args.amplitude, "--amplitude")
     xi = parse_float(args.xi, "--xi")
-    cycles, period = _cycles_period(args)
+    cycles, period = cycles_period(args)
     config = sim_config(args)
-    gif = None if args.gif is None else _writable(args.gif, "--gif")
+    gif = None if args.gif is None else writable(args.gif, "--gif")
     result = commands.run_cell(
         model,
         commands.leg_label(model, args.leg),
@@ -156,7 +62,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         help="trials of one grid cell",
         description="Run the trials of one "
         "cell (inverted start, protocol of reduced.protocol) and print rolls per "
-        "cycle and P_sr. " + _UNITS,
+        "cycle and P_sr. " + UNITS,
     )
     robot_arguments(p)
     p.add_argument(
@@ -166,10 +72,10 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
     )
     p.add_argument("--xi", default="0", help="spatial frequency ξ (default 0: rolling gait)")
-    _sim_arguments(p, TRIALS)
+    sim_arguments(p, TRIALS)
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=1,
         help="worker processes for the trials (default 1)",
     )
@@ -197,7 +103,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         else parse_angle_list(args.amplitudes, "--amplitudes")
     )
     xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
-    cycles, period = _cycles_period(args)
+    cycles, period = cycles_period(args)
     config = sim_config(args)
     workers = cpu_count() if args.workers is None else args.workers
     out = Path(args.out)
@@ -230,7 +136,7 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
         description="Sweep the "
         "behaviour diagram grid in parallel, resumably (a rerun skips finished "
         "trials). Writes DIR/trials.csv, DIR/diagram.csv, DIR/meta.json and one "
-        "P_sr heatmap per leg. " + _UNITS,
+        "P_sr heatmap per leg. " + UNITS,
     )
     p.add_argument(
         "--leg",
@@ -263,10 +169,10 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
         metavar="LIST",
         help="sub-grid of ξ: a,b,c or START:STOP:STEP (default 0:1.5:0.1)",
     )
-    _sim_arguments(p, TRIALS)
+    sim_arguments(p, TRIALS)
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help=f"worker processes (default: CPU count = {cpu_count()})",
     )
@@ -318,9 +224,9 @@ def _cmd_sidewind(args: argparse.Namespace) -> int:
     a_vert = parse_angle(args.a_vert, "--a-vert")
     a_lat = parse_angle(args.a_lat, "--a-lat")
     xi = parse_float(args.xi, "--xi")
-    cycles, period = _cycles_period(args)
+    cycles, period = cycles_period(args)
     config = sim_config(args)
-    plot = None if args.plot is None else _writable(args.plot, "--plot")
+    plot = None if args.plot is None else writable(args.plot, "--plot")
     models = {commands.leg_label(model, args.leg): model}
     if args.xi_sweep and args.robot is None and model.morphology.legs.length > 0:
         models[0.0] = load_robot(None, 0.0)
@@ -351,7 +257,7 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
         help="lateral displacement from an upright start",
         description="Limbed sidewinding: the two-wave gait with unequal "
         "amplitudes from an upright start; prints the CoM's lateral displacement "
-        "per cycle in body lengths (across the initial body axis). " + _UNITS,
+        "per cycle in body lengths (across the initial body axis). " + UNITS,
     )
     robot_arguments(p)
     p.add_argument(
@@ -366,10 +272,10 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="curve over ξ = 0 … 1.5 (step 0.1), legged and limbless",
     )
-    _sim_arguments(p, 1)
+    sim_arguments(p, 1)
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help=f"worker processes (default: CPU count = {cpu_count()})",
     )
@@ -382,7 +288,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="validate",
         description="PyBullet validation of the quasi-static predictions: trials, the simulated "
-        "behaviour diagram, predicted-vs-simulated comparison, sidewinding. " + _UNITS,
+        "behaviour diagram, predicted-vs-simulated comparison, sidewinding. " + UNITS,
     )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     _add_run(sub)
