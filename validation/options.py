@@ -18,6 +18,7 @@ UNITS = (
 
 
 def positive_int(text: str) -> int:
+    """An integer ≥ 1 (argparse type)."""
     try:
         value = int(text)
     except ValueError as err:
@@ -28,6 +29,7 @@ def positive_int(text: str) -> int:
 
 
 def sim_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
+    """Protocol (trials, cycles, period, seed) and simulation options, plus ``--json``."""
     d = SimConfig()
     parser.add_argument(
         "--trials",
@@ -94,6 +96,7 @@ def sim_config(args: argparse.Namespace) -> SimConfig:
 
 
 def cycles_period(args: argparse.Namespace) -> tuple[float, float]:
+    """Gait cycles (> 0) and period [s] (> 0) from the options."""
     cycles = parse_float(args.cycles, "--cycles")
     period = parse_float(args.period, "--period")
     if cycles <= 0:
@@ -104,6 +107,7 @@ def cycles_period(args: argparse.Namespace) -> tuple[float, float]:
 
 
 def writable(path: str, what: str) -> Path:
+    """A file path whose directory exists (checked before any work is done)."""
     out = Path(path)
     if out.exists() and out.is_dir():
         raise UsageError(f"{what} {path} is a directory")
