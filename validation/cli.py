@@ -9,6 +9,7 @@ from pathlib import Path
 
 from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
 from reduced.engine import LocalEngine, cpu_count
+from reduced.model import RobotModel
 from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
 from reduced.robot import load_robot, parse_roles
 from reduced.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
@@ -89,14 +90,24 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 
 # ---- validate sweep -----------------------------------------------------------------------
-def _cmd_sweep(args: argparse.Namespace) -> int:
-    legs = [parse_leg_cm(t) for t in args.leg] if args.leg else list(GRID_LEGS_CM)
+def _sweep_models(args: argparse.Namespace) -> dict[float, RobotModel]:
+    """Robots by leg label [cm]: the given legs, else 0 and 11 cm (a robot file: its own)."""
     roles = None if args.roles is None else parse_roles(args.roles)
-    if args.robot is not None and args.robot.lower().endswith(".urdf") and args.leg:
+    is_urdf = args.robot is not None and args.robot.lower().endswith(".urdf")
+    if is_urdf and args.leg:
         raise UsageError("--leg applies to generated robots, not to a URDF")
-    models = {leg: load_robot(args.robot, leg / 100.0, roles, args.base_link) for leg in legs}
-    if args.robot is not None and args.robot.lower().endswith(".urdf"):
-        models = {0.0: load_robot(args.robot, None, roles, args.base_link)}
+    if args.leg:
+        legs = [parse_leg_cm(t) for t in args.leg]
+    elif args.robot is None:
+        legs = list(GRID_LEGS_CM)
+    else:
+        model = load_robot(args.robot, None, roles, args.base_link)
+        return {commands.leg_label(model, None): model}
+    return {leg: load_robot(args.robot, leg / 100.0, roles, args.base_link) for leg in legs}
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    models = _sweep_models(args)
     amplitudes = (
         GRID_AMPLITUDES
         if args.amplitudes is None
