@@ -12,6 +12,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from optimize.families import FAMILIES
 from optimize.righting import SolverFailure
 from optimize.schedule import (
@@ -47,20 +49,34 @@ def _positive(text: str, name: str) -> float:
 
 
 def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None) -> Optimum:
-    searcher = Searcher(model, fraction, args.period)
+    free = Searcher(model, None, args.period)
+    searcher = free if fraction is None else Searcher(model, fraction, args.period)
     try:
+        if args.family != "two-wave":  # start from the two-wave optimum without torque limit
+            base = free.two_wave(args.xi) if args.xi is not None else free.best_two_wave()[0]
+            return searcher.free_form(args.family, base)
         if args.xi is not None:
-            base = searcher.two_wave(args.xi)
-        else:
-            base, _ = searcher.best_two_wave(GRID_XIS)
-        if args.family == "two-wave":
-            return base
-        return searcher.free_form(args.family, base)
+            return searcher.two_wave(args.xi)
+        return searcher.best_two_wave(GRID_XIS)[0]
     except SolverFailure as err:
-        hint = ""
-        if fraction is not None:
-            hint = f" under the torque limit {fraction:g} × stall (try a larger --torque-fraction)"
-        raise SolverFailure(err.status, f"the {args.family} family{hint}") from err
+        if fraction is None:
+            raise
+        raise SolverFailure(err.status, _torque_hint(args, free, fraction)) from err
+
+
+def _torque_hint(args: argparse.Namespace, free: Searcher, fraction: float) -> str:
+    """What the torque limit would have to be, from the search without it."""
+    what = f"the {args.family} family under the torque limit {fraction:g} × stall"
+    try:
+        opt = free.two_wave(args.xi) if args.xi is not None else free.best_two_wave()[0]
+    except SolverFailure:
+        return what
+    need = max(float(np.abs(t).max()) for t in opt.nlp.torques)
+    stall = float(free.model.effort_limit.max())
+    return (
+        f"{what} (the two-wave optimum without it needs {need:.3f} N·m = "
+        f"{need / stall:.2f} × stall; raise --torque-fraction)"
+    )
 
 
 @contextmanager
@@ -114,10 +130,11 @@ def _print(record: dict[str, Any], out: Path) -> None:
         + ("never" if rp is None else f"{rp:.3f} rad")
     )
     limit = record["torque_limit_Nm"]
-    print(
-        f"peak torque     {record['torque_peak_Nm']:.3f} N·m (supported, along the rollout) vs "
-        + ("no limit" if limit is None else f"limit {limit:.3f} N·m")
-    )
+    verdict = "no limit"
+    if limit is not None:
+        held = "held" if record["torque_within_limit_in_rollout"] else "exceeded"
+        verdict = f"limit {limit:.3f} N·m (held on the NLP branch, {held} along the rollout)"
+    print(f"peak torque     {record['torque_peak_Nm']:.3f} N·m (supported, rollout) vs {verdict}")
     print(f"peak speed      {record['peak_speed_rad_s']:.3f} rad/s at T = {record['period_s']:g} s")
     verdict = "rights" if record["rights_in_rollout"] else "does NOT right"
     print(f"rollout         {verdict} ({record['rolls_per_cycle']:.2f} rolls per cycle)")

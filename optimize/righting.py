@@ -10,21 +10,28 @@ allowed. The branch must
 - be a rest state at every sample: :math:`\nabla_z f(z_k; q(\theta, \varphi_k)) = 0`, with
   :math:`\det H_k \ge 0` and :math:`\operatorname{tr} H_k \ge 0` (a minimum, k < M),
 - move continuously: :math:`|z_{k+1} - z_k| \le \Delta` per component,
-- end in a fold at φ* ∈ (0, 2π]: :math:`\det H_M = 0`, having rolled out of the start
-  state's capture band, :math:`|\gamma_M - \gamma_s| \ge` :data:`CAPTURE`.
+- end in a fold at φ* ∈ (φ_s, φ_s + 2π]: :math:`\det H_M = 0`, having rolled out of the
+  start state's capture band, :math:`|\gamma_M - \gamma_s| \ge` :data:`CAPTURE` (dropped
+  when the scan saw the fall itself leave the band).
 
-One roll per cycle needs both the inverted (γ_s = π) and the upright (γ_s = 0) branch to fold
-this way, so both are imposed on the same θ. Besides: joint limits, servo speed
-:math:`\omega\,|\partial q/\partial\varphi| \le \dot q_\max` and the supported gravity torque
-:math:`|\tau_j| \le` fraction × stall at every branch sample; the objective is the peak
-amplitude :math:`s \ge |q_j(\theta, \varphi_m)|` over :data:`PEAK_SAMPLES` phases.
+The search imposes it on the inverted branch (γ_s = π) only; several branches (e.g. also the
+upright one, γ_s = 0) can be imposed on the same θ. Besides: joint limits, servo speed
+:math:`\omega\,|\partial q/\partial\varphi| \le \dot q_\max` and the supported gravity
+torque :math:`|\tau_j| \le` fraction × stall at every branch sample. The objective is the
+peak amplitude s: :math:`s \ge a_j` for single-sinusoid families (amplitudes a_j, whose
+limits and speeds are then exact), :math:`s \ge |q_j(\theta, \varphi_m)|` over
+:data:`PEAK_SAMPLES` phases for the harmonic family (also for its limits and speeds).
+IPOPT runs with a limited-memory Hessian; the smooth height's gradient and Hessian in z are
+closed forms (:class:`optimize.rest.RestCalculus`), differentiated once by CasADi.
 
-**What it guarantees.** A solution is a gait for which, on the smooth landscape (height
-overestimated by at most log(n)/β), the quasi-static body cannot stay in the inverted state
-nor in the upright state for a whole cycle: each of these basins disappears at some phase
-after the rest state has rolled a quarter turn. It does not say where the body lands after
-a fold, so it is neither a proof of righting nor of its absence: every optimum is re-checked
-with the exact quasi-static rollout (:mod:`optimize.search`).
+**What it guarantees.** On the smooth landscape (CoM height overestimated by at most
+log(n)/β, n contact points), a solution is a gait along which the rest state the body holds
+at φ_s, inside the inverted capture band, is followed continuously as a strict local minimum
+until it disappears in a saddle-node fold after rolling at least π/4: the quasi-static body
+must leave the inverted state. Its minimality is local (IPOPT, from the scan's starts). It
+does not say where the body lands after the fold, nor that it keeps rolling once per cycle:
+every optimum is re-checked, and if needed its amplitude raised, with the exact
+quasi-static rollout (:mod:`optimize.search`); only what rights there is called righting.
 """
 
 from __future__ import annotations
@@ -45,7 +52,7 @@ SAMPLES = 24  # M: phase intervals per branch
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
 TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
-STARTS = (math.pi, 0.0)  # [rad] start rolls of the inverted and upright branches
+STARTS = (math.pi,)  # [rad] start roll of the branch: the inverted state
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",

@@ -1,13 +1,14 @@
 r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact rollout.
 
-For one family the search (1) finds starting points by tracking the inverted rest state of
-two-wave gaits on an amplitude grid (:func:`optimize.rest.track`), keeping the amplitudes whose
-branch ends in a fold beyond the capture band, (2) solves the righting NLP
-(:func:`optimize.righting.solve_righting`) from the best of them, and (3) runs the exact
-quasi-static rollout (:func:`landscape.rollout.rollout`, nominal trial) of the optimum. If it
-does not right there, the amplitudes are raised in steps of :data:`REFINE_STEP` (at most
-:data:`REFINE_STEPS` of them, all rolled out at once) and the first gait that rights is
-reported; if none does, the result says so (``rights_in_rollout`` false).
+For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
+(:func:`optimize.rest.track`, with falls) from the inverted state on an amplitude grid, in
+ascending batches, keeping the first :data:`NLP_STARTS` amplitudes at which the body leaves
+the inverted capture band (or the previous ξ's optimum, a warm start), (2) solves the
+righting NLP (:func:`optimize.righting.solve_righting`) from each and keeps the smallest,
+and (3) runs the exact quasi-static rollout (:func:`landscape.rollout.rollouts`, nominal
+trial) of the optimum. If it does not right there, the amplitudes are raised in steps of
+:data:`REFINE_STEP` (at most :data:`REFINE_STEPS`, rolled out at once) and the first gait that
+rights is reported; if none does, the result says so (``rights_in_rollout`` false).
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout, so it is never worse.
@@ -178,22 +179,30 @@ class Searcher:
         return self._confirm(family, sol, t0)
 
     def free_form(self, name: str, base: Optimum) -> Optimum:
-        """The optimum of family ``name`` started from (and never worse than) ``base``."""
+        """The optimum of family ``name`` started from (and never worse than) ``base``.
+
+        ``base`` may come from a search without torque limit (a start only); the fallback to
+        it is then not allowed when this search has one, and failure raises.
+        """
         t0 = time.perf_counter()
         xi = base.family.xi
         family = Family(name, self.model.roles, xi)
         theta0 = family.from_two_wave(base.peak_rad, xi)
         fallback = replace(base, gait=FamilyGait(family, tuple(theta0), base.gait.period))
         fallback.fallback = True
+        may_fall_back = self.limits.torque is None or base.torque_limit_Nm is not None
         try:
             sol = self._solve(family, [(theta0, *_as_branch(base.nlp))])
         except SolverFailure:
-            return fallback
+            if may_fall_back:
+                return fallback
+            raise
         found = self._confirm(family, sol, t0)
-        if not found.rights_in_rollout or found.peak_rad > base.peak_rad:
-            fallback.seconds = time.perf_counter() - t0
-            return fallback
-        return found
+        better = found.rights_in_rollout and found.peak_rad <= base.peak_rad
+        if better or not may_fall_back:
+            return found
+        fallback.seconds = time.perf_counter() - t0
+        return fallback
 
     def best_two_wave(self, xis: np.ndarray = GRID_XIS) -> tuple[Optimum, list[Optimum]]:
         """A*(ξ) over ``xis`` (warm-started along ξ) and the best righting one."""
