@@ -38,6 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reduced.errors import InvalidValue
+
 CYCLES = 3
 TRIALS = 5
 GRID_AMPLITUDES = math.pi / 24 * np.arange(1, 13)  # [rad] π/24 … π/2
@@ -132,17 +134,17 @@ class RollCount:
         return 2.0 * math.pi * abs(self.rightings)
 
     def succeeded(self) -> bool:
-        """Whether the body rolled (at least) once per cycle."""
-        return abs(self.rightings) >= round(self.cycles)
+        """Whether the body rolled (at least) once per cycle (once in a part-cycle run)."""
+        return abs(self.rightings) >= math.ceil(self.cycles - 1e-9)
 
 
 def roll_states(gamma: np.ndarray, capture: float = CAPTURE) -> np.ndarray:
     """The hysteretic roll state (integer multiple of π) at each sample of unwrapped γ [rad]."""
     gamma = np.asarray(gamma, dtype=float)
     if gamma.ndim != 1 or len(gamma) == 0:
-        raise ValueError("gamma must be a non-empty 1-D series")
+        raise InvalidValue("gamma", np.shape(gamma), "must be a non-empty 1-D series")
     if not np.isfinite(gamma).all():
-        raise ValueError("gamma has undefined samples: unwrap it with reduced.roll.unwrap_roll")
+        raise InvalidValue("gamma", "NaN", "has undefined samples: unwrap it with unwrap_roll")
     nearest = np.rint(gamma / math.pi)
     captured = np.abs(gamma - nearest * math.pi) < capture
     state = np.where(captured, nearest, np.nan)
@@ -156,7 +158,7 @@ def roll_states(gamma: np.ndarray, capture: float = CAPTURE) -> np.ndarray:
 def count_rolls(gamma: np.ndarray, cycles: float = CYCLES, capture: float = CAPTURE) -> RollCount:
     """Net rightings and rolls per cycle of an unwrapped γ(t) [rad] spanning ``cycles`` cycles."""
     if cycles <= 0:
-        raise ValueError("cycles must be > 0")
+        raise InvalidValue("cycles", cycles, "must be > 0")
     states = roll_states(gamma, capture)
     s0, s1 = int(states[0]), int(states[-1])
     if s1 >= s0:

@@ -119,3 +119,20 @@ def test_perturbation_seeded_and_bounded() -> None:
     assert abs(a.roll_offset) <= ROLL_OFFSET_MAX
     assert abs(a.pitch_offset) <= PITCH_OFFSET_MAX
     assert abs(a.phase_offset) <= PHASE_OFFSET_MAX
+
+
+@pytest.mark.parametrize(
+    ("end", "cycles", "expected"),
+    [
+        (math.pi, 0.5, False),
+        (2 * math.pi, 0.5, True),
+        (4 * math.pi, 3.0, False),
+        (6 * math.pi, 3.0, True),
+    ],
+)
+def test_success_needs_one_righting_per_cycle_or_part_cycle(
+    end: float, cycles: float, expected: bool
+) -> None:
+    """A half-cycle (one-shot) run succeeds with one righting; three cycles need three."""
+    gamma = np.linspace(math.pi, end, 200)
+    assert count_rolls(gamma, cycles=cycles).succeeded() is expected
