@@ -31,6 +31,7 @@ NEWTON_STEPS = 12
 STEP_MAX = 0.08  # [rad] Newton step clamp
 BACKTRACKS = 8  # step halvings of the line search
 SUBSTEPS = 6  # substeps of a step that jumps
+FALL_ROUNDS = 6  # extra Newton rounds (of NEWTON_STEPS) for a fall to land
 GRAD_TOL = 1e-8  # [m/rad] stationarity accepted by the tracker
 
 
@@ -199,6 +200,19 @@ def _newton(
     return Z, ok
 
 
+def _settle(
+    points: np.ndarray, frame: list[np.ndarray], Z: np.ndarray, beta: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Newton rounds until every shape has landed in a rest state (at most FALL_ROUNDS + 1)."""
+    Z, ok = _newton(points, frame, Z, beta)
+    for _ in range(FALL_ROUNDS):
+        todo = np.flatnonzero(~ok)
+        if not len(todo):
+            break
+        Z[todo], ok[todo] = _newton(points[todo], [v[todo] for v in frame], Z[todo], beta)
+    return Z, ok
+
+
 def track(
     model: RobotModel,
     angles: Callable[[np.ndarray], np.ndarray],
@@ -231,7 +245,7 @@ def track(
 
     points, frames = shapes_at(phases, slice(None))
     G, M = points.shape[:2]
-    Z, ok = _newton(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
+    Z, ok = _settle(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
     paths = np.full((G, M, 2), np.nan)
     paths[:, 0] = Z
     end = np.where(ok, M, 0)
@@ -249,6 +263,10 @@ def track(
                 good &= okj & (np.linalg.norm(Zj - Zs, axis=1) < JUMP)
                 Zs = np.where(good[:, None], Zj, Zs)
             Z_new[retry[good]], ok[retry[good]] = Zs[good], True
+        falling = np.flatnonzero((end == M) & ~ok & ~converged)
+        if len(falling):  # a long fall: keep descending until it lands
+            pk, fk = points[falling, k], [v[falling, k] for v in frames]
+            Z_new[falling], converged[falling] = _settle(pk, fk, Z_new[falling], beta)
         for g in np.flatnonzero((end == M) & ~ok & converged):
             falls[g].append(k)  # a fold: the body fell to the rest state Newton landed on
         end = np.where((end == M) & ~ok & ~converged, k, end)

@@ -8,7 +8,9 @@ righting NLP (:func:`optimize.righting.solve_righting`) from each and keeps the 
 and (3) runs the exact quasi-static rollout (:func:`landscape.rollout.rollouts`, nominal
 trial) of the optimum. If it does not right there, the amplitudes are raised in steps of
 :data:`REFINE_STEP` (at most :data:`REFINE_STEPS`, rolled out at once) and the first gait that
-rights is reported; if none does, the result says so (``rights_in_rollout`` false).
+rights is reported; if none does, the result says so (``rights_in_rollout`` false). If it
+rights, amplitudes down to REFINE_STEPS steps below are tried too, and the lowest of the
+unbroken righting run is reported.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout, so it is never worse.
@@ -55,7 +57,7 @@ class Optimum:
         torque_peak_Nm: Largest |τ_j| along the rollout's rest states, per joint [N·m].
         torque_limit_Nm: The torque limit per joint [N·m], or None.
         nlp: The NLP solution.
-        refine_steps: Rollout refinement steps taken.
+        refine_steps: Rollout refinement steps taken (negative: down from the NLP optimum).
         fallback: Whether a richer family fell back to the two-wave gait it contains.
         seconds: Wall time of the search [s].
     """
@@ -221,21 +223,59 @@ class Searcher:
         return min(righting, key=lambda o: o.peak_rad), curve
 
     def _confirm(self, family: Family, sol: NlpSolution, t0: float) -> Optimum:
-        """Roll the optimum out; if it does not right, raise its amplitudes in steps."""
-        scales = 1.0 + REFINE_STEP * np.arange(REFINE_STEPS + 1) / max(sol.peak, 1e-9)
-        gaits = [_scaled(family, sol.theta, s, self.limits.period) for s in scales]
-        runs = rollouts(self.model, gaits[:1], [[Perturbation.none()]])
-        if not runs[0][0].rights():
-            runs += rollouts(self.model, gaits[1:], [[Perturbation.none()]] * REFINE_STEPS)
-        rights = [r[0].rights() for r in runs]
-        k = rights.index(True) if True in rights else 0
-        gait, run = gaits[k], runs[k][0]
+        """Roll the optimum out, then move its amplitudes to the edge of the righting window.
+
+        If it rights, up to :data:`REFINE_STEPS` steps of :data:`REFINE_STEP` down are tried
+        and the lowest amplitude of the unbroken righting run is kept; if not, the amplitudes
+        are raised (first by REFINE_STEP, then by twice that) until it rights or reaches the
+        joint or speed limits.
+        """
+        peak = max(sol.peak, 1e-9)
+        none = [Perturbation.none()]
+
+        def gaits_at(offsets: np.ndarray) -> list[FamilyGait]:
+            scales = 1.0 + offsets / peak
+            return [_scaled(family, sol.theta, s, self.limits.period) for s in scales if s > 0]
+
+        def rolled(gaits: list[FamilyGait]) -> list[Rollout]:
+            return [r[0] for r in rollouts(self.model, gaits, [none] * len(gaits))] if gaits else []
+
+        steps = np.arange(1, REFINE_STEPS + 1)
+        gait = gaits_at(np.zeros(1))[0]
+        run, k = rolled([gait])[0], 0
+        first = gait, run
+        if run.rights():
+            below = gaits_at(-REFINE_STEP * steps)
+            for j, (g, r) in enumerate(zip(below, rolled(below), strict=True), start=1):
+                if not r.rights():
+                    break
+                gait, run, k = g, r, -j
+        else:
+            offset, step = 0.0, REFINE_STEP
+            while not run.rights():
+                above = [
+                    g
+                    for g in gaits_at(offset + step * steps)
+                    if g.peak_amplitude() <= self.a_max
+                    and g.peak_speed() <= float(self.limits.speed.min())
+                ]
+                if not above:
+                    break
+                runs = rolled(above)
+                hit = next((i for i, r in enumerate(runs) if r.rights()), None)
+                i = len(runs) - 1 if hit is None else hit
+                k += i + 1
+                if hit is not None:
+                    gait, run = above[i], runs[i]
+                offset, step = offset + step * REFINE_STEPS, 2 * REFINE_STEP
+            if not run.rights():
+                (gait, run), k = first, 0
         return Optimum(
             gait=gait,
             peak_rad=gait.peak_amplitude(),
             nlp_peak_rad=sol.peak,
             fold_phase_rad=sol.fold_phases[0],
-            rights_in_rollout=rights[k],
+            rights_in_rollout=run.rights(),
             rollout=run,
             torque_peak_Nm=self.rollout_torques(gait, run),
             torque_limit_Nm=self.limits.torque,
