@@ -128,10 +128,6 @@ class Simulator:
         self.model = model
         self.config = config or SimConfig()
         self.client = self.p.connect(self.p.DIRECT)
-        self._dir = tempfile.mkdtemp(prefix="selfright-pb-")
-        self._urdf = os.path.join(self._dir, "robot.urdf")
-        with open(self._urdf, "w") as fh:
-            fh.write(model.urdf)
         self.body = -1
         self.floor = -1
 
@@ -142,13 +138,10 @@ class Simulator:
         self.close()
 
     def close(self) -> None:
-        """Disconnect the client and delete the temporary URDF."""
+        """Disconnect the client."""
         if self.client >= 0:
             self.p.disconnect(physicsClientId=self.client)
             self.client = -1
-        if os.path.exists(self._urdf):
-            os.remove(self._urdf)
-            os.rmdir(self._dir)
 
     # ---- world -------------------------------------------------------------------------------
     def reset(self, friction: float, visual_floor: bool = False) -> None:
@@ -169,7 +162,13 @@ class Simulator:
         if cfg.self_collision:
             flags |= p.URDF_USE_SELF_COLLISION
         try:
-            self.body = p.loadURDF(self._urdf, flags=flags, physicsClientId=cid)
+            # PyBullet reads URDF from a file only while loading: a private temporary folder
+            # per load leaves nothing behind even when a worker process is killed later.
+            with tempfile.TemporaryDirectory(prefix="selfright-pb-") as folder:
+                path = os.path.join(folder, "robot.urdf")
+                with open(path, "w") as fh:
+                    fh.write(self.model.urdf)
+                self.body = p.loadURDF(path, flags=flags, physicsClientId=cid)
         except p.error as err:
             raise SimulationError(f"PyBullet cannot load the robot URDF ({err})") from err
         if p.getNumJoints(self.body, physicsClientId=cid) != self.model.n_joints:
