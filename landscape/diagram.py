@@ -24,9 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from landscape.rollout import STEPS_PER_CYCLE, rollouts
+from landscape.diagram_jobs import cell_rolls, engine_rolls
+from landscape.rollout import STEPS_PER_CYCLE
+from reduced.engine import Engine
 from reduced.errors import InvalidValue
-from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.protocol import (
     CYCLES,
@@ -35,8 +36,6 @@ from reduced.protocol import (
     SUCCESS_P_SR,
     TRIALS,
     p_sr,
-    perturbation,
-    trial_seed,
 )
 
 CSV_HEADER = ("leg_cm", "A_rad", "xi", "replica", "seed", "rolls_per_cycle", "P_sr")
@@ -131,16 +130,15 @@ def _cells(
     cycles: float,
     steps_per_cycle: int,
     progress: Progress | None,
+    engine: Engine | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Seeds (C, R) and signed rolls per cycle (C, R) of the replicas of cells (A, ξ)."""
-    seeds = np.array(
-        [[trial_seed(seed, leg_cm, a, x, k) for k in range(replicas)] for a, x in cells]
+    if engine is None:
+        return cell_rolls(model, leg_cm, cells, replicas, seed, cycles, steps_per_cycle, progress)
+    s, r = engine_rolls(
+        engine, [(leg_cm, model)], cells, replicas, seed, cycles, steps_per_cycle, progress
     )
-    gaits = [Gait.two_wave(a, x) for a, x in cells]
-    perts = [[perturbation(int(s)) for s in row] for row in seeds]
-    runs = rollouts(model, gaits, perts, cycles, steps_per_cycle, progress)
-    rolls = np.array([[r.count.rolls_per_cycle for r in cell] for cell in runs])
-    return seeds, rolls
+    return s[0], r[0]
 
 
 def predict_diagram(
@@ -152,6 +150,7 @@ def predict_diagram(
     cycles: float = CYCLES,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
+    engine: Engine | None = None,
 ) -> Diagram:
     """The predicted diagram of each robot (leg_cm [cm], model) over amplitudes × ξ.
 
@@ -163,7 +162,10 @@ def predict_diagram(
         seed: Base seed of :func:`reduced.protocol.trial_seed`.
         cycles: Gait cycles per replica.
         steps_per_cycle: Shapes per cycle of the rollout.
-        progress: Called as ``progress(done, total)`` (time steps over all leg lengths).
+        progress: Called as ``progress(done, total)`` (time steps over all leg lengths; cells
+            with an engine).
+        engine: Run the cells as chunked jobs on this engine (e.g. a Dask cluster) instead of
+            one batch per leg in this process; the same rows either way.
     """
     amps = _grid(amplitudes, "amplitudes", 0.0)
     grid_xi = _grid(xis, "xis", None)
@@ -174,16 +176,22 @@ def predict_diagram(
     legs = np.array([leg for leg, _ in robots], dtype=float)
     cells = [(float(a), float(x)) for a in amps for x in grid_xi]
     shape = (len(legs), len(amps), len(grid_xi), int(replicas))
-    seeds, rolls = np.zeros(shape, dtype=np.int64), np.zeros(shape)
-    for i, (leg, model) in enumerate(robots):
-        report = None
-        if progress is not None:
+    if engine is not None:
+        seeds, rolls = engine_rolls(
+            engine, robots, cells, int(replicas), seed, cycles, steps_per_cycle, progress
+        )
+        seeds, rolls = seeds.reshape(shape), rolls.reshape(shape)
+    else:
+        seeds, rolls = np.zeros(shape, dtype=np.int64), np.zeros(shape)
+        for i, (leg, model) in enumerate(robots):
+            report = None
+            if progress is not None:
 
-            def report(done: int, total: int, i: int = i) -> None:
-                progress(i * total + done, len(robots) * total)
+                def report(done: int, total: int, i: int = i) -> None:
+                    progress(i * total + done, len(robots) * total)
 
-        s, r = _cells(model, leg, cells, int(replicas), seed, cycles, steps_per_cycle, report)
-        seeds[i], rolls[i] = s.reshape(shape[1:]), r.reshape(shape[1:])
+            s, r = _cells(model, leg, cells, int(replicas), seed, cycles, steps_per_cycle, report)
+            seeds[i], rolls[i] = s.reshape(shape[1:]), r.reshape(shape[1:])
     p = np.apply_along_axis(p_sr, -1, rolls)
     return Diagram(legs, amps, grid_xi, seeds, rolls, p)
 
@@ -215,12 +223,13 @@ def one_shot_minimal_amplitude(
     seed: int = 0,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
+    engine: Engine | None = None,
 ) -> float | None:
     """A* [rad] of the one-shot strategy (half a cycle of ξ = 0): the smallest amplitude at
     which at least :data:`SUCCESS_P_SR` of the replicas right once, or None."""
     amps = _grid(amplitudes, "amplitudes", 0.0)
     cells = [(float(a), 0.0) for a in amps]
-    _, rolls = _cells(model, leg_cm, cells, replicas, seed, 0.5, steps_per_cycle, progress)
+    _, rolls = _cells(model, leg_cm, cells, replicas, seed, 0.5, steps_per_cycle, progress, engine)
     frac = np.mean(rolls != 0, axis=1)
     a = float(_first_righting(frac[:, None], amps)[0])
     return None if math.isnan(a) else a
@@ -274,6 +283,7 @@ def design_chart(
     seed: int = 0,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
+    engine: Engine | None = None,
 ) -> tuple[DesignChart, Diagram]:
     """The design chart over ``legs_cm`` [cm], and the diagram it was read from.
 
@@ -286,12 +296,13 @@ def design_chart(
         seed: Base seed.
         steps_per_cycle: Shapes per cycle of the rollout.
         progress: Called as ``progress(done, total)`` over all legs (diagram, then one-shot).
+        engine: Run the cells as chunked jobs on this engine (see :func:`predict_diagram`).
     """
     legs = _grid(legs_cm, "legs", 0.0)
     robots = [(float(leg), robot_for_leg(float(leg))) for leg in legs]
     half = None if progress is None else (lambda done, total: progress(done, 2 * total))
     diagram = predict_diagram(
-        robots, amplitudes, xis, replicas, seed, CYCLES, steps_per_cycle, half
+        robots, amplitudes, xis, replicas, seed, CYCLES, steps_per_cycle, half, engine
     )
     a_star = diagram.minimal_amplitudes()
     best = np.nanmin(np.where(np.isnan(a_star), np.inf, a_star), axis=1)
@@ -307,7 +318,7 @@ def design_chart(
                 progress(len(robots) * total + i * total + done, 2 * len(robots) * total)
 
         a = one_shot_minimal_amplitude(
-            model, leg, diagram.amplitudes, replicas, seed, steps_per_cycle, report
+            model, leg, diagram.amplitudes, replicas, seed, steps_per_cycle, report, engine
         )
         one_shot.append(np.nan if a is None else a)
     return DesignChart(legs, np.array(one_shot), best, best_xi), diagram

@@ -1,11 +1,19 @@
 """Executors of many independent jobs: the interface a sweep is written against.
 
 A *job* is a picklable value; a *function* maps one job to one picklable result, idempotently
-and deterministically (every random draw comes from a seed inside the job). An engine returns
-the results in completion order, so the caller stores each one as soon as it exists.
-:class:`LocalEngine` runs jobs in worker processes on this machine (or in the calling process
-when ``workers == 1``); a distributed engine only has to provide the same
-:meth:`Engine.map_unordered`.
+and deterministically (every random draw comes from a seed inside the job), so running a job
+twice gives the same result and a job may be retried anywhere. An engine returns the results
+in completion order, so the caller stores each one as soon as it exists.
+
+- :class:`LocalEngine` runs jobs in worker processes on this machine (or in the calling
+  process when ``workers == 1``).
+- :class:`DaskEngine` runs them on a dask.distributed cluster (optional extra ``[cluster]``).
+
+Both give every job exactly one :class:`Outcome`. A job whose function raises fails at once
+(deterministic jobs raise again). A job whose worker process dies (segfault, ``kill -9``, out
+of memory) is run again — locally alone in a fresh pool, so the culprit is known; on Dask on
+another worker — and fails after ``retries`` further deaths (on Dask the bound is the
+scheduler's ``distributed.scheduler.allowed-failures``, 3 by default).
 """
 
 from __future__ import annotations
@@ -13,20 +21,78 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from typing import Protocol, TypeVar
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from typing import Any, Generic, Protocol, TypeVar
 
-from reduced.errors import InvalidValue
+from reduced.errors import InvalidValue, SelfRightError
 
 J = TypeVar("J")
 R = TypeVar("R")
 
+INSTALL_HINT = "pip install 'selfright[cluster]'"
+SCHEDULER_HELP = (
+    "run the jobs on this dask.distributed scheduler instead of local processes "
+    f"(needs {INSTALL_HINT})"
+)
+MAX_ERROR = 200  # characters kept of a failed job's error line
+
+
+class EngineError(SelfRightError):
+    """An engine cannot run (its package is missing, its scheduler is unreachable)."""
+
+
+@dataclass(frozen=True)
+class Outcome(Generic[J, R]):
+    """What became of one job.
+
+    Attributes:
+        job: The job.
+        result: Its result (``None`` when it failed).
+        error: One line saying why it failed (``None`` when it succeeded).
+        exception: The exception behind ``error`` (not compared).
+    """
+
+    job: J
+    result: R | None = None
+    error: str | None = None
+    exception: BaseException | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        """True when the job ran to its result."""
+        return self.error is None
+
+
+def describe(err: BaseException) -> str:
+    """One line naming an exception: ``Type: message`` (newlines folded)."""
+    text = " ".join(str(err).split())
+    line = type(err).__name__ + (f": {text}" if text else "")
+    return line if len(line) <= MAX_ERROR else line[: MAX_ERROR - 1] + "…"
+
 
 class Engine(Protocol):
-    """Anything that maps a function over independent jobs and yields results as they finish."""
+    """Anything that maps a function over independent jobs and yields outcomes as they finish."""
+
+    def outcomes(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[Outcome[J, R]]:
+        """Yield one :class:`Outcome` per job, in completion order; never raises for a job."""
+        ...
 
     def map_unordered(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[R]:
-        """Yield ``fn(job)`` for every job, in completion order."""
-        ...
+        """Yield ``fn(job)`` for every job, in completion order; a failed job raises its error."""
+        for outcome in self.outcomes(fn, jobs):
+            if not outcome.ok:
+                raise outcome.exception or EngineError(outcome.error)
+            yield outcome.result
+
+    def close(self) -> None:
+        """Release what the engine holds (nothing by default)."""
+
+    def __enter__(self) -> Engine:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
 
 
 def cpu_count() -> int:
@@ -37,36 +103,39 @@ def cpu_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-class LocalEngine:
+def _count(name: str, value: object, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise InvalidValue(name, value, f"must be an integer ≥ {minimum}")
+    return value
+
+
+class LocalEngine(Engine):
     """Worker processes on this machine (``concurrent.futures``), or serial for one worker.
 
     Args:
         workers: Number of worker processes; ``None`` = :func:`cpu_count`. With 1 the jobs run
-            in the calling process, one after the other (no pickling, easy to debug).
+            in the calling process, one after the other (no pickling, easy to debug; a crash
+            of the process is a crash of the caller).
         max_pending: Jobs submitted ahead of the results consumed, per worker (bounds memory
             and lets an interrupted run stop quickly).
+        retries: Further runs of a job whose worker process died (each alone in a fresh pool).
     """
 
-    def __init__(self, workers: int | None = None, max_pending: int = 4) -> None:
-        if workers is None:
-            workers = cpu_count()
-        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-            raise InvalidValue("workers", workers, "must be an integer ≥ 1")
-        if max_pending < 1:
-            raise InvalidValue("max_pending", max_pending, "must be ≥ 1")
-        self.workers = workers
-        self.max_pending = max_pending
+    def __init__(self, workers: int | None = None, max_pending: int = 4, retries: int = 3) -> None:
+        self.workers = _count("workers", cpu_count() if workers is None else workers, 1)
+        self.max_pending = _count("max_pending", max_pending, 1)
+        self.retries = _count("retries", retries, 0)
 
-    def map_unordered(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[R]:
-        """Yield ``fn(job)`` for every job as it finishes; stops the pool if the consumer stops.
-
-        A job's exception propagates to the caller (after cancelling the jobs not started).
-        """
+    def outcomes(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[Outcome[J, R]]:
+        """Yield each job's outcome as it finishes; stops the pool if the consumer stops."""
         if self.workers == 1:
             for job in jobs:
-                yield fn(job)
+                try:
+                    yield Outcome(job, fn(job))
+                except Exception as err:
+                    yield Outcome(job, error=describe(err), exception=err)
             return
-        pending: set[Future[R]] = set()
+        pending: dict[Future[R], J] = {}
         todo = iter(jobs)
         limit = self.workers * self.max_pending
         pool = ProcessPoolExecutor(max_workers=self.workers)
@@ -78,14 +147,148 @@ class LocalEngine:
                     if job is _END:
                         exhausted = True
                     else:
-                        pending.add(pool.submit(fn, job))
+                        pending[pool.submit(fn, job)] = job
                 if not pending:
                     return
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
+                    done, _ = wait(pending)  # a dead worker fails every pending future
+                suspects = []
                 for future in done:
-                    yield future.result()
+                    job = pending.pop(future)
+                    if isinstance(future.exception(), BrokenProcessPool):
+                        suspects.append(job)
+                    else:
+                        yield _outcome(job, future)
+                if suspects:
+                    pool.shutdown(wait=True)
+                    pool = ProcessPoolExecutor(max_workers=self.workers)
+                    for job in suspects:
+                        pool, outcome = self._alone(fn, job, pool)
+                        yield outcome
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
 
+    def _alone(
+        self, fn: Callable[[J], R], job: J, pool: ProcessPoolExecutor
+    ) -> tuple[ProcessPoolExecutor, Outcome[J, R]]:
+        """Run a job that was in flight when a worker died alone in ``pool`` (a fresh one), up
+        to 1 + retries times; the pool to go on with and the job's outcome."""
+        for _ in range(1 + self.retries):
+            future = pool.submit(fn, job)
+            wait([future])
+            if not isinstance(future.exception(), BrokenProcessPool):
+                return pool, _outcome(job, future)
+            pool.shutdown(wait=True)
+            pool = ProcessPoolExecutor(max_workers=self.workers)
+        reason = f"its worker process died {1 + self.retries} times running it"
+        return pool, Outcome(job, error=f"WorkerDied: {reason}", exception=EngineError(reason))
+
+
+def _outcome(job: J, future: Future[R]) -> Outcome[J, R]:
+    err = future.exception()
+    if err is None:
+        return Outcome(job, future.result())
+    return Outcome(job, error=describe(err), exception=err)
+
 
 _END = object()
+
+
+def _distributed() -> Any:
+    """The ``distributed`` module, or an :class:`EngineError` with the install hint."""
+    try:
+        import distributed
+    except ImportError as err:
+        raise EngineError(
+            f"--scheduler needs dask.distributed, which is not installed: {INSTALL_HINT}"
+        ) from err
+    return distributed
+
+
+class DaskEngine(Engine):
+    """Jobs on a dask.distributed cluster: each job one task, results gathered as they finish.
+
+    The workers must be able to import the job function (``pip install selfright`` on every
+    worker machine); results travel back to the caller, so no shared file system is needed.
+    An address is connected to at once (so a wrong one fails before any work) and the client
+    is closed by :meth:`close`.
+
+    Args:
+        scheduler: Scheduler address (``tcp://HOST:PORT``) or a connected ``distributed.Client``
+            (left open by :meth:`close`).
+        max_pending: Tasks submitted ahead of the results consumed, per worker thread.
+        retries: Further runs of a task that raised (worker deaths are bounded by the
+            scheduler's ``allowed-failures``, after which the task fails with ``KilledWorker``).
+        timeout: Time to wait for the scheduler when connecting [s].
+    """
+
+    def __init__(
+        self, scheduler: Any, max_pending: int = 2, retries: int = 0, timeout: float = 10.0
+    ) -> None:
+        distributed = _distributed()
+        self.max_pending = _count("max_pending", max_pending, 1)
+        self.retries = _count("retries", retries, 0)
+        self._owned = not isinstance(scheduler, distributed.Client)
+        if not self._owned:
+            self.client = scheduler
+            return
+        if not isinstance(scheduler, str) or not scheduler.strip():
+            raise InvalidValue("scheduler", scheduler, "must be tcp://HOST:PORT or a Client")
+        try:
+            self.client = distributed.Client(scheduler, timeout=timeout)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise EngineError(f"cannot reach the scheduler {scheduler}: {describe(err)}") from err
+
+    def close(self) -> None:
+        """Close the client this engine opened."""
+        if self._owned:
+            self.client.close()
+
+    def outcomes(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[Outcome[J, R]]:
+        """Yield each job's outcome as its task finishes; cancels the rest if the consumer stops."""
+        distributed = _distributed()
+        todo = iter(jobs)
+        pending: dict[str, tuple[Any, J]] = {}
+        running = distributed.as_completed()
+        try:
+            exhausted = False
+            while True:
+                limit = self.max_pending * max(1, sum(self.client.nthreads().values()))
+                while not exhausted and len(pending) < limit:
+                    job = next(todo, _END)
+                    if job is _END:
+                        exhausted = True
+                    else:
+                        future = self.client.submit(fn, job, pure=False, retries=self.retries)
+                        pending[future.key] = (future, job)
+                        running.add(future)
+                if not pending:
+                    return
+                future = next(running)
+                _, job = pending.pop(future.key)
+                yield _task_outcome(job, future)
+                future.release()
+        finally:
+            running.clear()
+            self.client.cancel([f for f, _ in pending.values()])
+
+
+def make_engine(workers: int | None = None, scheduler: str | None = None) -> Engine:
+    """The engine a command line asks for: a :class:`DaskEngine` on ``scheduler`` if given,
+    else a :class:`LocalEngine` of ``workers`` processes (``None`` = every CPU)."""
+    if scheduler is None:
+        return LocalEngine(workers)
+    if workers is not None:
+        raise InvalidValue("--workers", workers, "does not apply with --scheduler")
+    return DaskEngine(scheduler)
+
+
+def _task_outcome(job: J, future: Any) -> Outcome[J, Any]:
+    if future.status == "finished":
+        return Outcome(job, future.result())
+    if future.status == "error":
+        err = future.exception()
+        return Outcome(job, error=describe(err), exception=err)
+    reason = f"its task was {future.status}"
+    return Outcome(job, error=f"TaskLost: {reason}", exception=EngineError(reason))

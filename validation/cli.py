@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
-from reduced.engine import LocalEngine, cpu_count
+from reduced.engine import SCHEDULER_HELP, LocalEngine, cpu_count, make_engine
 from reduced.model import RobotModel
 from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
 from reduced.robot import load_robot, parse_roles
@@ -116,23 +116,23 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
     cycles, period = cycles_period(args)
     config = sim_config(args)
-    workers = cpu_count() if args.workers is None else args.workers
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {args.out} is not a directory")
-    summary = commands.run_sweep(
-        models,
-        out,
-        amplitudes,
-        xis,
-        args.trials,
-        cycles,
-        period,
-        args.seed,
-        config,
-        LocalEngine(workers),
-        progress=None if args.quiet else sys.stderr,
-    )
+    with make_engine(args.workers, args.scheduler) as engine:
+        summary = commands.run_sweep(
+            models,
+            out,
+            amplitudes,
+            xis,
+            args.trials,
+            cycles,
+            period,
+            args.seed,
+            config,
+            engine,
+            progress=None if args.quiet else sys.stderr,
+        )
     if args.json:
         _print_json(summary)
     else:
@@ -187,6 +187,7 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
         default=None,
         help=f"worker processes (default: CPU count = {cpu_count()})",
     )
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help=SCHEDULER_HELP)
     p.add_argument(
         "--out", default="simulated", metavar="DIR", help="output directory (default ./simulated)"
     )

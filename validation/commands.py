@@ -137,7 +137,10 @@ def run_sweep(
                 "cells": int(d.p_sr.size),
                 "righting_cells": int((d.p_sr >= SUCCESS_P_SR).sum()),
                 "invalid_trials": sum(not r.valid for r in mine),
-                "max_tracking_error_rad": max(r.tracking_error_rad for r in mine),
+                "failed_trials": sum(r.failed for r in mine),
+                "max_tracking_error_rad": max(
+                    (r.tracking_error_rad for r in mine if not r.failed), default=math.nan
+                ),
                 "boundary_A_rad": [
                     None if i is None else float(d.amplitudes[i]) for i in d.boundary()
                 ],
@@ -160,7 +163,8 @@ def print_sweep(s: dict[str, Any]) -> None:
     summ = s["summary"]
     print(
         f"{s['trials']} trials in {s['out']} ({summ.get('ran', 0)} run now in "
-        f"{summ.get('run_wall_s', 0):.1f} s, {summ.get('invalid', 0)} invalid)"
+        f"{summ.get('run_wall_s', 0):.1f} s, {summ.get('invalid', 0)} invalid, "
+        f"{summ.get('failed', 0)} failed to run)"
     )
     for leg in s["legs"]:
         print(

@@ -1,9 +1,16 @@
 """The sweep's files: a resumable journal of finished trials, the tidy diagram, the metadata.
 
-- ``trials.csv`` — the journal. One row per finished trial, appended and flushed to disk
-  (``fsync``) the moment the trial ends, in completion order. A rerun reads it and skips the
-  trials it holds, keyed by (leg_cm, A_rad, xi, trial, seed). A torn last line (the process
-  was killed mid-write) is ignored and overwritten.
+- ``trials.csv`` — the journal. One row per finished trial, appended as one line and flushed
+  to disk (``fsync``) the moment the trial ends, in completion order. A rerun reads it and
+  skips the trials it holds, keyed by (leg_cm, A_rad, xi, trial, seed). Every line is checked
+  on reading (field count, types): a bad last line is a write torn by a kill and is dropped,
+  and the file is rewritten without it (temporary file + rename) before anything is appended;
+  a bad line elsewhere is refused. A key is appended at most once per run, and on reading the
+  last row of a key wins, so no trial is ever counted twice.
+- A trial the engine could not run (its function raised, or its worker died on every retry)
+  is stored as *failed-to-run*: ``health = failed-to-run``, ``valid = 0``, ``error`` = the
+  one-line error, measures NaN and ``steps = 0``. It is not counted in P_sr (which uses the
+  valid trials) and a rerun runs it again (its new row replaces the failed one).
 - ``diagram.csv`` — the tidy result, rows sorted by (leg_cm, A_rad, xi, trial), with the
   cell's P_sr repeated on each of its rows (reduced.protocol.p_sr over the cell's valid
   trials; NaN when none is valid). Written to a temporary file, then renamed.
@@ -30,6 +37,7 @@ from reduced.protocol import p_sr
 JOURNAL = "trials.csv"
 DIAGRAM = "diagram.csv"
 META = "meta.json"
+FAILED = "failed-to-run"  # health of a trial the engine could not run
 
 
 @dataclass
@@ -51,6 +59,12 @@ class TrialRow:
     settle_s: float
     steps: int
     wall_s: float
+    error: str = ""
+
+    @property
+    def failed(self) -> bool:
+        """True when the engine could not run the trial (see the module docstring)."""
+        return self.health == FAILED
 
     def key(self) -> tuple[float, float, float, int, int]:
         """The identity of the trial in the sweep (rounded like reduced.protocol.trial_seed)."""
@@ -78,6 +92,8 @@ def _format(value: object) -> str:
 def _parse(name: str, text: str) -> object:
     kind = _TYPES[name]
     if kind == "bool":
+        if text not in ("0", "1"):
+            raise ValueError(f"{name} = {text!r} is not 0 or 1")
         return text == "1"
     if kind == "int":
         return int(text)
@@ -86,17 +102,45 @@ def _parse(name: str, text: str) -> object:
     return text
 
 
+def _line(data: dict[str, object], columns: list[str] = COLUMNS) -> str:
+    """One CSV line of a row's values (quoted where needed, newline-terminated)."""
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerow([_format(data[c]) for c in columns])
+    return out.getvalue()
+
+
+def _row(fields_: list[str]) -> TrialRow:
+    if len(fields_) != len(COLUMNS):
+        raise ValueError(f"{len(fields_)} fields, expected {len(COLUMNS)}")
+    return TrialRow(**{k: _parse(k, v) for k, v in zip(COLUMNS, fields_, strict=True)})
+
+
 def read_rows(path: Path) -> list[TrialRow]:
-    """Rows of a journal; a torn last line is dropped. Missing file = no rows."""
+    """Rows of a journal, the last one of each key; a bad last line is dropped (see above)."""
     if not path.exists():
         return []
-    text = path.read_text()
-    if text and not text.endswith("\n"):
-        text = text[: text.rfind("\n") + 1]
-    reader = csv.DictReader(io.StringIO(text))
-    if reader.fieldnames is not None and reader.fieldnames != COLUMNS:
-        raise InvalidValue(str(path), reader.fieldnames, f"journal columns must be {COLUMNS}")
-    return [TrialRow(**{k: _parse(k, v) for k, v in row.items()}) for row in reader]
+    parts = path.read_text().split("\n")
+    lines = [p + "\n" for p in parts[:-1]] + ([parts[-1]] if parts[-1] else [])
+    if not lines:
+        return []
+    header = next(csv.reader(lines[:1]))
+    if header != COLUMNS:
+        raise InvalidValue(str(path), header, f"journal columns must be {COLUMNS}")
+    rows: dict[tuple, TrialRow] = {}
+    for number, text in enumerate(lines[1:], start=2):
+        try:
+            if not text.endswith("\n"):
+                raise ValueError("no end of line")
+            row = _row(next(csv.reader([text])))
+        except (ValueError, TypeError, StopIteration) as err:
+            if number == len(lines):
+                break
+            raise InvalidValue(
+                f"{path}:{number}", text.strip(), f"is not a trial row ({err})"
+            ) from err
+        rows.pop(row.key(), None)
+        rows[row.key()] = row
+    return list(rows.values())
 
 
 class Journal:
@@ -104,21 +148,36 @@ class Journal:
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        self.rows = read_rows(self.path)
-        self.done = {row.key() for row in self.rows}
-        good = "".join(",".join(_format(v) for v in asdict(r).values()) + "\n" for r in self.rows)
-        # rewrite when the file was torn, so the next append starts on a fresh line
-        if not self.path.exists() or self.path.read_text() != ",".join(COLUMNS) + "\n" + good:
-            self.path.write_text(",".join(COLUMNS) + "\n" + good)
+        self._rows = {row.key(): row for row in read_rows(self.path)}
+        self.done = {key for key, row in self._rows.items() if not row.failed}
+        text = _header() + "".join(_line(asdict(r)) for r in self.rows)
+        # rewrite when torn or superseded, so the next append starts a fresh, unique line
+        if not self.path.exists() or self.path.read_text() != text:
+            write_atomic(self.path, text)
 
-    def append(self, row: TrialRow) -> None:
-        """Store one finished trial now (flushed and fsynced)."""
+    @property
+    def rows(self) -> list[TrialRow]:
+        """The stored rows, one per trial, in the order they were stored."""
+        return list(self._rows.values())
+
+    def append(self, row: TrialRow) -> bool:
+        """Store one finished trial now (flushed and fsynced); False if it is already stored."""
+        if row.key() in self.done:
+            return False
         with open(self.path, "a") as fh:
-            fh.write(",".join(_format(v) for v in asdict(row).values()) + "\n")
+            fh.write(_line(asdict(row)))
             fh.flush()
             os.fsync(fh.fileno())
-        self.rows.append(row)
-        self.done.add(row.key())
+        self._rows.pop(row.key(), None)
+        self._rows[row.key()] = row
+        if not row.failed:
+            self.done.add(row.key())
+        return True
+
+
+def _header(columns: list[str] = COLUMNS) -> str:
+    """The header line of a journal (or of the diagram, with its columns)."""
+    return ",".join(columns) + "\n"
 
 
 def cell_p_sr(rows: Iterable[TrialRow]) -> float:
@@ -133,19 +192,21 @@ def write_diagram(path: Path, rows: list[TrialRow]) -> None:
     for row in rows:
         cells.setdefault(row.key()[:3], []).append(row)
     values = {key: cell_p_sr(members) for key, members in cells.items()}
-    out = io.StringIO()
-    out.write(",".join(DIAGRAM_COLUMNS) + "\n")
+    text = [_header(DIAGRAM_COLUMNS)]
     for row in rows:
         data = asdict(row)
         data["P_sr"] = values[row.key()[:3]]
-        out.write(",".join(_format(data[c]) for c in DIAGRAM_COLUMNS) + "\n")
-    write_atomic(path, out.getvalue())
+        text.append(_line(data, DIAGRAM_COLUMNS))
+    write_atomic(path, "".join(text))
 
 
 def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    """Write ``text`` to ``path`` through a synced temporary file and a rename."""
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
+    with open(tmp, "w") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
     os.replace(tmp, path)
 
 

@@ -3,9 +3,10 @@
 Trial k of cell (leg, A, ξ) uses seed ``reduced.protocol.trial_seed(seed, leg_cm, A, ξ, k)``
 and ``reduced.protocol.perturbation`` of it — the same definition as the quasi-static
 replicas — so a trial is a pure function of its :class:`TrialJob`, whichever worker runs it
-and in whatever order. Jobs go through a :class:`reduced.engine.Engine`; each result is
-journaled the moment it arrives (validation.store), so an interrupted sweep resumes where it
-stopped.
+and in whatever order. Jobs go through a :class:`reduced.engine.Engine` (local processes or a
+Dask cluster); each result is journaled the moment it arrives (validation.store), so an
+interrupted sweep resumes where it stopped. A trial the engine cannot run is journaled as
+failed-to-run with its error (:func:`failed_row`) and the sweep goes on.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from reduced import protocol
-from reduced.engine import Engine, LocalEngine
+from reduced.engine import Engine, LocalEngine, Outcome
 from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.model import RobotModel
 from validation.progress import Progress
@@ -30,6 +31,7 @@ from validation.sim import SimConfig, Simulator
 from validation.state import Trial
 from validation.store import (
     DIAGRAM,
+    FAILED,
     JOURNAL,
     META,
     Journal,
@@ -122,6 +124,29 @@ def trial_row(job: TrialJob, trial: Trial) -> TrialRow:
         settle_s=trial.settle_time,
         steps=trial.steps,
         wall_s=trial.wall_time,
+    )
+
+
+def failed_row(job: TrialJob, error: str) -> TrialRow:
+    """The stored row of a trial the engine could not run (not valid, measures NaN)."""
+    nan = float("nan")
+    return TrialRow(
+        leg_cm=float(job.leg_cm),
+        A_rad=float(job.A_lat),
+        xi=float(job.xi),
+        trial=job.trial,
+        seed=job.seed,
+        rolls_per_cycle=nan,
+        rightings=0,
+        valid=False,
+        health=FAILED,
+        lateral_bl_per_cycle=nan,
+        displacement_bl_per_cycle=nan,
+        tracking_error_rad=nan,
+        settle_s=nan,
+        steps=0,
+        wall_s=0.0,
+        error=error,
     )
 
 
@@ -276,6 +301,7 @@ def sweep(
     meta["summary"] = {
         "trials": len(rows),
         "invalid": sum(not r.valid for r in rows),
+        "failed": sum(r.failed for r in rows),
         "run_wall_s": time.perf_counter() - wall0,
         "ran": len(todo),
         "sim_s": float(sum(r.steps for r in rows) * config.timestep),
@@ -286,4 +312,11 @@ def sweep(
 
 def _rows(engine: Engine, jobs: list[TrialJob]) -> Iterator[TrialRow]:
     if jobs:
-        yield from engine.map_unordered(run_job, jobs)
+        for outcome in engine.outcomes(run_job, jobs):
+            yield _stored(outcome)
+
+
+def _stored(outcome: Outcome[TrialJob, TrialRow]) -> TrialRow:
+    if outcome.ok:
+        return outcome.result
+    return failed_row(outcome.job, outcome.error)
