@@ -164,7 +164,9 @@ def solve_righting(
     theta = ca.MX.sym("theta", family.n_params)
     s = ca.MX.sym("s")
     lo_t, hi_t = family.bounds(a_max)
-    x, x0, lbx, ubx = [theta, s], [theta0, [a_max]], [lo_t, [0.0]], [hi_t, [a_max]]
+    start_phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES)[None]
+    s0 = float(np.abs(np.array(angles.map(PEAK_SAMPLES)(theta0, start_phases))).max())
+    x, x0, lbx, ubx = [theta, s], [theta0, [s0]], [lo_t, [0.0]], [hi_t, [a_max]]
     g, lbg, ubg = [], [], []
 
     def add(expr: ca.MX, lo: float | np.ndarray, hi: float | np.ndarray) -> None:

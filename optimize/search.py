@@ -40,6 +40,7 @@ SCAN_BATCH = 6  # amplitudes tracked together
 REFINE_STEP = math.pi / 192  # [rad] amplitude step of the rollout refinement
 REFINE_STEPS = 8
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
+FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
 
 
@@ -189,12 +190,23 @@ class Searcher:
         t0 = time.perf_counter()
         xi = base.family.xi
         family = Family(name, self.model.roles, xi)
-        theta0 = family.from_two_wave(base.peak_rad, xi)
-        fallback = replace(base, gait=FamilyGait(family, tuple(theta0), base.gait.period))
+        embedded = family.from_two_wave(base.peak_rad, xi)
+        fallback = replace(base, gait=FamilyGait(family, tuple(embedded), base.gait.period))
         fallback.fallback = True
         may_fall_back = self.limits.torque is None or base.torque_limit_Nm is not None
+        # start off the two-wave fold (a degenerate point for IPOPT): a slightly larger gait
+        theta0 = family.from_two_wave(base.peak_rad * (1.0 + FREE_START_MARGIN), xi)
+        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
+        (path,) = track(
+            self.model,
+            lambda phi: family.angles_batch(theta0, phi),
+            phases,
+            np.array([math.pi, 0.0]),
+            self.calc.beta,
+        )
+        start = path.exit_segment(math.pi, CAPTURE) or _as_branch(base.nlp)
         try:
-            sol = self._solve(family, [(theta0, *_as_branch(base.nlp))])
+            sol = self._solve(family, [(theta0, *start)])
         except SolverFailure:
             if may_fall_back:
                 return fallback
