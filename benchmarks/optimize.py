@@ -52,7 +52,7 @@ def bench_leg(leg_m: float) -> None:
     agree = 0
     for xi, opt, ref in zip(GRID_XIS, curve, refs, strict=True):
         a = opt.peak_rad if opt is not None and opt.rights_in_rollout else None
-        nlp = None if opt is None else opt.nlp_peak_rad
+        nlp = None if opt is None or opt.nlp.status.startswith("scan") else opt.nlp_peak_rad
         ok = (a is None and ref is None) or (
             a is not None and ref is not None and abs(a - ref) <= AGREEMENT
         )

@@ -71,6 +71,8 @@ def _torque_hint(args: argparse.Namespace, free: Searcher, fraction: float) -> s
         opt = free.two_wave(args.xi) if args.xi is not None else free.best_two_wave()[0]
     except SolverFailure:
         return what
+    if not opt.nlp.torques:
+        return what
     need = max(float(np.abs(t).max()) for t in opt.nlp.torques)
     stall = float(free.model.effort_limit.max())
     return (

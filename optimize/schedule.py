@@ -55,6 +55,7 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "period_s": gait.period,
         "peak_speed_rad_s": gait.peak_speed(),
         "nlp_A_rad": opt.nlp_peak_rad,
+        "nlp_status": opt.nlp.status,
         "nlp_fold_phase_rad": opt.fold_phase_rad,
         "refine_steps": opt.refine_steps,
         "fallback_to_two_wave": opt.fallback,
@@ -101,7 +102,7 @@ def plot_joint_angles(opt: Optimum, model: RobotModel, path: Path) -> None:
         f"{opt.family.name} optimum: peak {math.degrees(opt.peak_rad):.1f}° "
         f"(lateral solid, vertical dashed)"
     )
-    ax.legend(ncol=3, fontsize=7, loc="upper right")
+    ax.legend(ncol=5, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15))
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

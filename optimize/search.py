@@ -10,7 +10,8 @@ trial) of the optimum. If it does not right there, the amplitudes are raised in 
 :data:`REFINE_STEP` (at most :data:`REFINE_STEPS`, rolled out at once) and the first gait that
 rights is reported; if none does, the result says so (``rights_in_rollout`` false). If it
 rights, amplitudes down to REFINE_STEPS steps below are tried too, and the lowest of the
-unbroken righting run is reported.
+unbroken righting run is reported. When IPOPT fails at a ξ and no torque limit is set, the
+climb starts from the scan's first start instead (``nlp.status`` says so).
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout, so it is never worse.
@@ -178,7 +179,12 @@ class Searcher:
                 sol = None
         if sol is None:
             starts = self._scan(family)
-            sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
+            try:
+                sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
+            except SolverFailure as err:
+                if self.limits.torque is not None or not starts:
+                    raise
+                sol = _scan_solution(starts[0], err.status)  # the rollout climbs from there
         return self._confirm(family, sol, t0)
 
     def free_form(self, name: str, base: Optimum) -> Optimum:
@@ -313,6 +319,21 @@ def _scaled(family: Family, theta: np.ndarray, scale: float, period: float) -> F
     )
     theta[amp] *= scale
     return FamilyGait(family, tuple(float(x) for x in theta), period)
+
+
+def _scan_solution(start: tuple[float, Branch, bool], status: str) -> NlpSolution:
+    """The scan's first start as a stand-in when IPOPT fails (no torque limit to keep)."""
+    amplitude, piece, _ = start
+    return NlpSolution(
+        theta=np.array([amplitude]),
+        peak=amplitude,
+        fold_phases=[float(piece.phases[-1])],
+        branches=[piece.z],
+        torque_peak=0.0,
+        status=f"scan start (IPOPT: {status})",
+        start_phases=[float(piece.phases[0])],
+        torques=[],
+    )
 
 
 def _as_branch(sol: NlpSolution) -> tuple[Branch, bool]:
