@@ -138,6 +138,9 @@ def _print(record: dict[str, Any], out: Path) -> None:
         verdict = f"limit {limit:.3f} N·m (held on the NLP branch, {held} along the rollout)"
     print(f"peak torque     {record['torque_peak_Nm']:.3f} N·m (supported, rollout) vs {verdict}")
     print(f"peak speed      {record['peak_speed_rad_s']:.3f} rad/s at T = {record['period_s']:g} s")
+    if record["fallback_to_two_wave"]:
+        fam = record["family"]
+        print(f"note            no better {fam} gait found: the two-wave optimum it contains")
     verdict = "rights" if record["rights_in_rollout"] else "does NOT right"
     print(f"rollout         {verdict} ({record['rolls_per_cycle']:.2f} rolls per cycle)")
     if "validation" in record:
