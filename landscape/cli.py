@@ -144,6 +144,7 @@ def _print_compute(info: dict, out: object, n_files: int) -> None:
 # ---- landscape diagram --------------------------------------------------------------------------
 def _add_diagram(sub: argparse._SubParsersAction) -> None:
     from landscape.rollout import STEPS_PER_CYCLE
+    from reduced.engine import INSTALL_HINT
     from reduced.protocol import TRIALS
 
     p = sub.add_parser(
@@ -214,6 +215,13 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
         metavar="DIR",
         help="output directory (default ./diagram-out)",
     )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="tcp://HOST:PORT",
+        help="run the cells, in chunks, on this dask.distributed scheduler instead of this "
+        f"process (same results; needs {INSTALL_HINT})",
+    )
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=_cmd_diagram)
 
@@ -260,6 +268,7 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     from landscape.diagram import design_chart, leg_of, predict_diagram
     from landscape.diagram_plots import plot_design_chart, plot_heatmap
     from reduced.cli import UsageError
+    from reduced.engine import DaskEngine
     from reduced.errors import InvalidValue
     from reduced.model import RobotModel
     from reduced.protocol import CYCLES, GRID_AMPLITUDES, GRID_XIS
@@ -281,13 +290,18 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     robots = [(leg, robot(leg)) for leg in legs]
     robots = [(leg_of(m) if leg is None else leg, m) for leg, m in robots]
     bar = _ProgressBar() if sys.stderr.isatty() else None
+    engine = None if args.scheduler is None else DaskEngine(args.scheduler)
     start = time.perf_counter()
     chart = None
     options = (amplitudes, xis, args.replicas, args.seed)
-    if args.leg_sweep is not None:
-        chart, diagram = design_chart(robot, legs, *options, args.steps_per_cycle, bar)
-    else:
-        diagram = predict_diagram(robots, *options, CYCLES, args.steps_per_cycle, bar)
+    try:
+        if args.leg_sweep is not None:
+            chart, diagram = design_chart(robot, legs, *options, args.steps_per_cycle, bar, engine)
+        else:
+            diagram = predict_diagram(robots, *options, CYCLES, args.steps_per_cycle, bar, engine)
+    finally:
+        if engine is not None:
+            engine.close()
     elapsed = time.perf_counter() - start
     out = Path(args.out)
     files = [out / "diagram.csv"] + [out / f"heatmap_leg{leg:g}cm.png" for leg in diagram.legs_cm]

@@ -11,9 +11,15 @@ in completion order, so the caller stores each one as soon as it exists.
 
 Both give every job exactly one :class:`Outcome`. A job whose function raises fails at once
 (deterministic jobs raise again). A job whose worker process dies (segfault, ``kill -9``, out
-of memory) is run again — locally alone in a fresh pool, so the culprit is known; on Dask on
-another worker — and fails after ``retries`` further deaths (on Dask the bound is the
-scheduler's ``distributed.scheduler.allowed-failures``, 3 by default).
+of memory) is run again:
+
+- locally, alone in a fresh pool (so the culprit is known), up to ``retries`` more times;
+- on Dask, the scheduler reruns the task on another worker until it has seen
+  ``distributed.scheduler.allowed-failures`` + 1 deaths (default 3 + 1), then fails it with
+  ``KilledWorker``; the engine then submits it again, up to ``retries`` more times, because
+  a task queued on a dying worker is charged with its death even if another task caused it
+  (a scheduler started with ``worker-saturation: 1.0`` queues nothing on a worker beyond its
+  running tasks, which avoids that).
 """
 
 from __future__ import annotations
@@ -217,14 +223,15 @@ class DaskEngine(Engine):
     Args:
         scheduler: Scheduler address (``tcp://HOST:PORT``) or a connected ``distributed.Client``
             (left open by :meth:`close`).
-        max_pending: Tasks submitted ahead of the results consumed, per worker thread.
-        retries: Further runs of a task that raised (worker deaths are bounded by the
-            scheduler's ``allowed-failures``, after which the task fails with ``KilledWorker``).
+        max_pending: Tasks submitted ahead of the results consumed, per worker thread (1: a
+            worker holds only the task it runs, so its death is charged to that task alone).
+        retries: Further submissions of a job whose task failed with ``KilledWorker`` (see the
+            module docstring); a job that raises is not retried.
         timeout: Time to wait for the scheduler when connecting [s].
     """
 
     def __init__(
-        self, scheduler: Any, max_pending: int = 2, retries: int = 0, timeout: float = 10.0
+        self, scheduler: Any, max_pending: int = 1, retries: int = 1, timeout: float = 10.0
     ) -> None:
         distributed = _distributed()
         self.max_pending = _count("max_pending", max_pending, 1)
@@ -249,8 +256,14 @@ class DaskEngine(Engine):
         """Yield each job's outcome as its task finishes; cancels the rest if the consumer stops."""
         distributed = _distributed()
         todo = iter(jobs)
-        pending: dict[str, tuple[Any, J]] = {}
+        pending: dict[str, tuple[Any, J, int]] = {}
         running = distributed.as_completed()
+
+        def submit(job: J, attempt: int) -> None:
+            future = self.client.submit(fn, job, pure=False)
+            pending[future.key] = (future, job, attempt)
+            running.add(future)
+
         try:
             exhausted = False
             while True:
@@ -260,18 +273,26 @@ class DaskEngine(Engine):
                     if job is _END:
                         exhausted = True
                     else:
-                        future = self.client.submit(fn, job, pure=False, retries=self.retries)
-                        pending[future.key] = (future, job)
-                        running.add(future)
+                        submit(job, 0)
                 if not pending:
                     return
                 future = next(running)
-                _, job = pending.pop(future.key)
-                yield _task_outcome(job, future)
+                _, job, attempt = pending.pop(future.key)
+                killed = future.status == "error" and _is_killed(future.exception())
+                if killed and attempt < self.retries:
+                    submit(job, attempt + 1)
+                else:
+                    yield _task_outcome(job, future)
                 future.release()
         finally:
             running.clear()
-            self.client.cancel([f for f, _ in pending.values()])
+            self.client.cancel([f for f, _, _ in pending.values()])
+
+
+def _is_killed(err: BaseException) -> bool:
+    from distributed.scheduler import KilledWorker
+
+    return isinstance(err, KilledWorker)
 
 
 def make_engine(workers: int | None = None, scheduler: str | None = None) -> Engine:
