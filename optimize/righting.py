@@ -50,6 +50,7 @@ from reduced.errors import SelfRightError
 CAPTURE = math.pi / 4  # [rad] the fold must lie beyond this roll from the start state
 SAMPLES = 24  # M: phase intervals per branch
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
+FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting point
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
 TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
 STARTS = (math.pi,)  # [rad] start roll of the branch: the inverted state
@@ -123,8 +124,26 @@ class NlpSolution:
 def _guess(
     calc: RestCalculus, family: Family, theta: np.ndarray, branch: Branch, samples: int
 ) -> tuple[float, np.ndarray]:
-    """Fold phase and rest states (samples + 1, 2) [rad] at the NLP's phases for a branch."""
-    end = float(branch.phases[-1])
+    """Fold phase and rest states (samples + 1, 2) [rad] at the NLP's phases for a branch.
+
+    The fold is first located by bisection between the branch's last sample and one sample
+    step beyond it, so that the NLP starts close to det H = 0.
+    """
+    model = calc.robot.model
+    lo = float(branch.phases[-1])
+    step = float(np.diff(branch.phases).mean()) if len(branch.phases) > 1 else 0.05
+    hi, z_lo = lo + step, branch.z[-1]
+    for _ in range(FOLD_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        q = np.array(family.angles_function()(theta, mid)).T
+        z_mid = Branch(np.array([lo]), z_lo[None]).resample(model, q, np.array([mid]), calc.beta)
+        _, g, H = calc.local(q[0], z_mid[0])
+        alive = np.abs(np.array(g)).max() < 1e-8 and np.linalg.eigvalsh(np.array(H))[0] > 0
+        if alive and np.abs(z_mid[0] - z_lo).max() < CONTINUITY:
+            lo, z_lo = mid, z_mid[0]
+        else:
+            hi = mid
+    end = lo
     phases = np.linspace(float(branch.phases[0]), end, samples + 1)
     angles = np.array(family.angles_function().map(samples + 1)(theta, phases[None, :])).T
     return end, branch.resample(calc.robot.model, angles, phases, calc.beta)
