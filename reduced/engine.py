@@ -25,6 +25,7 @@ of memory) is run again:
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -42,6 +43,7 @@ SCHEDULER_HELP = (
     f"(needs {INSTALL_HINT})"
 )
 MAX_ERROR = 200  # characters kept of a failed job's error line
+RECOUNT_S = 5.0  # [s] interval between counts of a cluster's worker threads
 
 
 class EngineError(SelfRightError):
@@ -265,9 +267,11 @@ class DaskEngine(Engine):
             running.add(future)
 
         try:
-            exhausted = False
+            exhausted, limit, recount = False, 0, 0.0
             while True:
-                limit = self.max_pending * max(1, sum(self.client.nthreads().values()))
+                if time.monotonic() >= recount:  # workers may join or leave
+                    limit = self.max_pending * max(1, sum(self.client.nthreads().values()))
+                    recount = time.monotonic() + RECOUNT_S
                 while not exhausted and len(pending) < limit:
                     job = next(todo, _END)
                     if job is _END:
@@ -278,12 +282,12 @@ class DaskEngine(Engine):
                     return
                 future = next(running)
                 _, job, attempt = pending.pop(future.key)
-                killed = future.status == "error" and _is_killed(future.exception())
-                if killed and attempt < self.retries:
+                outcome = _task_outcome(job, future)
+                future.release()
+                if _is_killed(outcome.exception) and attempt < self.retries:
                     submit(job, attempt + 1)
                 else:
-                    yield _task_outcome(job, future)
-                future.release()
+                    yield outcome
         finally:
             running.clear()
             self.client.cancel([f for f, _, _ in pending.values()])
@@ -306,10 +310,11 @@ def make_engine(workers: int | None = None, scheduler: str | None = None) -> Eng
 
 
 def _task_outcome(job: J, future: Any) -> Outcome[J, Any]:
-    if future.status == "finished":
-        return Outcome(job, future.result())
-    if future.status == "error":
-        err = future.exception()
-        return Outcome(job, error=describe(err), exception=err)
+    """The outcome of a finished task (its result is fetched now and may be lost meanwhile)."""
+    if future.status in ("finished", "error"):
+        try:
+            return Outcome(job, future.result())
+        except Exception as err:  # the task's own error, or the loss of its result
+            return Outcome(job, error=describe(err), exception=err)
     reason = f"its task was {future.status}"
     return Outcome(job, error=f"TaskLost: {reason}", exception=EngineError(reason))

@@ -103,13 +103,19 @@ def test_local_worker_crash_is_isolated_and_bounded() -> None:
 
 @pytest.fixture(scope="module")
 def cluster() -> Iterator[str]:
-    """A 2-process LocalCluster whose scheduler fails a task after 2 worker deaths; its
-    workers can import this module (they start with the caller's ``sys.path``)."""
+    """A 2-process LocalCluster that fails a task after 2 worker deaths and queues no task
+    behind a running one; its workers can import this module (they start with the caller's
+    ``sys.path``)."""
     dask = pytest.importorskip("dask")
     distributed = pytest.importorskip("distributed")
     sys.path.insert(0, ROOT)
     with (
-        dask.config.set({"distributed.scheduler.allowed-failures": 1}),
+        dask.config.set(
+            {
+                "distributed.scheduler.allowed-failures": 1,
+                "distributed.scheduler.worker-saturation": 1.0,
+            }
+        ),
         distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as local,
