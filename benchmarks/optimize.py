@@ -81,7 +81,7 @@ def bench_leg(leg_m: float) -> None:
     limit = 0.2 * float(model.effort_limit.max())
     print(
         f"  supported torque at the two-wave optimum: NLP branch "
-        f"{max(np.abs(t).max() for t in best.nlp.torques):.3f} N·m, rollout "
+        f"{max((np.abs(t).max() for t in best.nlp.torques), default=math.nan):.3f} N·m, rollout "
         f"{best.torque_peak_Nm.max():.3f} N·m; limit 1/5 stall = {limit:.3f} N·m"
     )
     t0 = time.perf_counter()
