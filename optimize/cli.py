@@ -49,8 +49,8 @@ def _positive(text: str, name: str) -> float:
 
 
 def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None) -> Optimum:
-    free = Searcher(model, None, args.period)
-    searcher = free if fraction is None else Searcher(model, fraction, args.period)
+    free = Searcher(model, None, args.period, args.seed)
+    searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed)
     try:
         if args.family != "two-wave":  # start from the two-wave optimum without torque limit
             base = free.two_wave(args.xi) if args.xi is not None else free.best_two_wave()[0]
@@ -118,7 +118,7 @@ def _print(record: dict[str, Any], out: Path) -> None:
     print(f"family          {record['family']}   ξ = {record['xi']:.3f}")
     print(
         f"A* (peak)       {record['A_star_rad']:.4f} rad = {deg(record['A_star_rad']):.2f}°"
-        f"   (NLP {record['nlp_A_rad']:.4f} rad, {record['refine_steps']} rollout steps up)"
+        f"   (NLP {record['nlp_A_rad']:.4f} rad, {record['refine_rounds']} rollout rounds)"
     )
     for name, value in record["parameters"].items():
         if isinstance(value, list):
@@ -142,7 +142,11 @@ def _print(record: dict[str, Any], out: Path) -> None:
         fam = record["family"]
         print(f"note            no better {fam} gait found: the two-wave optimum it contains")
     verdict = "rights" if record["rights_in_rollout"] else "does NOT right"
-    print(f"rollout         {verdict} ({record['rolls_per_cycle']:.2f} rolls per cycle)")
+    rolls = " ".join(f"{r:.2f}" for r in record["replica_rolls_per_cycle"])
+    print(
+        f"rollout         {verdict}: P_sr = {record['P_sr']:.2f} over "
+        f"{len(record['replica_seeds'])} replicas (rolls per cycle {rolls})"
+    )
     if "validation" in record:
         v = record["validation"]
         print(f"PyBullet        P_sr = {v['P_sr']}, rolls per cycle {v['rolls_per_cycle']}")
@@ -225,7 +229,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="also run PyBullet trials of the optimum (validation package)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="base seed of the --validate trials")
+    parser.add_argument(
+        "--seed", type=int, default=0, help="base seed of the replicas (rollout and --validate)"
+    )
     parser.set_defaults(func=_cmd)
     return parser
 

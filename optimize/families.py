@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -98,9 +99,8 @@ class Family:
         return ca.vertcat(*[theta[0] if lat else theta[1] for lat in is_lat])
 
     def angles_function(self) -> ca.Function:
-        """``(θ, φ) -> q``: the family as a CasADi function."""
-        theta, phi = ca.SX.sym("theta", self.n_params), ca.SX.sym("phi")
-        return ca.Function("angles", [theta, phi], [self.angles_expr(theta, phi)])
+        """``(θ, φ) -> q``: the family as a CasADi function (built once per family)."""
+        return _angles_function(self)
 
     def angles_batch(self, thetas: np.ndarray, phases: np.ndarray) -> np.ndarray:
         """Joint angles (G, M, n) [rad] of G parameter vectors (G, p) at phases (M,) [rad]."""
@@ -151,6 +151,12 @@ class Family:
             out["second_amplitudes_rad"] = t[2 * n : 3 * n]
             out["second_phases_rad"] = t[3 * n :]
         return out
+
+
+@cache
+def _angles_function(family: Family) -> ca.Function:
+    theta, phi = ca.SX.sym("theta", family.n_params), ca.SX.sym("phi")
+    return ca.Function("angles", [theta, phi], [family.angles_expr(theta, phi)])
 
 
 @dataclass(frozen=True)

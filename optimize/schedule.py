@@ -31,7 +31,7 @@ BARRIER_PHASES = 48  # gait phases of the barrier plot
 
 
 def righting_phase(opt: Optimum) -> float | None:
-    """Gait phase ωt [rad] at which the rollout first reaches the upright state, or None."""
+    """Gait phase ωt [rad] at which the shown replica first reaches upright, or None."""
     states = roll_states(opt.rollout.gamma)
     upright = np.flatnonzero(states % 2 == 0)
     return float(opt.rollout.phase[upright[0]]) if len(upright) else None
@@ -49,6 +49,9 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "A_star_deg": math.degrees(opt.peak_rad),
         "xi": float(xi),
         "rights_in_rollout": bool(opt.rights_in_rollout),
+        "P_sr": opt.verdict.p_sr,
+        "replica_seeds": [int(x) for x in opt.verdict.seeds],
+        "replica_rolls_per_cycle": opt.verdict.rolls_per_cycle,
         "rolls_per_cycle": opt.rollout.count.rolls_per_cycle,
         "righting_phase_rad": righting_phase(opt),
         "parameters": params,
@@ -57,7 +60,7 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "nlp_A_rad": opt.nlp_peak_rad,
         "nlp_status": opt.nlp.status,
         "nlp_fold_phase_rad": opt.fold_phase_rad,
-        "refine_steps": opt.refine_steps,
+        "refine_rounds": opt.refine_rounds,
         "fallback_to_two_wave": opt.fallback,
         "torque_peak_Nm": float(opt.torque_peak_Nm.max()),
         "torque_peak_per_joint_Nm": [float(x) for x in opt.torque_peak_Nm],

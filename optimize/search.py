@@ -3,15 +3,15 @@ r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact ro
 For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
 (:func:`optimize.rest.track`, with falls) from the inverted state on an amplitude grid, in
 ascending batches, keeping the first :data:`NLP_STARTS` amplitudes at which the body leaves
-the inverted capture band (or the previous ξ's optimum, a warm start), (2) solves the
-righting NLP (:func:`optimize.righting.solve_righting`) from each and keeps the smallest,
-and (3) runs the exact quasi-static rollout (:func:`landscape.rollout.rollouts`, nominal
-trial) of the optimum. If it does not right there, the amplitudes are raised in steps of
-:data:`REFINE_STEP` (at most :data:`REFINE_STEPS`, rolled out at once) and the first gait that
-rights is reported; if none does, the result says so (``rights_in_rollout`` false). If it
-rights, amplitudes down to REFINE_STEPS steps below are tried too, and the lowest of the
-unbroken righting run is reported. When IPOPT fails at a ξ and no torque limit is set, the
-climb starts from the scan's first start instead (``nlp.status`` says so).
+the inverted capture band, (2) solves the righting NLP (:func:`optimize.righting.solve_righting`)
+from each and keeps the smallest, and (3) moves its amplitudes to the lower edge of the
+righting interval by the protocol's replicas (:mod:`optimize.confirm`): "rights in the
+rollout" means P_sr ≥ SUCCESS_P_SR over the seeded replicas, exactly as in the predicted
+diagram. Over a grid of ξ the NLPs run one after the other and all refinements together.
+When IPOPT fails at a ξ and no torque limit is set, the refinement starts from the scan's
+first start instead (``nlp.status`` says so). A warm start from the neighbouring ξ's optimum
+was tried and dropped: IPOPT reported it infeasible or ran out of iterations at every ξ tried
+(0.1 … 0.3, limbless robot), costing about a second each.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout, so it is never worse.
@@ -25,21 +25,21 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from landscape.rollout import Rollout, rollouts
+from landscape.diagram import leg_of
+from landscape.rollout import Rollout
+from optimize.confirm import Problem, Verdict, refine, verdicts
 from optimize.families import Family, FamilyGait
 from optimize.rest import Branch, RestCalculus, track
 from optimize.righting import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
 from optimize.symbolic import SymbolicRobot
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
-from reduced.protocol import GRID_XIS, Perturbation
+from reduced.protocol import GRID_XIS
 
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
 SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
-NLP_STARTS = 2  # smallest qualifying scan amplitudes the NLP is started from
+NLP_STARTS = 1  # smallest qualifying scan amplitudes the NLP is started from
 SCAN_BATCH = 6  # amplitudes tracked together
-REFINE_STEP = math.pi / 192  # [rad] amplitude step of the rollout refinement
-REFINE_STEPS = 8
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
@@ -54,14 +54,15 @@ class Optimum:
         peak_rad: Its peak joint amplitude [rad] (the reported A*).
         nlp_peak_rad: Peak amplitude of the NLP optimum before the rollout refinement [rad].
         fold_phase_rad: Phase at which the NLP's inverted branch folds [rad].
-        rights_in_rollout: Whether the exact rollout rights once per cycle with ``gait``.
-        rollout: That rollout.
+        rights_in_rollout: Whether the protocol's replicas right (P_sr ≥ SUCCESS_P_SR).
+        rollout: The rollout shown (the first replica that rights, else replica 0).
+        verdict: All replicas of ``gait``: seeds, rollouts, P_sr.
         torque_peak_Nm: Largest |τ_j| along the rollout's rest states, per joint [N·m].
         torque_limit_Nm: The torque limit per joint [N·m], or None.
         nlp: The NLP solution.
-        refine_steps: Rollout refinement steps taken (negative: down from the NLP optimum).
+        refine_rounds: Batched rollout rounds of the refinement.
         fallback: Whether a richer family fell back to the two-wave gait it contains.
-        seconds: Wall time of the search [s].
+        seconds: Wall time of its NLP plus the (shared) refinement [s].
     """
 
     gait: FamilyGait
@@ -70,10 +71,11 @@ class Optimum:
     fold_phase_rad: float
     rights_in_rollout: bool
     rollout: Rollout
+    verdict: Verdict
     torque_peak_Nm: np.ndarray  # noqa: N815
     torque_limit_Nm: np.ndarray | None  # noqa: N815
     nlp: NlpSolution
-    refine_steps: int = 0
+    refine_rounds: int = 0
     fallback: bool = False
     seconds: float = 0.0
 
@@ -95,6 +97,7 @@ class Searcher:
         model: The robot.
         torque_fraction: Torque limit as a fraction of stall; ``None`` for no limit.
         period: Gait period T [s].
+        seed: Base seed of the protocol's replicas (:func:`reduced.protocol.trial_seed`).
     """
 
     def __init__(
@@ -102,8 +105,9 @@ class Searcher:
         model: RobotModel,
         torque_fraction: float | None = TORQUE_FRACTION,
         period: float = DEFAULT_PERIOD,
+        seed: int = 0,
     ) -> None:
-        self.model = model
+        self.model, self.seed, self.leg_cm = model, int(seed), leg_of(model)
         self.calc = RestCalculus(SymbolicRobot(model))
         torque = None if torque_fraction is None else torque_fraction * model.effort_limit
         self.limits = Limits(
@@ -167,25 +171,23 @@ class Searcher:
             raise failure
         return best
 
-    def two_wave(self, xi: float, warm: Optimum | None = None) -> Optimum:
+    def _nlp(self, xi: float) -> tuple[Family, NlpSolution]:
+        """The two-wave righting NLP at ``xi`` from the scan's starts."""
+        family = Family("two-wave", self.model.roles, float(xi))
+        starts = self._scan(family)
+        try:
+            sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
+        except SolverFailure as err:
+            if self.limits.torque is not None or not starts:
+                raise
+            sol = _scan_solution(starts[0], err.status)  # the rollout climbs from there
+        return family, sol
+
+    def two_wave(self, xi: float) -> Optimum:
         """A*(ξ): the minimal righting two-wave amplitude at ``xi``, confirmed by rollout."""
         t0 = time.perf_counter()
-        family = Family("two-wave", self.model.roles, float(xi))
-        sol = None
-        if warm is not None:
-            try:
-                sol = self._solve(family, [(warm.nlp.theta[:1], *_as_branch(warm.nlp))])
-            except SolverFailure:
-                sol = None
-        if sol is None:
-            starts = self._scan(family)
-            try:
-                sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
-            except SolverFailure as err:
-                if self.limits.torque is not None or not starts:
-                    raise
-                sol = _scan_solution(starts[0], err.status)  # the rollout climbs from there
-        return self._confirm(family, sol, t0)
+        family, sol = self._nlp(xi)
+        return self._confirm([(family, sol, time.perf_counter() - t0)])[0]
 
     def free_form(self, name: str, base: Optimum) -> Optimum:
         """The optimum of family ``name`` started from (and never worse than) ``base``.
@@ -217,90 +219,76 @@ class Searcher:
             if may_fall_back:
                 return fallback
             raise
-        found = self._confirm(family, sol, t0)
+        found = self._confirm([(family, sol, time.perf_counter() - t0)])[0]
         better = found.rights_in_rollout and found.peak_rad <= base.peak_rad
         if better or not may_fall_back:
             return found
         fallback.seconds = time.perf_counter() - t0
         return fallback
 
-    def best_two_wave(self, xis: np.ndarray = GRID_XIS) -> tuple[Optimum, list[Optimum]]:
-        """A*(ξ) over ``xis`` (warm-started along ξ) and the best righting one."""
-        curve, warm = [], None
+    def best_two_wave(self, xis: np.ndarray = GRID_XIS) -> tuple[Optimum, list[Optimum | None]]:
+        """A*(ξ) over ``xis`` (None where IPOPT fails) and the best righting one.
+
+        The NLPs run one ξ after the other; their rollout refinements run together.
+        """
+        solved = []
         for xi in xis:
+            t0 = time.perf_counter()
             try:
-                opt = self.two_wave(float(xi), warm)
+                family, sol = self._nlp(float(xi))
             except SolverFailure:
-                curve.append(None)
+                solved.append(None)
                 continue
-            curve.append(opt)
-            warm = opt
+            solved.append((family, sol, time.perf_counter() - t0))
+        found = iter(self._confirm([s for s in solved if s is not None]))
+        curve = [None if s is None else next(found) for s in solved]
         righting = [o for o in curve if o is not None and o.rights_in_rollout]
         if not righting:
             raise SolverFailure("no two-wave gait rights in the rollout", "the grid of ξ")
         return min(righting, key=lambda o: o.peak_rad), curve
 
-    def _confirm(self, family: Family, sol: NlpSolution, t0: float) -> Optimum:
-        """Roll the optimum out, then move its amplitudes to the edge of the righting window.
+    def _confirm(self, solved: list[tuple[Family, NlpSolution, float]]) -> list[Optimum]:
+        """Refine NLP optima (family, solution, NLP seconds) together by the protocol's
+        replicas (:func:`optimize.confirm.refine`) into optima."""
+        t0 = time.perf_counter()
+        speed = float(self.limits.speed.min())
+        problems = []
+        for family, sol, _ in solved:
+            peak = max(sol.peak, 1e-9)
 
-        If it rights, up to :data:`REFINE_STEPS` steps of :data:`REFINE_STEP` down are tried
-        and the lowest amplitude of the unbroken righting run is kept; if not, the amplitudes
-        are raised (first by REFINE_STEP, then by twice that) until it rights or reaches the
-        joint or speed limits.
-        """
-        peak = max(sol.peak, 1e-9)
-        none = [Perturbation.none()]
+            def make(a: float, family: Family = family, sol: NlpSolution = sol, peak: float = peak):
+                gait = _scaled(family, sol.theta, a / peak, self.limits.period)
+                return gait, a, _seed_xi(gait)
 
-        def gaits_at(offsets: np.ndarray) -> list[FamilyGait]:
-            scales = 1.0 + offsets / peak
-            return [_scaled(family, sol.theta, s, self.limits.period) for s in scales if s > 0]
-
-        def rolled(gaits: list[FamilyGait]) -> list[Rollout]:
-            return [r[0] for r in rollouts(self.model, gaits, [none] * len(gaits))] if gaits else []
-
-        steps = np.arange(1, REFINE_STEPS + 1)
-        gait = gaits_at(np.zeros(1))[0]
-        run, k = rolled([gait])[0], 0
-        first = gait, run
-        if run.rights():
-            below = gaits_at(-REFINE_STEP * steps)
-            for j, (g, r) in enumerate(zip(below, rolled(below), strict=True), start=1):
-                if not r.rights():
-                    break
-                gait, run, k = g, r, -j
-        else:
-            offset, step = 0.0, REFINE_STEP
-            while not run.rights():
-                above = [
-                    g
-                    for g in gaits_at(offset + step * steps)
-                    if g.peak_amplitude() <= self.a_max
-                    and g.peak_speed() <= float(self.limits.speed.min())
-                ]
-                if not above:
-                    break
-                runs = rolled(above)
-                hit = next((i for i, r in enumerate(runs) if r.rights()), None)
-                i = len(runs) - 1 if hit is None else hit
-                k += i + 1
-                if hit is not None:
-                    gait, run = above[i], runs[i]
-                offset, step = offset + step * REFINE_STEPS, 2 * REFINE_STEP
-            if not run.rights():
-                (gait, run), k = first, 0
-        return Optimum(
-            gait=gait,
-            peak_rad=gait.peak_amplitude(),
-            nlp_peak_rad=sol.peak,
-            fold_phase_rad=sol.fold_phases[0],
-            rights_in_rollout=run.rights(),
-            rollout=run,
-            torque_peak_Nm=self.rollout_torques(gait, run),
-            torque_limit_Nm=self.limits.torque,
-            nlp=sol,
-            refine_steps=k,
-            seconds=time.perf_counter() - t0,
-        )
+            ceiling = min(self.a_max, peak * speed / make(peak)[0].peak_speed())
+            problems.append(Problem(peak, ceiling, make))
+        refine(self.model, problems, self.leg_cm, self.seed)
+        shared = time.perf_counter() - t0
+        out = []
+        for (_, sol, nlp_seconds), prob in zip(solved, problems, strict=True):
+            best = prob.best()
+            if best is None:  # nothing rights: report the NLP gait and its verdict
+                a = min(prob.tried, key=lambda x: abs(x - prob.start), default=None)
+                best = prob.tried[a] if a is not None else _lone(self, prob)
+            gait, verdict = best
+            run = verdict.shown()
+            out.append(
+                Optimum(
+                    gait=gait,
+                    peak_rad=gait.peak_amplitude(),
+                    nlp_peak_rad=sol.peak,
+                    fold_phase_rad=sol.fold_phases[0],
+                    rights_in_rollout=verdict.rights,
+                    rollout=run,
+                    verdict=verdict,
+                    torque_peak_Nm=self.rollout_torques(gait, run),
+                    torque_limit_Nm=self.limits.torque,
+                    nlp=sol,
+                    refine_rounds=prob.rounds,
+                    seconds=nlp_seconds + shared,
+                )
+            )
+        return out
 
     def rollout_torques(self, gait: FamilyGait, run: Rollout) -> np.ndarray:
         """Largest supported gravity torque per joint along a rollout's rest states [N·m]."""
@@ -319,6 +307,18 @@ def _scaled(family: Family, theta: np.ndarray, scale: float, period: float) -> F
     )
     theta[amp] *= scale
     return FamilyGait(family, tuple(float(x) for x in theta), period)
+
+
+def _seed_xi(gait: FamilyGait) -> float:
+    """The ξ of a gait's replica seeds: the family's (``separate``: its own parameter)."""
+    return float(gait.family.describe(gait.theta).get("xi", gait.family.xi))
+
+
+def _lone(searcher: Searcher, prob: Problem) -> tuple[FamilyGait, Verdict]:
+    """The NLP gait and its verdict when the refinement tried nothing (limits exceeded)."""
+    gait, amp, xi = prob.make(prob.start)
+    (verdict,) = verdicts(searcher.model, [gait], [amp], [xi], searcher.leg_cm, searcher.seed)
+    return gait, verdict
 
 
 def _scan_solution(start: tuple[float, Branch, bool], status: str) -> NlpSolution:

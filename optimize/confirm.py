@@ -1,0 +1,179 @@
+r"""What "rights in the rollout" means, and the rollout refinement of many NLP optima at once.
+
+**Criterion.** A gait rights exactly when its cell of the predicted diagram
+(:mod:`landscape.diagram`) would be in the righting class: the exact quasi-static rollout
+(:func:`landscape.rollout.rollouts`) of the protocol's :data:`reduced.protocol.TRIALS`
+replicas, replica k perturbed by ``perturbation(trial_seed(seed, leg_cm, A, ξ, k))``, for
+:data:`reduced.protocol.CYCLES` cycles, has
+:math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR`. A is the gait's peak amplitude
+(the two-wave A itself), ξ the family's.
+
+**Refinement.** The righting set in A near the NLP optimum A_nlp is an interval, so its lower
+edge is bracketed and then cut, for all problems (e.g. all ξ of the grid) in one batched
+rollout per round (a round's cost grows much less than its number of gaits, so few wide
+rounds beat many narrow ones). Round 0 tries A_nlp + :data:`BRACKET_STEP` × :data:`OFFSETS`
+(geometric upwards: the NLP of the smooth landscape can lie far below the exact A* at large
+ξ) and the ceiling (joint and speed limits); while no amplitude rights, the bracket moves up
+by BRACKET_STEP × :data:`MOVES` beyond the largest one tried, while the lowest one rights it
+moves down by as much (to 0); then each round splits the bracket (lo non-righting, hi
+righting) into equal parts at most :data:`TOLERANCE` wide (at most :data:`MAX_SECTIONS`
+parts) until it is that narrow. The result is hi, the smallest righting amplitude found; a
+problem that never rights keeps the NLP amplitude and is reported as not righting.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from landscape.rollout import Rollout, rollouts
+from reduced.model import RobotModel
+from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr, perturbation, trial_seed
+
+BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves
+OFFSETS = (-2, -1, 0, 1, 2, 4, 8, 16, 32)  # round 0: A_nlp + BRACKET_STEP × these
+MOVES = (1, 2, 4, 8, 16)  # a bracket move tries BRACKET_STEP × these beyond its end
+MAX_SECTIONS = 9  # a cutting round splits the bracket into at most this many parts
+TOLERANCE = math.pi / 384  # [rad] bracket width at which the refinement stops
+MAX_ROUNDS = 12
+
+
+@dataclass
+class Verdict:
+    """The protocol's replicas of one gait.
+
+    Attributes:
+        amplitude: The amplitude A the seeds were drawn for [rad].
+        seeds: Replica seeds (TRIALS,).
+        runs: Their rollouts.
+        p_sr: P_sr of the replicas' rolls per cycle.
+    """
+
+    amplitude: float
+    seeds: list[int]
+    runs: list[Rollout]
+    p_sr: float
+
+    @property
+    def rights(self) -> bool:
+        """Whether P_sr ≥ SUCCESS_P_SR (the diagram's righting class)."""
+        return self.p_sr >= SUCCESS_P_SR
+
+    @property
+    def rolls_per_cycle(self) -> list[float]:
+        """Signed rolls per cycle of each replica."""
+        return [r.count.rolls_per_cycle for r in self.runs]
+
+    def shown(self) -> Rollout:
+        """The rollout to show: the first replica that rights, else replica 0."""
+        return next((r for r in self.runs if r.rights()), self.runs[0])
+
+
+def verdicts(
+    model: RobotModel,
+    gaits: Sequence,
+    amplitudes: Sequence[float],
+    xis: Sequence[float],
+    leg_cm: float,
+    seed: int = 0,
+) -> list[Verdict]:
+    """The protocol's verdict on each gait, all replicas in one :func:`rollouts` batch.
+
+    Args:
+        model: The robot.
+        gaits: Gaits (anything with ``angles_at_phase`` and ``omega``).
+        amplitudes: Per gait, the amplitude A [rad] of its seeds.
+        xis: Per gait, the ξ of its seeds.
+        leg_cm: Leg length of the seeds [cm].
+        seed: Base seed.
+    """
+    seeds = [
+        [trial_seed(seed, leg_cm, a, x, k) for k in range(TRIALS)]
+        for a, x in zip(amplitudes, xis, strict=True)
+    ]
+    perts = [[perturbation(s) for s in row] for row in seeds]
+    runs = rollouts(model, list(gaits), perts) if gaits else []
+    return [
+        Verdict(float(a), row, cell, p_sr([r.count.rolls_per_cycle for r in cell]))
+        for a, row, cell in zip(amplitudes, seeds, runs, strict=True)
+    ]
+
+
+@dataclass
+class Problem:
+    """One refinement: amplitudes A → gaits, started at the NLP amplitude.
+
+    Attributes:
+        start: The NLP amplitude A_nlp [rad].
+        ceiling: Largest amplitude the joint and speed limits allow [rad].
+        make: ``A -> (gait, amplitude, ξ)`` the gait at amplitude A and its seed parameters.
+        tried: Verdicts so far, by amplitude.
+        rounds: Rounds in which it had amplitudes rolled out.
+        done: Whether its refinement is over.
+    """
+
+    start: float
+    ceiling: float
+    make: Callable[[float], tuple[object, float, float]]
+    tried: dict[float, tuple[object, Verdict]] = field(default_factory=dict)
+    rounds: int = 0
+    done: bool = False
+
+    def bracket(self) -> tuple[float | None, float | None]:
+        """(largest non-righting amplitude below hi, smallest righting amplitude hi)."""
+        amps = sorted(self.tried)
+        hi = next((a for a in amps if self.tried[a][1].rights), None)
+        below = [a for a in amps if hi is None or a < hi]
+        return (below[-1] if below else None), hi
+
+    def next_amplitudes(self) -> list[float]:
+        """The amplitudes of the next round (empty when the refinement is over)."""
+        if not self.tried:
+            return self._within([self.start + BRACKET_STEP * k for k in OFFSETS] + [self.ceiling])
+        lo, hi = self.bracket()
+        if hi is None:  # nothing rights yet: move up
+            top = max(self.tried)
+            return self._within([top + BRACKET_STEP * k for k in MOVES] + [self.ceiling])
+        if lo is None:  # the lowest rights: move down
+            return self._within([hi - BRACKET_STEP * k for k in MOVES])
+        if hi - lo <= TOLERANCE:
+            return []
+        parts = min(MAX_SECTIONS, math.ceil((hi - lo) / TOLERANCE - 1e-9))
+        return [lo + (hi - lo) * k / parts for k in range(1, parts)]
+
+    def _within(self, amplitudes: list[float]) -> list[float]:
+        """The untried amplitudes in (0, ceiling], each once, ascending."""
+        keep = {round(min(a, self.ceiling), 12) for a in amplitudes if a > 0}
+        return sorted(a for a in keep if a not in self.tried)
+
+    def best(self) -> tuple[object, Verdict] | None:
+        """The gait and verdict at the smallest righting amplitude, or None."""
+        _, hi = self.bracket()
+        return None if hi is None else self.tried[hi]
+
+
+def refine(model: RobotModel, problems: Sequence[Problem], leg_cm: float, seed: int = 0) -> None:
+    """Run the bracketing refinement of all problems, one batched rollout per round."""
+    for _ in range(MAX_ROUNDS):
+        batch: list[tuple[Problem, float, object, float, float]] = []
+        for prob in problems:
+            if prob.done:
+                continue
+            todo = [(prob, a, *prob.make(a)) for a in prob.next_amplitudes()]
+            prob.done = not todo
+            batch += todo
+        if not batch:
+            return
+        found = verdicts(
+            model,
+            [b[2] for b in batch],
+            [b[3] for b in batch],
+            [b[4] for b in batch],
+            leg_cm,
+            seed,
+        )
+        for (prob, a, gait, _, _), verdict in zip(batch, found, strict=True):
+            prob.tried[a] = (gait, verdict)
+        for prob in {id(b[0]): b[0] for b in batch}.values():
+            prob.rounds += 1
