@@ -89,6 +89,25 @@ class Gait:
         arg = phase[:, None] + 2.0 * math.pi * self.xi * index[None, :] / n_lat + self.phase
         return np.where(is_lat, self.A_lat * np.sin(arg), self.A_vert * np.cos(arg))
 
+    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
+        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+    def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        r"""Joint velocities [rad/s], shape (len(phase), n_joints), at gait phases ωt [rad].
+
+        In closed form: :math:`\dotlpha_	ext{lat} = \omega A_	ext{lat}\cos(\cdot)`,
+        :math:`\dotlpha_	ext{vert} = -\omega A_	ext{vert}\sin(\cdot)`.
+        """
+        phase = np.atleast_1d(np.asarray(phase, dtype=float))
+        index, is_lat = role_indices(roles)
+        n_lat = int(is_lat.sum())
+        if n_lat == 0:
+            raise InvalidValue("roles", tuple(roles), "need at least one lateral joint (N ≥ 1)")
+        arg = phase[:, None] + 2.0 * math.pi * self.xi * index[None, :] / n_lat + self.phase
+        rate = np.where(is_lat, self.A_lat * np.cos(arg), -self.A_vert * np.sin(arg))
+        return self.omega * rate
+
     def peak_speed(self) -> float:
         """Largest commanded joint speed max(A_lat, A_vert)·ω [rad/s]."""
         return max(abs(self.A_lat), abs(self.A_vert)) * self.omega

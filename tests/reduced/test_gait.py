@@ -98,3 +98,22 @@ def test_bad_gait_rejected(kwargs: dict[str, float]) -> None:
     """Non-finite amplitudes and non-positive periods are rejected."""
     with pytest.raises(InvalidValue):
         Gait(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "gait",
+    [
+        Gait(A_lat=0.4, A_vert=0.3, xi=0.7, period=2.0, phase=0.1),
+        rolling(0.6),
+        Gait(0.2, 0.5, -1.2),
+    ],
+    ids=["sequential", "rolling", "negative-xi"],
+)
+def test_velocities_equal_central_differences(gait: Gait) -> None:
+    """The analytic dq/dt equals the central difference of the angles (step 1e-6 s)."""
+    h, rtol_fd = 1e-6, 1e-7  # [s], relative to the peak speed
+    fd = (gait.angles(T + h, ROLES) - gait.angles(T - h, ROLES)) / (2 * h)
+    v = gait.velocities(T, ROLES)
+    assert v.shape == (len(T), len(ROLES))
+    np.testing.assert_allclose(v, fd, atol=rtol_fd * gait.peak_speed())
+    np.testing.assert_allclose(gait.velocities_at_phase(gait.phase_at(T), ROLES), v, atol=ATOL)
