@@ -159,6 +159,13 @@ def _angles_function(family: Family) -> ca.Function:
     return ca.Function("angles", [theta, phi], [family.angles_expr(theta, phi)])
 
 
+@cache
+def _rates_function(family: Family) -> ca.Function:
+    theta, phi = ca.SX.sym("theta", family.n_params), ca.SX.sym("phi")
+    rate = ca.jacobian(family.angles_expr(theta, phi), phi)
+    return ca.Function("rates", [theta, phi], [rate])
+
+
 @dataclass(frozen=True)
 class FamilyGait:
     """A gait of a family, usable wherever a :class:`reduced.gait.Gait` is read.
@@ -195,6 +202,19 @@ class FamilyGait:
     def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         """Joint angles [rad], shape (len(t), n_joints), at times ``t`` [s]."""
         return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+    def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint velocities ω ∂q/∂φ [rad/s], shape (len(phase), n_joints), at phases ωt [rad]
+        (CasADi's exact derivative)."""
+        if tuple(roles) != self.family.roles:
+            raise InvalidValue("roles", tuple(roles), "differ from the family's roles")
+        phase = np.atleast_1d(np.asarray(phase, dtype=float)) + self.phase
+        f = _rates_function(self.family).map(len(phase))
+        return self.omega * np.array(f(np.array(self.theta), phase[None, :])).T
+
+    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
+        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
     def peak_amplitude(self, samples: int = 720) -> float:
         """Largest |q_j(φ)| over the cycle [rad] (dense sampling)."""

@@ -34,6 +34,19 @@ def test_family_contains_the_two_wave_gait(name: str, amplitude: float, xi: floa
 
 
 @pytest.mark.parametrize("name", FAMILIES)
+def test_velocities_equal_central_differences(name: str) -> None:
+    """ω ∂q/∂φ of a gait with every parameter nonzero equals the central difference in time."""
+    h, atol_fd = 1e-6, 1e-8  # [s], [rad/s]
+    family = Family(name, ROLES, 0.4)
+    rng = np.random.default_rng(3)
+    theta = family.from_two_wave(0.4) + rng.uniform(0.01, 0.2, family.n_params)
+    gait = FamilyGait(family, tuple(theta), period=3.0, phase=0.3)
+    t = np.linspace(0.0, 6.0, 41)
+    fd = (gait.angles(t + h, ROLES) - gait.angles(t - h, ROLES)) / (2 * h)
+    np.testing.assert_allclose(gait.velocities(t, ROLES), fd, atol=atol_fd)
+
+
+@pytest.mark.parametrize("name", FAMILIES)
 def test_peak_amplitude_and_speed_match_the_two_wave_gait(name: str) -> None:
     """Peak amplitude and peak speed of an embedded gait are A and A·ω."""
     family = Family(name, ROLES, 0.4)
