@@ -270,7 +270,7 @@ class Simulator:
         n_steps = round(cycles * gait.period / cfg.timestep)
         t_cmd = cfg.timestep * np.arange(1, n_steps + 1)
         Q = gait.angles(t_cmd, roles)
-        V = gait.omega * gait.angles_at_phase(gait.phase_at(t_cmd) + math.pi / 2, roles)
+        V = gait.velocities(t_cmd, roles)
         Q_list, V_list = Q.tolist(), V.tolist()
         every = cfg.sample_every
         record = self.state.recorder()
