@@ -20,7 +20,7 @@ from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.protocol import perturbation, trial_seed
 
-CELLS_PER_JOB = 8  # cells (A, ξ) per job sent to an engine
+CELLS_PER_JOB = 48  # cells (A, ξ) per job; per cell 1.4× the cost of a 192-cell batch (8: 4×)
 
 
 def cell_rolls(
