@@ -127,8 +127,11 @@ def _print(record: dict[str, Any], out: Path) -> None:
         elif name != "xi":
             print(f"  {name:<22} {value:.4f} rad = {deg(value):.2f}°")
     rp = record["righting_phase_rad"]
+    fold = record["nlp_fold_phase_rad"]
     print(
-        f"fold (NLP)      ωt = {record['nlp_fold_phase_rad']:.3f} rad; rollout upright at ωt = "
+        "fold (NLP)      "
+        + ("none" if fold is None else f"ωt = {fold:.3f} rad")
+        + "; rollout upright at ωt = "
         + ("never" if rp is None else f"{rp:.3f} rad")
     )
     limit = record["torque_limit_Nm"]

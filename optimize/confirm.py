@@ -8,17 +8,25 @@ replicas, replica k perturbed by ``perturbation(trial_seed(seed, leg_cm, A, ξ, 
 :math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR`. A is the gait's peak amplitude
 (the two-wave A itself), ξ the family's.
 
-**Refinement.** The righting set in A near the NLP optimum A_nlp is an interval, so its lower
-edge is bracketed and then cut, for all problems (e.g. all ξ of the grid) in one batched
-rollout per round (a round's cost grows much less than its number of gaits, so few wide
-rounds beat many narrow ones). Round 0 tries A_nlp + :data:`BRACKET_STEP` × :data:`OFFSETS`
-(geometric upwards: the NLP of the smooth landscape can lie far below the exact A* at large
-ξ) and the ceiling (joint and speed limits); while no amplitude rights, the bracket moves up
-by BRACKET_STEP × :data:`MOVES` beyond the largest one tried, while the lowest one rights it
-moves down by as much (to 0); then each round splits the bracket (lo non-righting, hi
-righting) into equal parts at most :data:`TOLERANCE` wide (at most :data:`MAX_SECTIONS`
-parts) until it is that narrow. The result is hi, the smallest righting amplitude found; a
-problem that never rights keeps the NLP amplitude and is reported as not righting.
+**Refinement.** Near the NLP optimum A_nlp the righting set in A is usually an interval, so
+its lower edge is bracketed and then cut, for all problems (e.g. all ξ of the grid) in one
+batched rollout per round (a round's cost grows much less than its number of gaits, so few
+wide rounds beat many narrow ones):
+
+- round 0 tries A_nlp + :data:`BRACKET_STEP` × :data:`OFFSETS` (geometric upwards: on the
+  smooth landscape the NLP can lie far below the exact A* at large ξ) and the ceiling (joint
+  and speed limits), with A_nlp rounded to the grid of BRACKET_STEP, so that these are the
+  brute-force search's own cells (same seeds);
+- while nothing rights, the bracket moves up by BRACKET_STEP × :data:`MOVES`; if nothing
+  rights up to the ceiling, every untried cell of that grid above the lowest amplitude tried
+  is rolled out once (at the noisy upper edge of the rolling region an isolated cell can
+  right: 11 cm legs, ξ = 0.7: A = 23π/48 has P_sr = 0.67, 23.5π/48 0.33, π/2 0);
+- while the lowest amplitude tried rights, the bracket moves down as far (to 0);
+- then each round splits the bracket (lo non-righting, hi righting) into equal parts at most
+  :data:`TOLERANCE` wide (at most :data:`MAX_SECTIONS`) until it is that narrow.
+
+The result is hi, the smallest righting amplitude found; a problem that never rights keeps
+the tried amplitude nearest A_nlp and is reported as not righting.
 """
 
 from __future__ import annotations
@@ -26,6 +34,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from landscape.rollout import Rollout, rollouts
 from reduced.model import RobotModel
@@ -130,11 +140,17 @@ class Problem:
     def next_amplitudes(self) -> list[float]:
         """The amplitudes of the next round (empty when the refinement is over)."""
         if not self.tried:
-            return self._within([self.start + BRACKET_STEP * k for k in OFFSETS] + [self.ceiling])
+            base = BRACKET_STEP * round(self.start / BRACKET_STEP)
+            return self._within([base + BRACKET_STEP * k for k in OFFSETS] + [self.ceiling])
         lo, hi = self.bracket()
-        if hi is None:  # nothing rights yet: move up
+        if hi is None and max(self.tried) < self.ceiling:  # nothing rights yet: move up
             top = max(self.tried)
             return self._within([top + BRACKET_STEP * k for k in MOVES] + [self.ceiling])
+        if hi is None:  # nothing rights up to the ceiling: fill the gaps, grid cell by cell
+            grid = BRACKET_STEP * np.arange(1, math.floor(self.ceiling / BRACKET_STEP + 1e-9) + 1)
+            tried = np.array(sorted(self.tried))
+            near = np.abs(grid[:, None] - tried[None, :]).min(axis=1) < 0.5 * BRACKET_STEP
+            return self._within([float(a) for a in grid[~near & (grid > min(tried))]])
         if lo is None:  # the lowest rights: move down
             return self._within([hi - BRACKET_STEP * k for k in MOVES])
         if hi - lo <= TOLERANCE:

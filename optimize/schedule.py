@@ -59,7 +59,7 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "peak_speed_rad_s": gait.peak_speed(),
         "nlp_A_rad": opt.nlp_peak_rad,
         "nlp_status": opt.nlp.status,
-        "nlp_fold_phase_rad": opt.fold_phase_rad,
+        "nlp_fold_phase_rad": opt.fold_phase_rad if math.isfinite(opt.fold_phase_rad) else None,
         "refine_rounds": opt.refine_rounds,
         "fallback_to_two_wave": opt.fallback,
         "torque_peak_Nm": float(opt.torque_peak_Nm.max()),
@@ -118,7 +118,9 @@ def plot_barrier(opt: Optimum, model: RobotModel, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(np.degrees(bars.phase), 1000 * bars.barrier_J, "o-", ms=3, label="barrier")
     fold = math.degrees(opt.fold_phase_rad)
-    ax.axvline(fold, color="C3", ls=":", label=f"NLP fold of the inverted rest state ({fold:.0f}°)")
+    if math.isfinite(fold):
+        label = f"NLP fold of the inverted rest state ({fold:.0f}°)"
+        ax.axvline(fold, color="C3", ls=":", label=label)
     rp = righting_phase(opt)
     if rp is not None:
         ax.axvline(math.degrees(rp) % 360, color="C2", ls="--", label="rollout reaches upright")

@@ -9,9 +9,11 @@ righting interval by the protocol's replicas (:mod:`optimize.confirm`): "rights 
 rollout" means P_sr ≥ SUCCESS_P_SR over the seeded replicas, exactly as in the predicted
 diagram. Over a grid of ξ the NLPs run one after the other and all refinements together.
 When IPOPT fails at a ξ and no torque limit is set, the refinement starts from the scan's
-first start instead (``nlp.status`` says so). A warm start from the neighbouring ξ's optimum
-was tried and dropped: IPOPT reported it infeasible or ran out of iterations at every ξ tried
-(0.1 … 0.3, limbless robot), costing about a second each.
+first start instead, or from the amplitude limit when no scanned gait leaves the inverted
+state on the smooth landscape (``nlp.status`` says which; the fold phase is then NaN). A warm
+start from the neighbouring ξ's optimum was tried and dropped: IPOPT reported it infeasible or
+ran out of iterations at every ξ tried (0.1 … 0.3, limbless robot), costing about a second
+each.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout, so it is never worse.
@@ -51,7 +53,9 @@ class Optimum:
 
     Attributes:
         gait: The gait (family and parameters).
-        peak_rad: Its peak joint amplitude [rad] (the reported A*).
+        peak_rad: Its peak joint amplitude [rad] (the reported A*, the A of the replica
+            seeds): the two-wave A, the largest amplitude of a single-sinusoid family, the
+            densely sampled peak of a harmonic gait.
         nlp_peak_rad: Peak amplitude of the NLP optimum before the rollout refinement [rad].
         fold_phase_rad: Phase at which the NLP's inverted branch folds [rad].
         rights_in_rollout: Whether the protocol's replicas right (P_sr ≥ SUCCESS_P_SR).
@@ -115,33 +119,40 @@ class Searcher:
         )
         self.a_max = float(min(A_MAX, np.min(model.joint_upper), -np.max(model.joint_lower)))
 
-    def _scan(self, family: Family) -> list[tuple[float, Branch, bool]]:
-        """The first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the scan whose
-        smooth rollout from the inverted state leaves its capture band
+    def _scan(self, families: list[Family]) -> list[list[tuple[float, Branch, bool]]]:
+        """Per family, the first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the
+        scan whose smooth rollout from the inverted state leaves its capture band
         (:meth:`optimize.rest.Branch.exit_segment`).
 
-        Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`.
+        Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`, for all families
+        still without their starts in one :func:`optimize.rest.track` call.
         """
         phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
-        found: list[tuple[float, Branch, bool]] = []
+        found: list[list[tuple[float, Branch, bool]]] = [[] for _ in families]
         for lo in range(0, len(amps), SCAN_BATCH):
             batch = amps[lo : lo + SCAN_BATCH]
-            thetas = np.array([family.from_two_wave(a) for a in batch])
-            branches = track(
-                self.model,
-                lambda phi, thetas=thetas: family.angles_batch(thetas, phi),
-                phases,
-                np.array([math.pi, 0.0]),
-                self.calc.beta,
-            )
-            for a, b in zip(batch, branches, strict=True):
-                exit_ = b.exit_segment(math.pi, CAPTURE)
-                if exit_ is not None:
-                    found.append((float(a), *exit_))
-            if len(found) >= NLP_STARTS:
+            todo = [i for i in range(len(families)) if len(found[i]) < NLP_STARTS]
+            if not todo:
                 break
-        return found[:NLP_STARTS]
+            thetas = [np.array([families[i].from_two_wave(a) for a in batch]) for i in todo]
+
+            def angles(
+                phi: np.ndarray, todo: list[int] = todo, thetas: list = thetas
+            ) -> np.ndarray:
+                return np.concatenate(
+                    [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
+                )
+
+            branches = track(self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta)
+            for j, i in enumerate(todo):
+                for a, b in zip(
+                    batch, branches[j * len(batch) : (j + 1) * len(batch)], strict=True
+                ):
+                    exit_ = b.exit_segment(math.pi, CAPTURE)
+                    if exit_ is not None:
+                        found[i].append((float(a), *exit_))
+        return [f[:NLP_STARTS] for f in found]
 
     def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch, bool]]) -> NlpSolution:
         best, failure = None, None
@@ -171,22 +182,25 @@ class Searcher:
             raise failure
         return best
 
-    def _nlp(self, xi: float) -> tuple[Family, NlpSolution]:
-        """The two-wave righting NLP at ``xi`` from the scan's starts."""
-        family = Family("two-wave", self.model.roles, float(xi))
-        starts = self._scan(family)
+    def _nlp(
+        self, family: Family, starts: list[tuple[float, Branch, bool]]
+    ) -> tuple[Family, NlpSolution]:
+        """The two-wave righting NLP of ``family`` from the scan's ``starts``."""
         try:
             sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
         except SolverFailure as err:
-            if self.limits.torque is not None or not starts:
+            if self.limits.torque is not None:
                 raise
+            if not starts:  # the smooth landscape never folds: search down from the limit
+                return family, _limit_solution(self.a_max, err.status)
             sol = _scan_solution(starts[0], err.status)  # the rollout climbs from there
         return family, sol
 
     def two_wave(self, xi: float) -> Optimum:
         """A*(ξ): the minimal righting two-wave amplitude at ``xi``, confirmed by rollout."""
         t0 = time.perf_counter()
-        family, sol = self._nlp(xi)
+        family = Family("two-wave", self.model.roles, float(xi))
+        family, sol = self._nlp(family, self._scan([family])[0])
         return self._confirm([(family, sol, time.perf_counter() - t0)])[0]
 
     def free_form(self, name: str, base: Optimum) -> Optimum:
@@ -212,8 +226,15 @@ class Searcher:
             np.array([math.pi, 0.0]),
             self.calc.beta,
         )
-        start = path.exit_segment(math.pi, CAPTURE) or _as_branch(base.nlp)
+        start = path.exit_segment(math.pi, CAPTURE)
+        if start is None and len(base.nlp.branches[0]):
+            start = _as_branch(base.nlp)
         try:
+            if start is None:
+                raise SolverFailure(
+                    "no start: the starting gait does not leave the inverted state",
+                    f"the {name} family",
+                )
             sol = self._solve(family, [(theta0, *start)])
         except SolverFailure:
             if may_fall_back:
@@ -229,13 +250,17 @@ class Searcher:
     def best_two_wave(self, xis: np.ndarray = GRID_XIS) -> tuple[Optimum, list[Optimum | None]]:
         """A*(ξ) over ``xis`` (None where IPOPT fails) and the best righting one.
 
-        The NLPs run one ξ after the other; their rollout refinements run together.
+        The scans run together, the NLPs one ξ after the other, the refinements together.
         """
+        t0 = time.perf_counter()
+        families = [Family("two-wave", self.model.roles, float(xi)) for xi in xis]
+        scans = self._scan(families)
+        scan_share = (time.perf_counter() - t0) / max(len(families), 1)
         solved = []
-        for xi in xis:
-            t0 = time.perf_counter()
+        for family, starts in zip(families, scans, strict=True):
+            t0 = time.perf_counter() - scan_share
             try:
-                family, sol = self._nlp(float(xi))
+                family, sol = self._nlp(family, starts)
             except SolverFailure:
                 solved.append(None)
                 continue
@@ -258,7 +283,8 @@ class Searcher:
 
             def make(a: float, family: Family = family, sol: NlpSolution = sol, peak: float = peak):
                 gait = _scaled(family, sol.theta, a / peak, self.limits.period)
-                return gait, a, _seed_xi(gait)
+                exact = gait.peak_amplitude() if family.name == "harmonic" else a
+                return gait, exact, _seed_xi(gait)
 
             ceiling = min(self.a_max, peak * speed / make(peak)[0].peak_speed())
             problems.append(Problem(peak, ceiling, make))
@@ -275,7 +301,7 @@ class Searcher:
             out.append(
                 Optimum(
                     gait=gait,
-                    peak_rad=gait.peak_amplitude(),
+                    peak_rad=verdict.amplitude,
                     nlp_peak_rad=sol.peak,
                     fold_phase_rad=sol.fold_phases[0],
                     rights_in_rollout=verdict.rights,
@@ -332,6 +358,20 @@ def _scan_solution(start: tuple[float, Branch, bool], status: str) -> NlpSolutio
         torque_peak=0.0,
         status=f"scan start (IPOPT: {status})",
         start_phases=[float(piece.phases[0])],
+        torques=[],
+    )
+
+
+def _limit_solution(a_max: float, status: str) -> NlpSolution:
+    """The amplitude limit as a stand-in when the scan finds no start (no torque limit)."""
+    return NlpSolution(
+        theta=np.array([a_max]),
+        peak=a_max,
+        fold_phases=[math.nan],
+        branches=[np.empty((0, 2))],
+        torque_peak=0.0,
+        status=f"amplitude limit ({status})",
+        start_phases=[math.nan],
         torques=[],
     )
 

@@ -14,6 +14,7 @@ import pytest
 
 from optimize.cli import main
 from reduced.gait import Gait
+from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr
 from reduced.robot import load_robot
 
 ATOL_DEG = 1e-3  # [deg] schedule.csv is written with 3 decimals
@@ -47,6 +48,9 @@ def test_json_has_the_promised_fields(run: tuple[dict, Path]) -> None:
         assert field in record
     assert record["family"] == "two-wave"
     assert record["rights_in_rollout"] is True
+    assert record["P_sr"] == pytest.approx(p_sr(record["replica_rolls_per_cycle"]))
+    assert len(record["replica_seeds"]) == len(record["replica_rolls_per_cycle"]) == TRIALS
+    assert record["P_sr"] >= SUCCESS_P_SR
     assert record["A_star_deg"] == pytest.approx(math.degrees(record["A_star_rad"]))
 
 

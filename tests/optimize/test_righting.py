@@ -8,17 +8,18 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from landscape.diagram import minimal_righting_amplitude
-from landscape.rollout import rollout
+from landscape.diagram import minimal_righting_amplitude, predict_diagram
 from optimize.righting import CAPTURE, CONTINUITY, SolverFailure
 from optimize.search import Optimum, Searcher
 from reduced.gait import Gait
+from reduced.protocol import SUCCESS_P_SR, TRIALS
 
 AGREEMENT = math.pi / 48  # [rad] NLP A* vs the brute-force rollout search
 BISECTION_AMPLITUDES = math.pi / 96 * np.arange(1, 33)  # [rad] fine grid of the reference
 ATOL_GRAD = 1e-6  # [m/rad] stationarity at the NLP's samples
 RTOL_FOLD = 1e-6  # det H at the fold, relative to the largest det along the branch
 ATOL_PEAK = 1e-6  # [rad]
+ATOL_ROLLS = 1e-12  # rolls per cycle are counts / 3: equal or off by ≥ 1/3
 
 
 def _agreement(
@@ -85,11 +86,25 @@ def test_nlp_solution_satisfies_its_constraints(
 def test_optimum_is_minimal_in_the_rollout(
     legged_optimum: Optimum, searcher_of: Callable[..., Searcher]
 ) -> None:
-    """The exact rollout rights at A* and not π/48 below it."""
+    """The predicted diagram's cells (protocol replicas) right at A* and not π/48 below it."""
     model = searcher_of(0.11).model
-    assert legged_optimum.rollout.rights()
-    below = Gait.two_wave(legged_optimum.peak_rad - AGREEMENT, 0.0)
-    assert not rollout(model, below).rights()
+    a = legged_optimum.peak_rad
+    diagram = predict_diagram([(11.0, model)], [a - AGREEMENT, a], [0.0])
+    assert diagram.p_sr[0, 1, 0] >= SUCCESS_P_SR > diagram.p_sr[0, 0, 0]
+
+
+def test_rights_in_rollout_is_the_diagram_cell(
+    legged_optimum: Optimum, searcher_of: Callable[..., Searcher]
+) -> None:
+    """The optimum's replicas are the diagram cell (11 cm, A*, ξ = 0): same seeds, same rolls."""
+    model = searcher_of(0.11).model
+    diagram = predict_diagram([(11.0, model)], [legged_optimum.peak_rad], [0.0])
+    verdict = legged_optimum.verdict
+    assert len(verdict.runs) == TRIALS
+    assert verdict.seeds == [int(x) for x in diagram.seeds[0, 0, 0]]
+    assert verdict.rolls_per_cycle == pytest.approx(list(diagram.rolls[0, 0, 0]), abs=ATOL_ROLLS)
+    assert verdict.p_sr == pytest.approx(float(diagram.p_sr[0, 0, 0]), abs=ATOL_ROLLS)
+    assert legged_optimum.rights_in_rollout == (verdict.p_sr >= SUCCESS_P_SR)
 
 
 def test_longer_legs_never_lower_a_star(two_wave_of: Callable[[float, float], Optimum]) -> None:
