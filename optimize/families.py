@@ -69,11 +69,12 @@ class Family:
         n = self.n_joints
         return {"two-wave": 1, "separate": 3, "per-joint": 2 * n, "harmonic": 4 * n}[self.name]
 
-    def angles_expr(self, theta: ca.SX, phi: ca.SX) -> ca.SX:
-        """Joint angles q (n,) [rad] as an expression of θ and the phase φ [rad]."""
+    def angles_expr(self, theta: ca.SX, phi: ca.SX, xi: ca.SX | None = None) -> ca.SX:
+        """Joint angles q (n,) [rad] as an expression of θ and the phase φ [rad]; ``xi``
+        replaces the fixed ξ of ``two-wave`` (e.g. by a symbol: one NLP for every ξ)."""
         n = self.n_joints
         if self.name == "two-wave":
-            psi, _ = self._offsets(self.xi)
+            psi, _ = self._offsets(self.xi if xi is None else xi)
             return ca.vertcat(*[theta[0] * ca.sin(phi + p) for p in psi])
         if self.name == "separate":
             psi, is_lat = self._offsets(theta[2])

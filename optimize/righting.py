@@ -54,10 +54,11 @@ FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting poi
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
 TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
 STARTS = (math.pi,)  # [rad] start roll of the branch: the inverted state
+MAX_ITER = 40  # IPOPT iterations: every success on the grid (0, 11 cm) took 11–23; 80 saved none
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
-    "ipopt.max_iter": 80,
+    "ipopt.max_iter": MAX_ITER,
     "ipopt.tol": 1e-8,
     "ipopt.hessian_approximation": "limited-memory",
     "print_time": False,
@@ -159,6 +160,7 @@ def solve_righting(
     starts: Sequence[float] = STARTS,
     exits: Sequence[bool] | None = None,
     samples: int = SAMPLES,
+    cache: dict | None = None,
 ) -> NlpSolution:
     """Minimise the peak amplitude subject to the folding of every branch (see module doc).
 
@@ -174,107 +176,156 @@ def solve_righting(
         exits: Per branch, whether its fold must lie out of the capture band (default all);
             ``False`` when the scan found the fall itself leaving the band.
         samples: M.
+        cache: Where built solvers are kept for reuse (one per family name, branch count and
+            M; φ_s, γ_s, ξ and the exit conditions are parameters and bounds), or ``None``.
+            Only for the same ``calc`` and ``limits``.
 
     Raises:
         SolverFailure: IPOPT's status is not a success.
     """
-    n = family.n_joints
-    angles = family.angles_function()
-    theta = ca.MX.sym("theta", family.n_params)
-    s = ca.MX.sym("s")
-    lo_t, hi_t = family.bounds(a_max)
-    start_phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES)[None]
-    s0 = float(np.abs(np.array(angles.map(PEAK_SAMPLES)(theta0, start_phases))).max())
-    x, x0, lbx, ubx = [theta, s], [theta0, [s0]], [lo_t, [0.0]], [hi_t, [a_max]]
-    g, lbg, ubg = [], [], []
-
-    def add(expr: ca.MX, lo: float | np.ndarray, hi: float | np.ndarray) -> None:
-        size = expr.numel()
-        g.append(ca.vec(expr))
-        lbg.append(np.broadcast_to(lo, (size,)).ravel())
-        ubg.append(np.broadcast_to(hi, (size,)).ravel())
-
-    conditions = calc.conditions.map(samples + 1)
-    ramp = np.linspace(0.0, 1.0, samples + 1)[None, :]
-    taus, phi_starts = [], []
     exits = [True] * len(starts) if exits is None else list(exits)
-    for gamma_s, guess, exit_ in zip(starts, guesses, exits, strict=True):
-        phi_s = float(guess.phases[0])
-        phi_starts.append(phi_s)
-        phi_end, z_guess = _guess(calc, family, theta0, guess, samples)
-        phi = ca.MX.sym("phi")
-        z_flat = ca.MX.sym("Z", 2 * (samples + 1))
-        Z = ca.reshape(z_flat, 2, samples + 1)  # column k = (γ_k, θ_k)
-        x += [phi, z_flat]
-        x0 += [[phi_end], z_guess.ravel()]
-        lbx += [[phi_s + 1e-3], np.full(2 * (samples + 1), -np.inf)]
-        ubx += [[phi_s + 2 * math.pi], np.full(2 * (samples + 1), np.inf)]
-        Q = angles.map(samples + 1)(theta, phi_s + (phi - phi_s) * ramp)
-        grad, det, tr = conditions(Q, Z)
-        tau = calc.torques.map(samples + 1)(Q, Z)
-        add(grad, 0.0, 0.0)
-        add(det[:-1], 0.0, np.inf)
-        add(tr[:-1], 0.0, np.inf)
-        add(det[-1], 0.0, 0.0)
-        add(Z[:, 1:] - Z[:, :-1], -CONTINUITY, CONTINUITY)
-        add(Z[0, 0] - gamma_s, -CAPTURE, CAPTURE)
-        if exit_:
-            add((Z[0, -1] - gamma_s) ** 2, CAPTURE**2, np.inf)
-        if limits.torque is not None:
-            add(tau / limits.torque[:, None], -1.0, 1.0)
-        taus.append(tau)
+    key = (family.name, family.roles, len(starts), samples)
+    built = None if cache is None else cache.get(key)
+    if built is None:
+        built = _Program(calc, family, limits, len(starts), samples)
+        if cache is not None:
+            cache[key] = built
+    return built.solve(calc, family, theta0, guesses, a_max, starts, exits)
 
-    omega = 2 * math.pi / limits.period
-    amps = family.amplitudes_expr(theta)
-    if amps is not None:  # single sinusoids: peak |q_j| and speed are amplitude and amplitude·ω
-        reach = np.minimum(limits.upper, -limits.lower)
-        add(s - amps, 0.0, np.inf)
-        add(amps / reach, -np.inf, 1.0)
-        add(omega * amps / limits.speed, -np.inf, 1.0)
-    else:
-        peak_phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES, endpoint=False)[None, :]
-        q_peak = angles.map(PEAK_SAMPLES)(theta, peak_phases)
-        phi_sym = ca.MX.sym("phi")
-        dq = ca.Function("dq", [theta, phi_sym], [ca.jacobian(angles(theta, phi_sym), phi_sym)])
-        dq_peak = dq.map(PEAK_SAMPLES)(theta, peak_phases)
-        add(ca.repmat(s, n, PEAK_SAMPLES) - q_peak, 0.0, np.inf)
-        add(ca.repmat(s, n, PEAK_SAMPLES) + q_peak, 0.0, np.inf)
-        add(q_peak, np.repeat(limits.lower, PEAK_SAMPLES), np.repeat(limits.upper, PEAK_SAMPLES))
-        add(omega * dq_peak / limits.speed[:, None], -1.0, 1.0)
 
-    nlp = {"x": ca.vertcat(*x), "f": s, "g": ca.vertcat(*g)}
-    solver = ca.nlpsol("righting", "ipopt", nlp, IPOPT_OPTIONS)
-    try:
-        sol = solver(
-            x0=np.concatenate([np.ravel(v) for v in x0]),
-            lbx=np.concatenate([np.ravel(v) for v in lbx]),
-            ubx=np.concatenate([np.ravel(v) for v in ubx]),
-            lbg=np.concatenate(lbg),
-            ubg=np.concatenate(ubg),
+class _Program:
+    """The righting NLP of one family and branch count, built once (see module doc).
+
+    Parameters p = (φ_s per branch, γ_s per branch, ξ); x = (θ, s, then φ* and the branch
+    states Z per branch).
+    """
+
+    def __init__(
+        self, calc: RestCalculus, family: Family, limits: Limits, branches: int, samples: int
+    ) -> None:
+        n = family.n_joints
+        self.samples, self.branches, self.n_params = samples, branches, family.n_params
+        theta = ca.MX.sym("theta", family.n_params)
+        s = ca.MX.sym("s")
+        p = ca.MX.sym("p", 2 * branches + 1)
+        xi = p[2 * branches]
+        th_sx, phi_sx, xi_sx = ca.SX.sym("t", family.n_params), ca.SX.sym("f"), ca.SX.sym("x")
+        angles = ca.Function(
+            "q", [th_sx, phi_sx, xi_sx], [family.angles_expr(th_sx, phi_sx, xi_sx)]
         )
-    except RuntimeError as err:
-        raise SolverFailure(str(err), f"the {family.name} family") from err
-    status = solver.stats()["return_status"]
-    if status not in _SUCCESS:
-        raise SolverFailure(status, f"the {family.name} family")
-    xs = np.array(sol["x"]).ravel()
-    p = family.n_params
-    out_theta, peak = xs[:p], float(xs[p])
-    offset, folds, paths = p + 1, [], []
-    for _ in starts:
-        folds.append(float(xs[offset]))
-        paths.append(xs[offset + 1 : offset + 1 + 2 * (samples + 1)].reshape(samples + 1, 2))
-        offset += 1 + 2 * (samples + 1)
-    torques = [np.array(ca.Function("t", [*x], [t])(*_split(xs, x))) for t in taus]
-    ratio = 0.0
-    if limits.torque is not None:
-        ratio = float(max(np.abs(t / limits.torque[:, None]).max() for t in torques))
-    return NlpSolution(out_theta, peak, folds, paths, ratio, status, phi_starts, torques)
+        x, g, lbg, ubg = [theta, s], [], [], []
+        self.exit_rows: list[int] = []
 
+        def add(expr: ca.MX, lo: float | np.ndarray, hi: float | np.ndarray) -> None:
+            size = expr.numel()
+            g.append(ca.vec(expr))
+            lbg.append(np.broadcast_to(lo, (size,)).ravel())
+            ubg.append(np.broadcast_to(hi, (size,)).ravel())
 
-def _split(xs: np.ndarray, parts: Sequence[ca.MX]) -> list[np.ndarray]:
-    out, offset = [], 0
-    for v in parts:
-        out.append(xs[offset : offset + v.numel()])
-        offset += v.numel()
-    return out
+        conditions = calc.conditions.map(samples + 1)
+        ramp = np.linspace(0.0, 1.0, samples + 1)[None, :]
+        taus = []
+        for b in range(branches):
+            phi_s, gamma_s = p[b], p[branches + b]
+            phi = ca.MX.sym("phi")
+            z_flat = ca.MX.sym("Z", 2 * (samples + 1))
+            Z = ca.reshape(z_flat, 2, samples + 1)  # column k = (γ_k, θ_k)
+            x += [phi, z_flat]
+            Q = angles.map(samples + 1)(theta, phi_s + (phi - phi_s) * ramp, xi)
+            grad, det, tr = conditions(Q, Z)
+            tau = calc.torques.map(samples + 1)(Q, Z)
+            add(grad, 0.0, 0.0)
+            add(det[:-1], 0.0, np.inf)
+            add(tr[:-1], 0.0, np.inf)
+            add(det[-1], 0.0, 0.0)
+            add(Z[:, 1:] - Z[:, :-1], -CONTINUITY, CONTINUITY)
+            add(Z[0, 0] - gamma_s, -CAPTURE, CAPTURE)
+            self.exit_rows.append(sum(len(v) for v in lbg))
+            add((Z[0, -1] - gamma_s) ** 2, CAPTURE**2, np.inf)  # lower bound -inf: no exit
+            if limits.torque is not None:
+                add(tau / limits.torque[:, None], -1.0, 1.0)
+            taus.append(tau)
+
+        omega = 2 * math.pi / limits.period
+        amps = family.amplitudes_expr(theta)
+        if amps is not None:  # single sinusoids: peak |q_j| and speed are amplitude and amplitude·ω
+            reach = np.minimum(limits.upper, -limits.lower)
+            add(s - amps, 0.0, np.inf)
+            add(amps / reach, -np.inf, 1.0)
+            add(omega * amps / limits.speed, -np.inf, 1.0)
+        else:
+            peak_phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES, endpoint=False)[None, :]
+            q_peak = angles.map(PEAK_SAMPLES)(theta, peak_phases, xi)
+            phi_sym = ca.MX.sym("phi")
+            dq_expr = ca.jacobian(angles(theta, phi_sym, xi), phi_sym)
+            dq = ca.Function("dq", [theta, phi_sym, xi], [dq_expr])
+            dq_peak = dq.map(PEAK_SAMPLES)(theta, peak_phases, xi)
+            add(ca.repmat(s, n, PEAK_SAMPLES) - q_peak, 0.0, np.inf)
+            add(ca.repmat(s, n, PEAK_SAMPLES) + q_peak, 0.0, np.inf)
+            lo, hi = np.repeat(limits.lower, PEAK_SAMPLES), np.repeat(limits.upper, PEAK_SAMPLES)
+            add(q_peak, lo, hi)
+            add(omega * dq_peak / limits.speed[:, None], -1.0, 1.0)
+
+        x_all = ca.vertcat(*x)
+        nlp = {"x": x_all, "p": p, "f": s, "g": ca.vertcat(*g)}
+        self.solver = ca.nlpsol("righting", "ipopt", nlp, IPOPT_OPTIONS)
+        self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
+        self.torques = ca.Function("taus", [x_all, p], taus)
+        self.peak_angles = angles.map(PEAK_SAMPLES)
+        self.torque_limit = limits.torque
+
+    def solve(
+        self,
+        calc: RestCalculus,
+        family: Family,
+        theta0: np.ndarray,
+        guesses: Sequence[Branch],
+        a_max: float,
+        starts: Sequence[float],
+        exits: Sequence[bool],
+    ) -> NlpSolution:
+        """One IPOPT run from ``theta0`` and the tracked ``guesses`` (see solve_righting)."""
+        samples, size = self.samples, 2 * (self.samples + 1)
+        lo_t, hi_t = family.bounds(a_max)
+        phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES)[None]
+        xi = float(family.xi)
+        s0 = float(np.abs(np.array(self.peak_angles(theta0, phases, xi))).max())
+        x0, lbx, ubx = [theta0, [s0]], [lo_t, [0.0]], [hi_t, [a_max]]
+        phi_starts = [float(guess.phases[0]) for guess in guesses]
+        for phi_s, guess in zip(phi_starts, guesses, strict=True):
+            phi_end, z_guess = _guess(calc, family, theta0, guess, samples)
+            x0 += [[phi_end], z_guess.ravel()]
+            lbx += [[phi_s + 1e-3], np.full(size, -np.inf)]
+            ubx += [[phi_s + 2 * math.pi], np.full(size, np.inf)]
+        lbg = self.lbg.copy()
+        for row, exit_ in zip(self.exit_rows, exits, strict=True):
+            lbg[row] = CAPTURE**2 if exit_ else -np.inf
+        params = np.concatenate([phi_starts, list(starts), [xi]])
+        try:
+            sol = self.solver(
+                x0=np.concatenate([np.ravel(v) for v in x0]),
+                p=params,
+                lbx=np.concatenate([np.ravel(v) for v in lbx]),
+                ubx=np.concatenate([np.ravel(v) for v in ubx]),
+                lbg=lbg,
+                ubg=self.ubg,
+            )
+        except RuntimeError as err:
+            raise SolverFailure(str(err), f"the {family.name} family") from err
+        status = self.solver.stats()["return_status"]
+        if status not in _SUCCESS:
+            raise SolverFailure(status, f"the {family.name} family")
+        xs = np.array(sol["x"]).ravel()
+        p = self.n_params
+        out_theta, peak = xs[:p], float(xs[p])
+        offset, folds, paths = p + 1, [], []
+        for _ in starts:
+            folds.append(float(xs[offset]))
+            paths.append(xs[offset + 1 : offset + 1 + size].reshape(samples + 1, 2))
+            offset += 1 + size
+        out = self.torques(xs, params)
+        torques = [np.array(t) for t in (out if isinstance(out, tuple) else (out,))]
+        ratio = 0.0
+        if self.torque_limit is not None:
+            ratio = float(max(np.abs(t / self.torque_limit[:, None]).max() for t in torques))
+        return NlpSolution(out_theta, peak, folds, paths, ratio, status, phi_starts, torques)

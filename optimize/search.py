@@ -27,7 +27,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from landscape.diagram import leg_of
 from landscape.rollout import Rollout
 from optimize.confirm import Problem, Verdict, refine, verdicts
 from optimize.families import Family, FamilyGait
@@ -111,13 +110,14 @@ class Searcher:
         period: float = DEFAULT_PERIOD,
         seed: int = 0,
     ) -> None:
-        self.model, self.seed, self.leg_cm = model, int(seed), leg_of(model)
+        self.model, self.seed, self.leg_cm = model, int(seed), model.leg_cm
         self.calc = RestCalculus(SymbolicRobot(model))
         torque = None if torque_fraction is None else torque_fraction * model.effort_limit
         self.limits = Limits(
             model.joint_lower, model.joint_upper, model.velocity_limit, torque, period
         )
         self.a_max = float(min(A_MAX, np.min(model.joint_upper), -np.max(model.joint_lower)))
+        self._solvers: dict = {}  # built righting NLPs, reused across ξ and starts
 
     def _scan(self, families: list[Family]) -> list[list[tuple[float, Branch, bool]]]:
         """Per family, the first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the
@@ -167,6 +167,7 @@ class Searcher:
                     self.a_max,
                     (math.pi,),
                     (exit_,),
+                    cache=self._solvers,
                 )
             except SolverFailure as err:
                 failure = err
