@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-from reduced.cli import OneLineParser, run_main
+from reduced.cli import (
+    OneLineParser,
+    grid_arguments,
+    grid_from_args,
+    robots_arguments,
+    robots_from_args,
+    run_main,
+)
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -156,13 +163,7 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
         "A*(ξ) drawn as a boundary, and prints A*(ξ) [rad]. Amplitudes in radians, "
         "pi/8-style or degrees (45deg); legs in centimetres.",
     )
-    p.add_argument(
-        "--leg",
-        action="append",
-        metavar="CM",
-        help="leg length in centimetres, repeatable (default: 0 and 11 for the "
-        "reference robot, the robot's own with --robot)",
-    )
+    robots_arguments(p)
     p.add_argument(
         "--leg-sweep",
         metavar="START:STOP:STEP",
@@ -170,37 +171,12 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
         "one-shot gait and for the best ξ (design_chart.csv, .png); not with --leg",
     )
     p.add_argument(
-        "--robot",
-        default=None,
-        metavar="FILE",
-        help="robot morphology (.toml, SI units) or URDF (.urdf)",
-    )
-    p.add_argument(
-        "--roles",
-        default=None,
-        metavar="NAME=ROLE,...",
-        help="joint roles (vertical|lateral) of a URDF",
-    )
-    p.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
-    p.add_argument(
         "--replicas",
         type=int,
         default=TRIALS,
         help=f"perturbed replicas per cell (default {TRIALS})",
     )
-    p.add_argument(
-        "--amplitudes",
-        default=None,
-        metavar="LIST",
-        help="amplitude sub-grid [rad]: a,b,c or START:STOP:STEP in any angle "
-        "notation, e.g. pi/24:pi/2:pi/24 (the default grid) or 15deg,30deg",
-    )
-    p.add_argument(
-        "--xis",
-        default=None,
-        metavar="LIST",
-        help="ξ sub-grid: a,b,c or START:STOP:STEP (default 0:1.5:0.1)",
-    )
+    grid_arguments(p)
     p.add_argument("--seed", type=int, default=0, help="base seed of the replicas (default 0)")
     p.add_argument(
         "--steps-per-cycle",
@@ -240,23 +216,18 @@ class _ProgressBar:
         sys.stderr.flush()
 
 
-def _diagram_legs(args: argparse.Namespace) -> list[float | None]:
-    """Leg lengths [cm] to run (None = the robot file's own)."""
+def _sweep_legs(args: argparse.Namespace) -> list[float]:
+    """Leg lengths [cm] of ``--leg-sweep``."""
     from reduced.cli import UsageError
     from reduced.errors import InvalidValue
-    from reduced.protocol import GRID_LEGS_CM
-    from reduced.units import parse_leg_cm, parse_list
+    from reduced.units import parse_list
 
-    if args.leg_sweep is not None:
-        if args.leg:
-            raise UsageError("landscape diagram: use --leg or --leg-sweep, not both")
-        legs = parse_list(args.leg_sweep, "--leg-sweep")
-        if legs.min() < 0:
-            raise InvalidValue("--leg-sweep", args.leg_sweep, "leg lengths must be ≥ 0 cm")
-        return [float(v) for v in legs]
     if args.leg:
-        return [parse_leg_cm(v) for v in args.leg]
-    return [None] if args.robot is not None else [float(v) for v in GRID_LEGS_CM]
+        raise UsageError("landscape diagram: use --leg or --leg-sweep, not both")
+    legs = parse_list(args.leg_sweep, "--leg-sweep")
+    if legs.min() < 0:
+        raise InvalidValue("--leg-sweep", args.leg_sweep, "leg lengths must be ≥ 0 cm")
+    return [float(v) for v in legs]
 
 
 def _cmd_diagram(args: argparse.Namespace) -> int:
@@ -265,30 +236,25 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     import time
     from pathlib import Path
 
-    from landscape.diagram import design_chart, leg_of, predict_diagram
+    from landscape.diagram import design_chart, predict_diagram
     from landscape.diagram_plots import plot_design_chart, plot_heatmap
     from reduced.cli import UsageError
     from reduced.engine import DaskEngine
     from reduced.errors import InvalidValue
     from reduced.model import RobotModel
-    from reduced.protocol import CYCLES, GRID_AMPLITUDES, GRID_XIS
-    from reduced.robot import load_robot, parse_roles
-    from reduced.units import parse_angle_list, parse_list
+    from reduced.protocol import CYCLES
 
-    amplitudes = GRID_AMPLITUDES if args.amplitudes is None else parse_angle_list(args.amplitudes)
-    xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
+    amplitudes, xis = grid_from_args(args)
     if args.replicas < 1:
         raise InvalidValue("--replicas", args.replicas, "must be ≥ 1")
     if args.steps_per_cycle < 4:
         raise InvalidValue("--steps-per-cycle", args.steps_per_cycle, "must be ≥ 4")
-    roles = None if args.roles is None else parse_roles(args.roles)
 
-    def robot(leg: float | None) -> RobotModel:
-        return load_robot(args.robot, None if leg is None else leg / 100.0, roles, args.base_link)
+    def robot(leg: float) -> RobotModel:
+        return robots_from_args(args, [leg])[0][1]
 
-    legs = _diagram_legs(args)
-    robots = [(leg, robot(leg)) for leg in legs]
-    robots = [(leg_of(m) if leg is None else leg, m) for leg, m in robots]
+    legs = None if args.leg_sweep is None else _sweep_legs(args)
+    robots = robots_from_args(args, legs)
     bar = _ProgressBar() if sys.stderr.isatty() else None
     engine = None if args.scheduler is None else DaskEngine(args.scheduler)
     start = time.perf_counter()

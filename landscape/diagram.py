@@ -209,7 +209,7 @@ def minimal_righting_amplitude(
 
     ``leg_cm`` (for the replicas' seeds) defaults to the model's leg length (0 for a URDF).
     """
-    leg = leg_of(model) if leg_cm is None else float(leg_cm)
+    leg = model.leg_cm if leg_cm is None else float(leg_cm)
     d = predict_diagram([(leg, model)], amplitudes, [xi], replicas, seed, CYCLES, steps_per_cycle)
     a = float(d.minimal_amplitudes()[0, 0])
     return None if math.isnan(a) else a
@@ -233,11 +233,6 @@ def one_shot_minimal_amplitude(
     frac = np.mean(rolls != 0, axis=1)
     a = float(_first_righting(frac[:, None], amps)[0])
     return None if math.isnan(a) else a
-
-
-def leg_of(model: RobotModel) -> float:
-    """Leg length [cm] of a generated robot, 0 for a URDF."""
-    return 0.0 if model.morphology is None else 100.0 * model.morphology.legs.length
 
 
 @dataclass

@@ -199,6 +199,13 @@ class RobotModel:
         """Joint speed limits [rad/s] (servo no-load speed), head to tail."""
         return np.asarray(self.pin_model.velocityLimit[6:], dtype=float)
 
+    @property
+    def leg_cm(self) -> float:
+        """Leg length [cm] that labels (and seeds) this robot's cells: 0 for a user's URDF."""
+        if self.morphology is None:
+            return 0.0
+        return round(self.morphology.legs.length * 100.0, 6)
+
     @cached_property
     def body_length(self) -> float:
         """Length of the straight body [m]: extent of its bounding points along head → tail."""

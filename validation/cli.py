@@ -7,12 +7,21 @@ import json
 import sys
 from pathlib import Path
 
-from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
+from reduced.cli import (
+    OneLineParser,
+    UsageError,
+    grid_arguments,
+    grid_from_args,
+    robot_arguments,
+    robot_from_args,
+    robots_arguments,
+    robots_from_args,
+    run_main,
+)
 from reduced.engine import SCHEDULER_HELP, LocalEngine, cpu_count, make_engine
-from reduced.model import RobotModel
-from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
-from reduced.robot import load_robot, parse_roles
-from reduced.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
+from reduced.protocol import GRID_XIS, TRIALS
+from reduced.robot import load_robot
+from reduced.units import parse_angle, parse_float
 from validation import commands
 from validation.options import (
     UNITS,
@@ -39,7 +48,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     gif = None if args.gif is None else writable(args.gif, "--gif")
     result = commands.run_cell(
         model,
-        commands.leg_label(model, args.leg),
+        model.leg_cm,
         amplitude,
         xi,
         args.trials,
@@ -90,30 +99,9 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 
 # ---- validate sweep -----------------------------------------------------------------------
-def _sweep_models(args: argparse.Namespace) -> dict[float, RobotModel]:
-    """Robots by leg label [cm]: the given legs, else 0 and 11 cm (a robot file: its own)."""
-    roles = None if args.roles is None else parse_roles(args.roles)
-    is_urdf = args.robot is not None and args.robot.lower().endswith(".urdf")
-    if is_urdf and args.leg:
-        raise UsageError("--leg applies to generated robots, not to a URDF")
-    if args.leg:
-        legs = [parse_leg_cm(t) for t in args.leg]
-    elif args.robot is None:
-        legs = list(GRID_LEGS_CM)
-    else:
-        model = load_robot(args.robot, None, roles, args.base_link)
-        return {commands.leg_label(model, None): model}
-    return {leg: load_robot(args.robot, leg / 100.0, roles, args.base_link) for leg in legs}
-
-
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    models = _sweep_models(args)
-    amplitudes = (
-        GRID_AMPLITUDES
-        if args.amplitudes is None
-        else parse_angle_list(args.amplitudes, "--amplitudes")
-    )
-    xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
+    models = dict(robots_from_args(args))
+    amplitudes, xis = grid_from_args(args)
     cycles, period = cycles_period(args)
     config = sim_config(args)
     out = Path(args.out)
@@ -149,37 +137,8 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
         "trials). Writes DIR/trials.csv, DIR/diagram.csv, DIR/meta.json and one "
         "P_sr heatmap per leg. " + UNITS,
     )
-    p.add_argument(
-        "--leg",
-        action="append",
-        metavar="CM",
-        help="leg length in centimetres, repeatable (default: 0 and 11)",
-    )
-    p.add_argument(
-        "--robot",
-        default=None,
-        metavar="FILE",
-        help="robot morphology (.toml, SI units) or URDF (.urdf)",
-    )
-    p.add_argument(
-        "--roles",
-        default=None,
-        metavar="NAME=ROLE,...",
-        help="joint roles of a URDF whose joint names are not vertical_k/lateral_k",
-    )
-    p.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
-    p.add_argument(
-        "--amplitudes",
-        default=None,
-        metavar="LIST",
-        help="sub-grid of A [rad]: a,b,c or START:STOP:STEP (default pi/24:pi/2:pi/24)",
-    )
-    p.add_argument(
-        "--xis",
-        default=None,
-        metavar="LIST",
-        help="sub-grid of ξ: a,b,c or START:STOP:STEP (default 0:1.5:0.1)",
-    )
+    robots_arguments(p)
+    grid_arguments(p)
     sim_arguments(p, TRIALS)
     p.add_argument(
         "--workers",
@@ -239,7 +198,7 @@ def _cmd_sidewind(args: argparse.Namespace) -> int:
     cycles, period = cycles_period(args)
     config = sim_config(args)
     plot = None if args.plot is None else writable(args.plot, "--plot")
-    models = {commands.leg_label(model, args.leg): model}
+    models = {model.leg_cm: model}
     if args.xi_sweep and args.robot is None and model.morphology.legs.length > 0:
         models[0.0] = load_robot(None, 0.0)
     xis = list(GRID_XIS) if args.xi_sweep else [xi]

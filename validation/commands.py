@@ -22,13 +22,6 @@ from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
 
 
-def leg_label(model: RobotModel, leg_arg: str | None) -> float:
-    """The leg length [cm] that labels (and seeds) a robot's cells: its legs, else 0."""
-    if model.morphology is not None:
-        return round(model.morphology.legs.length * 100.0, 6)
-    return 0.0 if leg_arg is None else float(leg_arg)
-
-
 def _angle(x: float) -> str:
     k = x / (math.pi / 24)
     return f"{x:.6f} rad ({round(k)}π/24)" if abs(k - round(k)) < 1e-9 else f"{x:.6f} rad"

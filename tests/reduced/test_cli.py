@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
@@ -10,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from reduced.cli import main
+from reduced.cli import main, robots_arguments, robots_from_args
 from reduced.model import RobotModel
 from reduced.morphology import Legs, Morphology
 
@@ -93,3 +94,22 @@ def test_subprocess(tmp_path: Path) -> None:
         check=False,
     )
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
+
+
+def test_robots_from_args_defaults_and_labels(tmp_path: Path) -> None:
+    """One robot per --leg, the protocol's legs by default, a robot file's own legs otherwise."""
+    parser = argparse.ArgumentParser()
+    robots_arguments(parser)
+    default = robots_from_args(parser.parse_args([]))
+    assert [leg for leg, _ in default] == [0.0, 11.0]
+    assert default[1][1].morphology == Morphology.reference(11.0)
+    chosen = robots_from_args(parser.parse_args(["--leg", "5.5", "--leg", "0"]))
+    assert [leg for leg, _ in chosen] == [5.5, 0.0]
+    toml = tmp_path / "r.toml"
+    toml.write_text(Morphology(legs=Legs(length=0.07)).to_toml())
+    [(leg, model)] = robots_from_args(parser.parse_args(["--robot", str(toml)]))
+    assert leg == 7.0 and model.leg_cm == 7.0
+    urdf = tmp_path / "r.urdf"
+    urdf.write_text(model.urdf)
+    [(leg, mine)] = robots_from_args(parser.parse_args(["--robot", str(urdf)]))
+    assert leg == 0.0 and mine.morphology is None
