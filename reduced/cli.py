@@ -44,15 +44,7 @@ def run_main(parser: argparse.ArgumentParser, argv: list[str] | None) -> int:
         return 0
 
 
-def robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """The robot-selection options every command shares."""
-    parser.add_argument(
-        "--leg",
-        type=str,
-        default=None,
-        metavar="CM",
-        help="leg length in centimetres (0 = limbless; default 0 for the reference robot)",
-    )
+def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot",
         default=None,
@@ -66,6 +58,18 @@ def robot_arguments(parser: argparse.ArgumentParser) -> None:
         help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",
     )
     parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+
+
+def robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """The robot-selection options every command shares."""
+    parser.add_argument(
+        "--leg",
+        type=str,
+        default=None,
+        metavar="CM",
+        help="leg length in centimetres (0 = limbless; default 0 for the reference robot)",
+    )
+    _robot_file_arguments(parser)
 
 
 def robot_from_args(args: argparse.Namespace) -> RobotModel:
@@ -84,19 +88,7 @@ def robots_arguments(parser: argparse.ArgumentParser) -> None:
         help="leg length in centimetres, repeatable (default: 0 and 11 for the reference "
         "robot, the robot's own with --robot)",
     )
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="FILE",
-        help="robot morphology (.toml, SI units) or URDF (.urdf) instead of the reference robot",
-    )
-    parser.add_argument(
-        "--roles",
-        default=None,
-        metavar="NAME=ROLE,...",
-        help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",
-    )
-    parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+    _robot_file_arguments(parser)
 
 
 def robots_from_args(
