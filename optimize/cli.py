@@ -7,12 +7,10 @@ import json
 import math
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from optimize.families import FAMILIES
 from optimize.righting import SolverFailure
@@ -25,7 +23,7 @@ from optimize.schedule import (
 )
 from optimize.search import TORQUE_FRACTION, Optimum, Searcher
 from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
-from reduced.errors import InvalidValue
+from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
 from reduced.protocol import GRID_XIS, TRIALS, p_sr, perturbation, trial_seed
@@ -48,36 +46,71 @@ def _positive(text: str, name: str) -> float:
     return value
 
 
+class TorqueLimitTooLow(SelfRightError):
+    """No gait of the family rights under the torque limit (IPOPT's status in the message)."""
+
+
 def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None) -> Optimum:
     free = Searcher(model, None, args.period, args.seed)
     searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed)
+    found: list[Optimum] = []
+
+    def free_best() -> Optimum:
+        """The two-wave optimum without torque limit (searched once)."""
+        if not found:
+            xi = args.xi
+            found.append(free.two_wave(xi) if xi is not None else free.best_two_wave()[0])
+        return found[0]
+
     try:
         if args.family != "two-wave":  # start from the two-wave optimum without torque limit
-            base = free.two_wave(args.xi) if args.xi is not None else free.best_two_wave()[0]
-            return searcher.free_form(args.family, base)
+            return searcher.free_form(args.family, free_best())
         if args.xi is not None:
             return searcher.two_wave(args.xi)
         return searcher.best_two_wave(GRID_XIS)[0]
     except SolverFailure as err:
         if fraction is None:
             raise
-        raise SolverFailure(err.status, _torque_hint(args, free, fraction)) from err
+        message = _torque_message(args, model, free_best, fraction, err.status)
+        raise TorqueLimitTooLow(message) from err
 
 
-def _torque_hint(args: argparse.Namespace, free: Searcher, fraction: float) -> str:
-    """What the torque limit would have to be, from the search without it."""
-    what = f"the {args.family} family under the torque limit {fraction:g} × stall"
+def _torque_message(
+    args: argparse.Namespace,
+    model: RobotModel,
+    free_best: Callable[[], Optimum],
+    fraction: float,
+    status: str,
+) -> str:
+    """Why the torque limit fails: the limit, what the best gait without it needs, IPOPT."""
+    stall = float(model.effort_limit.max())
+    head = (
+        f"no {args.family} gait rights under the torque limit {fraction:g} × stall = "
+        f"{fraction * stall:.3f} N·m (IPOPT: {status})"
+    )
     try:
-        opt = free.two_wave(args.xi) if args.xi is not None else free.best_two_wave()[0]
+        opt = free_best()
     except SolverFailure:
-        return what
-    if not opt.nlp.torques:
-        return what
-    need = max(float(np.abs(t).max()) for t in opt.nlp.torques)
-    stall = float(free.model.effort_limit.max())
+        return head
+    if not opt.rights_in_rollout:
+        return head
+    rollout = float(opt.torque_peak_Nm.max())
+    branch = max((float(abs(t).max()) for t in opt.nlp.torques), default=None)
+    need = rollout if branch is None else branch
+    where = (
+        "along its rollout (no NLP branch)"
+        if branch is None
+        else f"on the inverted branch the limit applies to ({rollout:.3f} N·m along its rollout)"
+    )
+    raise_to = (
+        f"raise --torque-fraction to at least {math.ceil(100 * need / stall) / 100:g}"
+        if need <= stall
+        else "more than stall: only --torque-fraction none finds it"
+    )
     return (
-        f"{what} (the two-wave optimum without it needs {need:.3f} N·m = "
-        f"{need / stall:.2f} × stall; raise --torque-fraction)"
+        f"{head}; the best two-wave gait without the limit (A = {opt.peak_rad:.3f} rad, "
+        f"ξ = {opt.family.xi:g}) needs {need:.3f} N·m = {need / stall:.2f} × stall {where}: "
+        f"{raise_to}"
     )
 
 

@@ -102,12 +102,14 @@ def test_bad_input_is_one_line_and_exit_2(
 def test_ipopt_failure_is_one_line_with_status(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """An infeasible torque limit ends with exit 2 and IPOPT's status, no traceback."""
+    """An infeasible torque limit ends with exit 2, one line: the limit against the torque the
+    best gait without it needs, and IPOPT's status; no traceback."""
     out = tmp_path / "out"
     argv = ["--leg", "11", "--xi", "0", "--torque-fraction", "0.01", "--out", str(out)]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "IPOPT" in err and "Traceback" not in err
+    assert "torque limit 0.01 × stall" in err and "needs" in err and "× stall" in err
     assert not out.exists()
 
 
