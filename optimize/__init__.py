@@ -1,5 +1,6 @@
 """optimize: CasADi kinematics, righting as an NLP, gait families and the optimal-gait search."""
 
+from optimize.confirm import Verdict, verdicts
 from optimize.families import FAMILIES, Family, FamilyGait
 from optimize.rest import Branch, RestCalculus, track
 from optimize.righting import Limits, NlpSolution, SolverFailure, solve_righting
@@ -18,6 +19,8 @@ __all__ = [
     "Searcher",
     "SolverFailure",
     "SymbolicRobot",
+    "Verdict",
     "solve_righting",
     "track",
+    "verdicts",
 ]

@@ -21,8 +21,10 @@ torque :math:`|\tau_j| \le` fraction × stall at every branch sample. The object
 peak amplitude s: :math:`s \ge a_j` for single-sinusoid families (amplitudes a_j, whose
 limits and speeds are then exact), :math:`s \ge |q_j(\theta, \varphi_m)|` over
 :data:`PEAK_SAMPLES` phases for the harmonic family (also for its limits and speeds).
-IPOPT runs with a limited-memory Hessian; the smooth height's gradient and Hessian in z are
-closed forms (:class:`optimize.rest.RestCalculus`), differentiated once by CasADi.
+IPOPT runs with a limited-memory Hessian, at most :data:`MAX_ITER` iterations; the smooth
+height's gradient and Hessian in z are closed forms (:class:`optimize.rest.RestCalculus`),
+differentiated once by CasADi. The program is built once per family and branch count and
+reused (φ_s, γ_s and ξ are its parameters, the exit condition a bound).
 
 **What it guarantees.** On the smooth landscape (CoM height overestimated by at most
 log(n)/β, n contact points), a solution is a gait along which the rest state the body holds
@@ -30,8 +32,9 @@ at φ_s, inside the inverted capture band, is followed continuously as a strict 
 until it disappears in a saddle-node fold after rolling at least π/4: the quasi-static body
 must leave the inverted state. Its minimality is local (IPOPT, from the scan's starts). It
 does not say where the body lands after the fold, nor that it keeps rolling once per cycle:
-every optimum is re-checked, and if needed its amplitude raised, with the exact
-quasi-static rollout (:mod:`optimize.search`); only what rights there is called righting.
+every optimum is re-checked, and its amplitude moved to the edge of the righting interval,
+with the protocol's replicas in the exact quasi-static rollout (:mod:`optimize.confirm`);
+only what rights there (P_sr ≥ SUCCESS_P_SR) is called righting.
 """
 
 from __future__ import annotations
