@@ -1,10 +1,11 @@
 """Benchmark of the optimal-gait search: A*(ξ) over the grid, free-form gaits, torque.
 
-Prints, for the 0 and 11 cm reference robots: A*(ξ) from the NLP (confirmed and refined by
-the exact rollout) beside the brute-force rollout search on a π/96 amplitude grid
-(landscape.diagram.minimal_righting_amplitude, 5 perturbed replicas), the time of all 16 ξ,
-then the free-form families started from the best two-wave gait, and the supported gravity
-torque at the optimum against the 1/5-of-stall limit.
+Prints, for the 0 and 11 cm reference robots: A*(ξ) from the NLP (refined by the protocol's
+replicas in the exact rollout, P_sr ≥ SUCCESS_P_SR) beside the brute-force rollout search on
+a π/96 amplitude grid (landscape.diagram.minimal_righting_amplitude, the same 5 seeded
+replicas per cell), the time of all 16 ξ (and of the brute force on the protocol's π/24 grid
+for scale), then the free-form families started from the best two-wave gait, and the
+supported gravity torque at the optimum against the 1/5-of-stall limit.
 
 Run: ``python benchmarks/optimize.py`` (a few minutes; the machine may be shared).
 """
@@ -22,10 +23,10 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 
 import numpy as np  # noqa: E402
 
-from landscape.diagram import minimal_righting_amplitude  # noqa: E402
+from landscape.diagram import minimal_righting_amplitude, predict_diagram  # noqa: E402
 from optimize.righting import SolverFailure  # noqa: E402
 from optimize.search import Searcher  # noqa: E402
-from reduced.protocol import GRID_XIS  # noqa: E402
+from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
 from reduced.robot import load_robot  # noqa: E402
 
 REFERENCE_AMPLITUDES = math.pi / 96 * np.arange(1, 49)  # [rad]
@@ -47,12 +48,16 @@ def bench_leg(leg_m: float) -> None:
     t0 = time.perf_counter()
     refs = [minimal_righting_amplitude(model, float(x), REFERENCE_AMPLITUDES) for x in GRID_XIS]
     t_ref = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    predict_diagram([(leg_m * 100, model)], GRID_AMPLITUDES, GRID_XIS)
+    t_grid = time.perf_counter() - t0
     print(f"\n=== leg {leg_m * 100:g} cm ===")
     print("  ξ    A*(ξ) NLP+rollout [rad]   NLP alone            brute force [rad]      |Δ|≤π/48")
     agree = 0
     for xi, opt, ref in zip(GRID_XIS, curve, refs, strict=True):
         a = opt.peak_rad if opt is not None and opt.rights_in_rollout else None
-        nlp = None if opt is None or opt.nlp.status.startswith("scan") else opt.nlp_peak_rad
+        stand_in = opt is None or opt.nlp.status.startswith(("scan", "amplitude"))
+        nlp = None if stand_in else opt.nlp_peak_rad
         ok = (a is None and ref is None) or (
             a is not None and ref is not None and abs(a - ref) <= AGREEMENT
         )
@@ -63,8 +68,8 @@ def bench_leg(leg_m: float) -> None:
         f"A* = {best.peak_rad:.4f} rad ({math.degrees(best.peak_rad):.2f}°)"
     )
     print(
-        f"  time: all 16 ξ by NLP {t_nlp:.1f} s; brute force (48 amplitudes × 5 replicas) "
-        f"{t_ref:.1f} s"
+        f"  time: all 16 ξ by NLP + refinement {t_nlp:.1f} s; brute force (48 amplitudes × 5 "
+        f"replicas) {t_ref:.1f} s; protocol grid (12 amplitudes × 5 replicas) {t_grid:.1f} s"
     )
 
     for name in FREE_FORMS:

@@ -259,9 +259,8 @@ class _Program:
         else:
             peak_phases = np.linspace(0.0, 2 * math.pi, PEAK_SAMPLES, endpoint=False)[None, :]
             q_peak = angles.map(PEAK_SAMPLES)(theta, peak_phases, xi)
-            phi_sym = ca.MX.sym("phi")
-            dq_expr = ca.jacobian(angles(theta, phi_sym, xi), phi_sym)
-            dq = ca.Function("dq", [theta, phi_sym, xi], [dq_expr])
+            dq_expr = ca.jacobian(family.angles_expr(th_sx, phi_sx, xi_sx), phi_sx)
+            dq = ca.Function("dq", [th_sx, phi_sx, xi_sx], [dq_expr])
             dq_peak = dq.map(PEAK_SAMPLES)(theta, peak_phases, xi)
             add(ca.repmat(s, n, PEAK_SAMPLES) - q_peak, 0.0, np.inf)
             add(ca.repmat(s, n, PEAK_SAMPLES) + q_peak, 0.0, np.inf)
