@@ -262,10 +262,13 @@ class Searcher:
             t0 = time.perf_counter() - scan_share
             try:
                 family, sol = self._nlp(family, starts)
-            except SolverFailure:
+            except SolverFailure as err:
                 solved.append(None)
+                failure = err
                 continue
             solved.append((family, sol, time.perf_counter() - t0))
+        if all(x is None for x in solved) and solved:
+            raise SolverFailure(f"{failure.status} at every ξ", "the two-wave family")
         found = iter(self._confirm([s for s in solved if s is not None]))
         curve = [None if s is None else next(found) for s in solved]
         righting = [o for o in curve if o is not None and o.rights_in_rollout]
@@ -280,7 +283,7 @@ class Searcher:
         speed = float(self.limits.speed.min())
         problems = []
         for family, sol, _ in solved:
-            peak = max(sol.peak, 1e-9)
+            peak = max(_peak(family, sol.theta, self.limits.period), 1e-9)
 
             def make(a: float, family: Family = family, sol: NlpSolution = sol, peak: float = peak):
                 gait = _scaled(family, sol.theta, a / peak, self.limits.period)
@@ -323,6 +326,16 @@ class Searcher:
         f = self.calc.robot.supported_torques.map(len(Q))
         tau = np.array(f(Q.T, run.up.T, self.calc.beta))
         return np.abs(tau).max(axis=1)
+
+
+def _peak(family: Family, theta: np.ndarray, period: float) -> float:
+    """Peak amplitude of θ [rad]: its largest amplitude parameter (single sinusoids, exact),
+    the densely sampled peak (harmonic)."""
+    n = family.n_joints
+    amp = {"two-wave": [0], "separate": [0, 1], "per-joint": list(range(n))}.get(family.name)
+    if amp is None:
+        return FamilyGait(family, tuple(float(x) for x in theta), period).peak_amplitude()
+    return float(np.max(np.abs(np.asarray(theta, dtype=float)[amp])))
 
 
 def _scaled(family: Family, theta: np.ndarray, scale: float, period: float) -> FamilyGait:

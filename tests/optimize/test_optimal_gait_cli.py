@@ -19,6 +19,7 @@ from reduced.robot import load_robot
 
 ATOL_DEG = 1e-3  # [deg] schedule.csv is written with 3 decimals
 RATE = 20.0  # [Hz]
+ATOL_A = 1e-12  # [rad] the reported A* is the gait's own amplitude (and its seeds')
 FIELDS = ("family", "A_star_rad", "xi", "rights_in_rollout")
 
 
@@ -51,6 +52,7 @@ def test_json_has_the_promised_fields(run: tuple[dict, Path]) -> None:
     assert record["P_sr"] == pytest.approx(p_sr(record["replica_rolls_per_cycle"]))
     assert len(record["replica_seeds"]) == len(record["replica_rolls_per_cycle"]) == TRIALS
     assert record["P_sr"] >= SUCCESS_P_SR
+    assert record["parameters"]["A_rad"] == pytest.approx(record["A_star_rad"], abs=ATOL_A)
     assert record["A_star_deg"] == pytest.approx(math.degrees(record["A_star_rad"]))
 
 
