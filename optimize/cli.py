@@ -84,9 +84,10 @@ def _torque_message(
 ) -> str:
     """Why the torque limit fails: the limit, what the best gait without it needs, IPOPT."""
     stall = float(model.effort_limit.max())
+    why = status if status.startswith("no ") else f"IPOPT: {status}"  # ours, else IPOPT's
     head = (
         f"no {args.family} gait rights under the torque limit {fraction:g} × stall = "
-        f"{fraction * stall:.3f} N·m (IPOPT: {status})"
+        f"{fraction * stall:.3f} N·m ({why})"
     )
     try:
         opt = free_best()
