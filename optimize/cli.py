@@ -85,6 +85,8 @@ def _torque_message(
     """Why the torque limit fails: the limit, what the best gait without it needs, IPOPT."""
     stall = float(model.effort_limit.max())
     why = status if status.startswith("no ") else f"IPOPT: {status}"  # ours, else IPOPT's
+    if status == "no two-wave gait rights in the rollout":
+        why = "the NLP's gaits within it do not right in the rollout"
     head = (
         f"no {args.family} gait rights under the torque limit {fraction:g} × stall = "
         f"{fraction * stall:.3f} N·m ({why})"
