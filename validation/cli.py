@@ -228,7 +228,7 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
         help="lateral displacement from an upright start",
         description="Limbed sidewinding: the two-wave gait with unequal "
         "amplitudes from an upright start; prints the CoM's lateral displacement "
-        "per cycle in body lengths (across the initial body axis). " + UNITS,
+        "per cycle in body lengths (across the mean horizontal body axis). " + UNITS,
     )
     robot_arguments(p)
     p.add_argument(
