@@ -15,6 +15,10 @@ normalising below sin 1°) or the summed dorsal axes have no component across a,
 at that sample: :func:`roll_angles` returns NaN there and :func:`unwrap_roll` carries the last
 defined value forward (leading undefined samples take the first defined value), so a roll
 count never sees a jump from a degenerate sample.
+
+A body curled into a ring (head and tail origins close together, e.g. A ≥ 11π/24 at
+ξ ≈ 0.2–0.5) has a well-defined but fast-swinging axis a: γ then follows the axis and may count
+more than one roll per cycle (measured in PyBullet: up to 3.3); P_sr clips such trials to 1.
 """
 
 from __future__ import annotations
