@@ -1,6 +1,10 @@
-"""Shared fixtures: the reference robot models (built once per test session)."""
+"""Shared fixtures: the reference robot models (built once per session), a Dask cluster."""
 
 from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -18,3 +22,29 @@ def limbless() -> RobotModel:
 def legged() -> RobotModel:
     """The reference robot with 11 cm legs."""
     return RobotModel.from_morphology(Morphology.reference(11.0))
+
+
+ROOT = str(Path(__file__).resolve().parents[1])  # holds tests/, for the Dask workers' imports
+
+
+@pytest.fixture(scope="module")
+def cluster() -> Iterator[str]:
+    """A 2-process LocalCluster that fails a task after 2 worker deaths and queues no task
+    behind a running one; its workers can import this module (they start with the caller's
+    ``sys.path``)."""
+    dask = pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+    sys.path.insert(0, ROOT)
+    with (
+        dask.config.set(
+            {
+                "distributed.scheduler.allowed-failures": 1,
+                "distributed.scheduler.worker-saturation": 1.0,
+            }
+        ),
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as local,
+    ):
+        yield local.scheduler_address
+    sys.path.remove(ROOT)

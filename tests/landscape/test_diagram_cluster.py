@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -15,20 +14,10 @@ ARGS = ["diagram", "--amplitudes", "pi/6,pi/3", "--xis", "0,0.5,1", "--replicas"
 ARGS += ["--steps-per-cycle", "48"]
 
 
-@pytest.fixture(scope="module")
-def scheduler() -> Iterator[str]:
-    """A 2-process LocalCluster."""
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
-        yield cluster.scheduler_address
-
-
-def test_diagram_on_a_cluster_writes_the_local_csv(scheduler: str, tmp_path: Path) -> None:
+def test_diagram_on_a_cluster_writes_the_local_csv(cluster: str, tmp_path: Path) -> None:
     """Both reference legs through the scheduler give byte for byte the in-process diagram.csv."""
     assert main([*ARGS, "--out", str(tmp_path / "local")]) == 0
-    assert main([*ARGS, "--scheduler", scheduler, "--out", str(tmp_path / "dask")]) == 0
+    assert main([*ARGS, "--scheduler", cluster, "--out", str(tmp_path / "dask")]) == 0
     local = (tmp_path / "local" / "diagram.csv").read_text()
     assert (tmp_path / "dask" / "diagram.csv").read_text() == local
     assert len(local.splitlines()) == 1 + 2 * 2 * 3 * 2

@@ -5,8 +5,6 @@ from __future__ import annotations
 import os
 import re
 import sys
-from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 
@@ -71,7 +69,6 @@ def test_default_workers_is_cpu_count() -> None:
 
 
 # ---- failures and the Dask engine ----------------------------------------------------------
-ROOT = str(Path(__file__).resolve().parents[2])  # holds tests/, for the Dask workers' imports
 
 
 def _crash_on_three(x: int) -> int:
@@ -99,29 +96,6 @@ def test_local_worker_crash_is_isolated_and_bounded() -> None:
     assert [o.job for o in failed] == [3]
     assert failed[0].error.startswith("WorkerDied") and "2 times" in failed[0].error
     assert sorted(o.result for o in outcomes if o.ok) == [x * x for x in range(8) if x != 3]
-
-
-@pytest.fixture(scope="module")
-def cluster() -> Iterator[str]:
-    """A 2-process LocalCluster that fails a task after 2 worker deaths and queues no task
-    behind a running one; its workers can import this module (they start with the caller's
-    ``sys.path``)."""
-    dask = pytest.importorskip("dask")
-    distributed = pytest.importorskip("distributed")
-    sys.path.insert(0, ROOT)
-    with (
-        dask.config.set(
-            {
-                "distributed.scheduler.allowed-failures": 1,
-                "distributed.scheduler.worker-saturation": 1.0,
-            }
-        ),
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as local,
-    ):
-        yield local.scheduler_address
-    sys.path.remove(ROOT)
 
 
 def test_dask_engine_gives_the_local_results(cluster: str) -> None:

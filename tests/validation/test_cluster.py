@@ -22,7 +22,6 @@ from validation.cli import main
 from validation.store import DIAGRAM, FAILED, JOURNAL, read_rows
 from validation.sweep import TrialJob, sweep
 
-ROOT = str(Path(__file__).resolve().parents[2])  # holds tests/, for the Dask workers' imports
 AMPLITUDES = ["pi/4", "pi/3"]
 XIS = ["0", "1"]
 TRIALS = 2
@@ -38,29 +37,6 @@ def _table(path: Path) -> list[dict[str, str]]:
     """Rows of a CSV file without the wall-clock column (the only one that varies)."""
     with open(path, newline="") as fh:
         return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
-
-
-@pytest.fixture(scope="module")
-def cluster() -> Iterator[str]:
-    """A 2-process LocalCluster that fails a task after 2 worker deaths and queues no task
-    behind a running one; its workers can import this module (they start with the caller's
-    ``sys.path``)."""
-    dask = pytest.importorskip("dask")
-    distributed = pytest.importorskip("distributed")
-    sys.path.insert(0, ROOT)
-    with (
-        dask.config.set(
-            {
-                "distributed.scheduler.allowed-failures": 1,
-                "distributed.scheduler.worker-saturation": 1.0,
-            }
-        ),
-        distributed.LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-        ) as local,
-    ):
-        yield local.scheduler_address
-    sys.path.remove(ROOT)
 
 
 @pytest.fixture(scope="module")
