@@ -14,13 +14,38 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from landscape.rollout import rollouts
+from landscape.rollout import STEPS_PER_CYCLE, Rollout, rollouts
 from reduced.engine import Engine
 from reduced.gait import Gait
 from reduced.model import RobotModel
-from reduced.protocol import perturbation, trial_seed
+from reduced.protocol import CYCLES, perturbation, trial_seed
 
 CELLS_PER_JOB = 48  # cells (A, ξ) per job; per cell 1.4× the cost of a 192-cell batch (8: 4×)
+
+
+def replica_rollouts(
+    model: RobotModel,
+    gaits: Sequence[object],
+    cells: Sequence[tuple[float, float]],
+    leg_cm: float,
+    replicas: int,
+    seed: int,
+    cycles: float = CYCLES,
+    steps_per_cycle: int = STEPS_PER_CYCLE,
+    progress: Callable[[int, int], None] | None = None,
+) -> tuple[list[list[int]], list[list[Rollout]]]:
+    """The protocol's replicas of each gait, in one :func:`landscape.rollout.rollouts` batch.
+
+    Replica k of gait i is perturbed by ``perturbation(trial_seed(seed, leg_cm, A_i, ξ_i, k))``
+    with (A_i, ξ_i) = ``cells[i]``, exactly as dynamic trial k of that cell.
+
+    Returns:
+        Seeds and rollouts, each indexed [gait][replica].
+    """
+    seeds = [[trial_seed(seed, leg_cm, a, x, k) for k in range(replicas)] for a, x in cells]
+    perts = [[perturbation(s) for s in row] for row in seeds]
+    runs = rollouts(model, list(gaits), perts, cycles, steps_per_cycle, progress) if gaits else []
+    return seeds, runs
 
 
 def cell_rolls(
@@ -34,15 +59,13 @@ def cell_rolls(
     progress: Callable[[int, int], None] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Seeds (C, R) and signed rolls per cycle (C, R) of the replicas of cells (A [rad], ξ)."""
-    seeds = np.array(
-        [[trial_seed(seed, leg_cm, a, x, k) for k in range(replicas)] for a, x in cells],
-        dtype=np.int64,
-    ).reshape(len(cells), replicas)
     gaits = [Gait.two_wave(a, x) for a, x in cells]
-    perts = [[perturbation(int(s)) for s in row] for row in seeds]
-    runs = rollouts(model, gaits, perts, cycles, steps_per_cycle, progress)
+    seeds, runs = replica_rollouts(
+        model, gaits, cells, leg_cm, replicas, seed, cycles, steps_per_cycle, progress
+    )
     rolls = np.array([[r.count.rolls_per_cycle for r in cell] for cell in runs], dtype=float)
-    return seeds, rolls.reshape(len(cells), replicas)
+    shape = (len(cells), replicas)
+    return np.array(seeds, dtype=np.int64).reshape(shape), rolls.reshape(shape)
 
 
 @dataclass(frozen=True)

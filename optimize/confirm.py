@@ -37,9 +37,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from landscape.rollout import Rollout, rollouts
+from landscape.diagram_jobs import replica_rollouts
+from landscape.rollout import Rollout
 from reduced.model import RobotModel
-from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr, perturbation, trial_seed
+from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr
 
 BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves
 OFFSETS = (-2, -1, 0, 1, 2, 4, 8, 16, 32)  # round 0: A_nlp + BRACKET_STEP × these
@@ -98,12 +99,8 @@ def verdicts(
         leg_cm: Leg length of the seeds [cm].
         seed: Base seed.
     """
-    seeds = [
-        [trial_seed(seed, leg_cm, a, x, k) for k in range(TRIALS)]
-        for a, x in zip(amplitudes, xis, strict=True)
-    ]
-    perts = [[perturbation(s) for s in row] for row in seeds]
-    runs = rollouts(model, list(gaits), perts) if gaits else []
+    cells = list(zip(amplitudes, xis, strict=True))
+    seeds, runs = replica_rollouts(model, gaits, cells, leg_cm, TRIALS, seed)
     return [
         Verdict(float(a), row, cell, p_sr([r.count.rolls_per_cycle for r in cell]))
         for a, row, cell in zip(amplitudes, seeds, runs, strict=True)
