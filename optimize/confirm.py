@@ -27,6 +27,13 @@ wide rounds beat many narrow ones):
 
 The result is hi, the smallest righting amplitude found; a problem that never rights keeps
 the tried amplitude nearest A_nlp and is reported as not righting.
+
+**Torque.** Under a joint torque limit, "righting" in the refinement means
+:attr:`Verdict.qualifies`: the gait rights and the torque of every sampled rest state of every
+replica (:func:`optimize.statics.rest_torques`, the exact model's rest states) stays within the
+limit. The NLP's limit holds on its smooth inverted branch only; the rolling that follows can
+need more (long legs lever the body up), and small waves can need more than large ones (a
+slightly bowed body rests on its middle and cantilevers both halves).
 """
 
 from __future__ import annotations
@@ -39,8 +46,9 @@ import numpy as np
 
 from landscape.diagram_jobs import replica_rollouts
 from landscape.rollout import Rollout
+from optimize.statics import rest_torques
 from reduced.model import RobotModel
-from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr
+from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr, perturbation
 
 BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves
 OFFSETS = (-2, -1, 0, 1, 2, 4, 8, 16, 32)  # round 0: A_nlp + BRACKET_STEP × these
@@ -59,17 +67,29 @@ class Verdict:
         seeds: Replica seeds (TRIALS,).
         runs: Their rollouts.
         p_sr: P_sr of the replicas' rolls per cycle.
+        torque_limit: Joint torque limits (n,) [N·m], or None.
+        torque_peak: With a limit and when the gait rights: the largest |τ_j| over the rest
+            states of all replicas (:func:`replica_torques`) [N·m]; else None.
     """
 
     amplitude: float
     seeds: list[int]
     runs: list[Rollout]
     p_sr: float
+    torque_limit: np.ndarray | None = None
+    torque_peak: np.ndarray | None = None
 
     @property
     def rights(self) -> bool:
         """Whether P_sr ≥ SUCCESS_P_SR (the diagram's righting class)."""
         return self.p_sr >= SUCCESS_P_SR
+
+    @property
+    def qualifies(self) -> bool:
+        """Whether it rights and, with a torque limit, holds it along every replica."""
+        if not self.rights or self.torque_limit is None:
+            return self.rights
+        return bool(np.all(self.torque_peak <= self.torque_limit))
 
     @property
     def rolls_per_cycle(self) -> list[float]:
@@ -88,6 +108,7 @@ def verdicts(
     xis: Sequence[float],
     leg_cm: float,
     seed: int = 0,
+    torque_limit: np.ndarray | None = None,
 ) -> list[Verdict]:
     """The protocol's verdict on each gait, all replicas in one :func:`rollouts` batch.
 
@@ -98,13 +119,38 @@ def verdicts(
         xis: Per gait, the ξ of its seeds.
         leg_cm: Leg length of the seeds [cm].
         seed: Base seed.
+        torque_limit: Joint torque limits (n,) [N·m]: the torques of righting gaits are
+            checked against them (:attr:`Verdict.qualifies`); None for no limit.
     """
     cells = list(zip(amplitudes, xis, strict=True))
     seeds, runs = replica_rollouts(model, gaits, cells, leg_cm, TRIALS, seed)
-    return [
-        Verdict(float(a), row, cell, p_sr([r.count.rolls_per_cycle for r in cell]))
-        for a, row, cell in zip(amplitudes, seeds, runs, strict=True)
-    ]
+    out = []
+    for gait, a, row, cell in zip(gaits, amplitudes, seeds, runs, strict=True):
+        verdict = Verdict(float(a), row, cell, p_sr([r.count.rolls_per_cycle for r in cell]))
+        if torque_limit is not None:
+            verdict.torque_limit = torque_limit
+            if verdict.rights:
+                verdict.torque_peak = replica_torques(model, gait, row, cell)
+        out.append(verdict)
+    return out
+
+
+def replica_torques(
+    model: RobotModel, gait: object, seeds: Sequence[int], runs: Sequence[Rollout]
+) -> np.ndarray:
+    """Largest |τ_j| [N·m] per joint over the rest states of a gait's replicas.
+
+    Replica k's shapes are the gait's at ψ = ωt + φ0 (its perturbation's phase offset); the
+    torques are :func:`optimize.statics.rest_torques` of each sampled rest state.
+    """
+    Q = np.concatenate(
+        [
+            gait.angles_at_phase(run.phase + perturbation(s).phase_offset, model.roles)
+            for s, run in zip(seeds, runs, strict=True)
+        ]
+    )
+    up = np.concatenate([run.up for run in runs])
+    return np.abs(rest_torques(model, Q, up)).max(axis=0)
 
 
 @dataclass
@@ -130,7 +176,7 @@ class Problem:
     def bracket(self) -> tuple[float | None, float | None]:
         """(largest non-righting amplitude below hi, smallest righting amplitude hi)."""
         amps = sorted(self.tried)
-        hi = next((a for a in amps if self.tried[a][1].rights), None)
+        hi = next((a for a in amps if self.tried[a][1].qualifies), None)
         below = [a for a in amps if hi is None or a < hi]
         return (below[-1] if below else None), hi
 
@@ -166,8 +212,15 @@ class Problem:
         return None if hi is None else self.tried[hi]
 
 
-def refine(model: RobotModel, problems: Sequence[Problem], leg_cm: float, seed: int = 0) -> None:
-    """Run the bracketing refinement of all problems, one batched rollout per round."""
+def refine(
+    model: RobotModel,
+    problems: Sequence[Problem],
+    leg_cm: float,
+    seed: int = 0,
+    torque_limit: np.ndarray | None = None,
+) -> None:
+    """Run the bracketing refinement of all problems, one batched rollout per round
+    (a gait counts as righting when :attr:`Verdict.qualifies` under ``torque_limit``)."""
     for _ in range(MAX_ROUNDS):
         batch: list[tuple[Problem, float, object, float, float]] = []
         for prob in problems:
@@ -185,6 +238,7 @@ def refine(model: RobotModel, problems: Sequence[Problem], leg_cm: float, seed: 
             [b[4] for b in batch],
             leg_cm,
             seed,
+            torque_limit,
         )
         for (prob, a, gait, _, _), verdict in zip(batch, found, strict=True):
             prob.tried[a] = (gait, verdict)

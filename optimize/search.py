@@ -8,15 +8,19 @@ from each and keeps the smallest, and (3) moves its amplitudes to the lower edge
 righting interval by the protocol's replicas (:mod:`optimize.confirm`): "rights in the
 rollout" means P_sr ≥ SUCCESS_P_SR over the seeded replicas, exactly as in the predicted
 diagram. Over a grid of ξ the NLPs run one after the other and all refinements together.
-When IPOPT fails at a ξ and no torque limit is set, the refinement starts from the scan's
-first start instead, or from the amplitude limit when no scanned gait leaves the inverted
-state on the smooth landscape (``nlp.status`` says which; the fold phase is then NaN). A warm
+Under a torque limit the scan prefers gaits whose smooth inverted branch holds it, and the
+refinement's gaits must hold it along every replica
+(:attr:`optimize.confirm.Verdict.qualifies`). When IPOPT fails at a ξ, the refinement starts
+from the scan's first start instead (under a limit only if that start holds it), or, without a
+limit, from the amplitude limit when no scanned gait leaves the inverted state on the smooth
+landscape (``nlp.status`` says which; the fold phase is then NaN). A warm
 start from the neighbouring ξ's optimum was tried and dropped: IPOPT reported it infeasible or
 ran out of iterations at every ξ tried (0.1 … 0.3, limbless robot), costing about a second
 each.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
-its own optimum is not better or does not right in the rollout, so it is never worse.
+its own optimum is not better or does not right in the rollout (within the torque limit), so
+it is never worse.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from landscape.rollout import Rollout
-from optimize.confirm import Problem, Verdict, refine, verdicts
+from optimize.confirm import Problem, Verdict, refine, replica_torques, verdicts
 from optimize.families import Family, FamilyGait
 from optimize.rest import Branch, RestCalculus, track
 from optimize.righting import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
@@ -60,7 +64,8 @@ class Optimum:
         rights_in_rollout: Whether the protocol's replicas right (P_sr ≥ SUCCESS_P_SR).
         rollout: The rollout shown (the first replica that rights, else replica 0).
         verdict: All replicas of ``gait``: seeds, rollouts, P_sr.
-        torque_peak_Nm: Largest |τ_j| along the rollout's rest states, per joint [N·m].
+        torque_peak_Nm: Largest |τ_j| over the rest states of all replicas, per joint [N·m]
+            (:func:`optimize.confirm.replica_torques`).
         torque_limit_Nm: The torque limit per joint [N·m], or None.
         nlp: The NLP solution.
         refine_rounds: Batched rollout rounds of the refinement.
@@ -86,6 +91,18 @@ class Optimum:
     def family(self) -> Family:
         """The gait family."""
         return self.gait.family
+
+    @property
+    def torque_held(self) -> bool:
+        """Whether the torque limit (if any) holds along every replica's rollout."""
+        return self.torque_limit_Nm is None or bool(
+            np.all(self.torque_peak_Nm <= self.torque_limit_Nm)
+        )
+
+    @property
+    def meets_limits(self) -> bool:
+        """Whether it rights in the rollout within the torque limit (if any)."""
+        return self.rights_in_rollout and self.torque_held
 
     @property
     def torque_binds(self) -> bool:
@@ -119,10 +136,11 @@ class Searcher:
         self.a_max = float(min(A_MAX, np.min(model.joint_upper), -np.max(model.joint_lower)))
         self._solvers: dict = {}  # built righting NLPs, reused across ξ and starts
 
-    def _scan(self, families: list[Family]) -> list[list[tuple[float, Branch, bool]]]:
+    def _scan(self, families: list[Family]) -> list[tuple[list[tuple[float, Branch, bool]], bool]]:
         """Per family, the first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the
         scan whose smooth rollout from the inverted state leaves its capture band
-        (:meth:`optimize.rest.Branch.exit_segment`).
+        (:meth:`optimize.rest.Branch.exit_segment`) and whose inverted branch holds the torque
+        limit, and True; when no leaving gait holds it, the first leaving one and False.
 
         Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`, for all families
         still without their starts in one :func:`optimize.rest.track` call.
@@ -130,6 +148,7 @@ class Searcher:
         phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
         found: list[list[tuple[float, Branch, bool]]] = [[] for _ in families]
+        leaving: list[list[tuple[float, Branch, bool]]] = [[] for _ in families]
         for lo in range(0, len(amps), SCAN_BATCH):
             batch = amps[lo : lo + SCAN_BATCH]
             todo = [i for i in range(len(families)) if len(found[i]) < NLP_STARTS]
@@ -150,9 +169,24 @@ class Searcher:
                     batch, branches[j * len(batch) : (j + 1) * len(batch)], strict=True
                 ):
                     exit_ = b.exit_segment(math.pi, CAPTURE)
-                    if exit_ is not None:
+                    if exit_ is None:
+                        continue
+                    leaving[i].append((float(a), *exit_))
+                    if self._holds_torque(families[i], a, exit_[0]):
                         found[i].append((float(a), *exit_))
-        return [f[:NLP_STARTS] for f in found]
+        return [
+            (f[:NLP_STARTS], True) if f else (g[:NLP_STARTS], not g)
+            for f, g in zip(found, leaving, strict=True)
+        ]
+
+    def _holds_torque(self, family: Family, amplitude: float, piece: Branch) -> bool:
+        """Whether the smooth inverted branch ``piece`` of the family's two-wave gait of
+        ``amplitude`` [rad] stays within the torque limit (True without one)."""
+        if self.limits.torque is None:
+            return True
+        q = family.angles_batch(family.from_two_wave(amplitude), piece.phases)[0]
+        tau = np.array(self.calc.torques.map(len(q))(q.T, piece.z.T))
+        return bool(np.all(np.abs(tau) <= self.limits.torque[:, None]))
 
     def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch, bool]]) -> NlpSolution:
         best, failure = None, None
@@ -184,13 +218,15 @@ class Searcher:
         return best
 
     def _nlp(
-        self, family: Family, starts: list[tuple[float, Branch, bool]]
+        self, family: Family, scan: tuple[list[tuple[float, Branch, bool]], bool]
     ) -> tuple[Family, NlpSolution]:
-        """The two-wave righting NLP of ``family`` from the scan's ``starts``."""
+        """The two-wave righting NLP of ``family`` from the scan's starts (and whether they
+        hold the torque limit: only then may the first stand in when IPOPT fails)."""
+        starts, held = scan
         try:
             sol = self._solve(family, [(family.from_two_wave(a), b, e) for a, b, e in starts])
         except SolverFailure as err:
-            if self.limits.torque is not None:
+            if self.limits.torque is not None and not (starts and held):
                 raise
             if not starts:  # the smooth landscape never folds: search down from the limit
                 return family, _limit_solution(self.a_max, err.status)
@@ -242,7 +278,7 @@ class Searcher:
                 return fallback
             raise
         found = self._confirm([(family, sol, time.perf_counter() - t0)])[0]
-        better = found.rights_in_rollout and found.peak_rad <= base.peak_rad
+        better = found.meets_limits and found.peak_rad <= base.peak_rad
         if better or not may_fall_back:
             return found
         fallback.seconds = time.perf_counter() - t0
@@ -271,7 +307,7 @@ class Searcher:
             raise SolverFailure(f"{failure.status} at every ξ", "the two-wave family")
         found = iter(self._confirm([s for s in solved if s is not None]))
         curve = [None if s is None else next(found) for s in solved]
-        righting = [o for o in curve if o is not None and o.rights_in_rollout]
+        righting = [o for o in curve if o is not None and o.meets_limits]
         if not righting:
             raise SolverFailure("no two-wave gait rights in the rollout", "the grid of ξ")
         return min(righting, key=lambda o: o.peak_rad), curve
@@ -292,7 +328,7 @@ class Searcher:
 
             ceiling = min(self.a_max, peak * speed / make(peak)[0].peak_speed())
             problems.append(Problem(peak, ceiling, make))
-        refine(self.model, problems, self.leg_cm, self.seed)
+        refine(self.model, problems, self.leg_cm, self.seed, self.limits.torque)
         shared = time.perf_counter() - t0
         out = []
         for (_, sol, nlp_seconds), prob in zip(solved, problems, strict=True):
@@ -302,6 +338,9 @@ class Searcher:
                 best = prob.tried[a] if a is not None else _lone(self, prob)
             gait, verdict = best
             run = verdict.shown()
+            torques = verdict.torque_peak
+            if torques is None:
+                torques = replica_torques(self.model, gait, verdict.seeds, verdict.runs)
             out.append(
                 Optimum(
                     gait=gait,
@@ -311,7 +350,7 @@ class Searcher:
                     rights_in_rollout=verdict.rights,
                     rollout=run,
                     verdict=verdict,
-                    torque_peak_Nm=self.rollout_torques(gait, run),
+                    torque_peak_Nm=torques,
                     torque_limit_Nm=self.limits.torque,
                     nlp=sol,
                     refine_rounds=prob.rounds,
@@ -319,13 +358,6 @@ class Searcher:
                 )
             )
         return out
-
-    def rollout_torques(self, gait: FamilyGait, run: Rollout) -> np.ndarray:
-        """Largest supported gravity torque per joint along a rollout's rest states [N·m]."""
-        Q = gait.angles_at_phase(run.phase, self.model.roles)
-        f = self.calc.robot.supported_torques.map(len(Q))
-        tau = np.array(f(Q.T, run.up.T, self.calc.beta))
-        return np.abs(tau).max(axis=1)
 
 
 def _peak(family: Family, theta: np.ndarray, period: float) -> float:
@@ -357,12 +389,14 @@ def _seed_xi(gait: FamilyGait) -> float:
 def _lone(searcher: Searcher, prob: Problem) -> tuple[FamilyGait, Verdict]:
     """The NLP gait and its verdict when the refinement tried nothing (limits exceeded)."""
     gait, amp, xi = prob.make(prob.start)
-    (verdict,) = verdicts(searcher.model, [gait], [amp], [xi], searcher.leg_cm, searcher.seed)
+    (verdict,) = verdicts(
+        searcher.model, [gait], [amp], [xi], searcher.leg_cm, searcher.seed, searcher.limits.torque
+    )
     return gait, verdict
 
 
 def _scan_solution(start: tuple[float, Branch, bool], status: str) -> NlpSolution:
-    """The scan's first start as a stand-in when IPOPT fails (no torque limit to keep)."""
+    """The scan's first start as a stand-in when IPOPT fails (its branch holds any limit)."""
     amplitude, piece, _ = start
     return NlpSolution(
         theta=np.array([amplitude]),

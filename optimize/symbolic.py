@@ -62,7 +62,9 @@ class SymbolicRobot:
         gravity_torques: ``(q, u) -> τ (n,)``: gravity torques [N·m] with the head link held
             and the rest hanging (equals :meth:`RobotModel.gravity_torques`).
         supported_torques: ``(q, u, β) -> τ (n,)``: gravity torques [N·m] when the ground
-            carries the weight at the points with the softmax weights of h_β.
+            carries the weight at the points with the softmax weights of h_β. These balance
+            the weight's moment only at rest states of h_β (the NLP's); at exact rest states
+            use :func:`optimize.statics.rest_torques`.
     """
 
     def __init__(self, model: RobotModel) -> None:

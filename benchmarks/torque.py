@@ -1,0 +1,92 @@
+"""Quasi-static joint torques against PyBullet's servo torques on settled shapes.
+
+For a few two-wave gaits of the 0 and 11 cm reference robots, 16 shapes along the cycle are
+each put down in three orientations (inverted, on the side, upright), descended to their exact
+rest state and held still in PyBullet for 5 s (:func:`validation.statics.hold`). Shapes that
+come to rest where predicted are kept, and the servos' applied torques are compared with
+
+- the elastic-plate model of :func:`optimize.statics.rest_torques` (shares balanced), and
+- the softmax shares of the NLP's smooth model (``SymbolicRobot.supported_torques``, β = 1000
+  /m) evaluated at the same exact rest state,
+
+as the largest joint's |model − PyBullet| per shape (median, 90th percentile, max).
+
+Run: ``python benchmarks/torque.py`` (about a minute).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from pathlib import Path
+
+# benchmarks/ holds scripts named like the packages: keep this folder off the import path
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+
+import numpy as np  # noqa: E402
+
+from landscape.rollout import descend  # noqa: E402
+from optimize.statics import rest_torques  # noqa: E402
+from optimize.symbolic import SymbolicRobot  # noqa: E402
+from reduced.gait import Gait  # noqa: E402
+from reduced.robot import load_robot  # noqa: E402
+from reduced.roll import roll_frame, up_direction  # noqa: E402
+from validation.sim import SimConfig, Simulator  # noqa: E402
+from validation.statics import hold  # noqa: E402
+
+CASES = [(0.0, 0.0736, 0.0), (0.0, math.pi / 4, 0.0), (0.11, 0.4091, 0.2), (0.11, math.pi / 4, 0.5)]
+PHASES = np.linspace(0.0, 2 * math.pi, 17)[:-1]  # [rad]
+STARTS = (math.pi, math.pi / 2, 0.0)  # [rad] roll of the placement before descending
+BETA = 1000.0  # [1/m]: the search's sharpness
+MOVED = 0.05  # [unit]: a held shape that ends this far from the predicted up is dropped
+
+
+def _stats(errors: list[float]) -> str:
+    e = np.array(errors)
+    return f"median {np.median(e):.3f}  p90 {np.percentile(e, 90):.3f}  max {e.max():.3f} N·m"
+
+
+def bench_case(leg_m: float, amplitude: float, xi: float) -> None:
+    """One gait: rest torques of the plate model and of the softmax shares vs PyBullet."""
+    model = load_robot(None, leg_m)
+    robot = SymbolicRobot(model)
+    gait = Gait(amplitude, amplitude, xi)
+    plate, soft, peaks = [], [], []
+    t0 = time.perf_counter()
+    with Simulator(model) as sim:
+        for phase in PHASES:
+            q = gait.angles_at_phase([phase], model.roles)[0]
+            R, o = model.link_placements(q)
+            frame = roll_frame(R, o[0], o[-1])
+            for gamma0 in STARTS:
+                pts = model.body_points(q) - model.com(q)
+                d, _ = descend(pts[None], -up_direction(gamma0, 0.0, frame)[None])
+                up = -d[0]
+                held = hold(sim, q, up)
+                if np.linalg.norm(held.up - up) > MOVED or held.speed > SimConfig().settle_speed:
+                    continue
+                tau = rest_torques(model, q[None], up[None])[0]
+                tau_soft = np.array(robot.supported_torques(q, up, BETA)).ravel()
+                plate.append(float(np.abs(tau - held.torques).max()))
+                soft.append(float(np.abs(tau_soft - held.torques).max()))
+                peaks.append((np.abs(held.torques).max(), np.abs(tau).max()))
+    peak = np.array(peaks)
+    print(
+        f"\nleg {leg_m * 100:g} cm, A = {amplitude:.4f} rad, ξ = {xi:g}: {len(peaks)} of "
+        f"{len(PHASES) * len(STARTS)} shapes at rest where predicted "
+        f"({time.perf_counter() - t0:.1f} s)"
+    )
+    print(f"  largest |τ|: PyBullet {peak[:, 0].max():.3f}, plate model {peak[:, 1].max():.3f} N·m")
+    print(f"  plate model   − PyBullet: {_stats(plate)}")
+    print(f"  softmax shares − PyBullet: {_stats(soft)}")
+
+
+def main() -> None:
+    print("Joint torques of settled shapes: quasi-static model vs PyBullet servo torques")
+    for case in CASES:
+        bench_case(*case)
+
+
+if __name__ == "__main__":
+    main()

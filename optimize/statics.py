@@ -1,0 +1,96 @@
+r"""Joint torques of a body resting on flat ground, for many rest states at once (NumPy).
+
+A body of fixed shape q at rest with world up u (head frame) carries its weight M g on the
+points that touch the floor, the points within :data:`CONTACT_TOL` of the lowest. On more than
+three points the share of each is statically indeterminate; it is taken as the elastic-plate
+(compliant floor, equal stiffness) distribution, the linear-in-position shares that balance
+the weight and its moment about the CoM,
+
+.. math:: f_i = a + b\cdot r_i \ \text{(on the floor; 0 elsewhere)}, \qquad
+          \sum_i f_i = 1, \qquad \sum_i f_i\,r_i = 0,
+
+with r_i the point's offset from the CoM across u (the minimiser of Σ f_i² under those
+conditions; exact for three contacts; a share can be negative when the CoM's foot is near an
+edge of a face with more corners). The torque joint j must hold is then the moment, about its
+axis, of the gravity and the floor's shares acting on the links beyond it (towards the tail):
+
+.. math:: \tau_j = g\,a_j\cdot\Big[\Big(\sum_{k>j} m_k (c_k - o_j)
+          - M \sum_{i\ \text{beyond}\ j} f_i\,(p_i - o_j)\Big)\times u\Big]
+
+Held in PyBullet (:func:`validation.statics.hold`), 149 settled shapes of four gaits of the
+reference robots need these torques to a median of 0.004–0.067 N·m per gait, at most
+0.137 N·m (``benchmarks/torque.py``; peaks 0.24–0.61 N·m). The smooth model of the NLP
+(:attr:`optimize.symbolic.SymbolicRobot.supported_torques`, shares = the softmax weights of
+h_β) is balanced at the rest states of h_β, where the NLP evaluates it (∇h_β = 0 there is the
+moment condition), but not at the exact rest states of the rollout: there its shares leave the
+CoM off their centroid, and its torques are off PyBullet's by a median of 0.07–0.30 N·m, at
+most 0.83 N·m.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from landscape.rollout import extreme_points
+from reduced.model import RobotModel
+
+GRAVITY = 9.81  # [m/s^2]
+CONTACT_TOL = 1e-9  # [m] points this close to the lowest touch the floor
+PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on one edge only)
+
+
+def reaction_shares(points: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Shares of the weight (S, P) carried by each point, for points (S, P, 3) [m] relative
+    to the CoM and world up (S, 3) [unit] at rest states (sum 1, no moment about the CoM)."""
+    u = up / np.linalg.norm(up, axis=1, keepdims=True)
+    along = np.einsum("spi,si->sp", points, u)
+    touch = (along <= along.min(axis=1, keepdims=True) + CONTACT_TOL).astype(float)
+    r = points - along[..., None] * u[:, None, :]
+    tr = touch[..., None] * r
+    system = np.empty((len(u), 4, 4))
+    system[:, 0, 0] = touch.sum(axis=1)
+    system[:, 0, 1:] = system[:, 1:, 0] = tr.sum(axis=1)
+    system[:, 1:, 1:] = (
+        tr.transpose(0, 2, 1) @ r + u[:, :, None] * u[:, None, :] + PLATE_REGULARISATION * np.eye(3)
+    )
+    rhs = np.zeros((len(u), 4, 1))
+    rhs[:, 0] = 1.0
+    ab = np.linalg.solve(system, rhs)[..., 0]
+    return touch * (ab[:, :1] + (r @ ab[:, 1:, None])[..., 0])
+
+
+def rest_torques(model: RobotModel, Q: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Joint torques (S, n) [N·m] holding shapes Q (S, n) [rad] at rest with world up (S, 3)
+    in the head frame (each a rest state: the CoM's foot inside the contact face)."""
+    Q, up = np.atleast_2d(Q), np.atleast_2d(up)
+    up = up / np.linalg.norm(up, axis=1, keepdims=True)
+    R, o = model.link_placements_batch(Q)
+    keep = extreme_points(model)
+    owner = model.point_link[keep]
+    local = model.points_local[keep]
+    masses = model.link_masses
+    levers = np.array([model.pin_model.inertias[k + 1].lever for k in range(model.n_links)])
+    centres = (R @ levers[None, :, :, None])[..., 0] + o
+    total = masses.sum()
+    com = masses @ centres / total
+    K = model.n_links
+    links = [np.flatnonzero(owner == k) for k in range(K)]
+    pts = np.empty((len(Q), len(keep), 3))
+    for k, rows in enumerate(links):  # one rigid link at a time: R_k p_local + o_k
+        pts[:, rows] = local[rows] @ R[:, k].transpose(0, 2, 1) + o[:, k, None]
+    shares = reaction_shares(pts - com[:, None], up)
+    fp = shares[..., None] * pts
+    link_f = np.stack([shares[:, rows].sum(axis=1) for rows in links], axis=1)
+    link_fp = np.stack([fp[:, rows].sum(axis=1) for rows in links], axis=1)
+
+    def beyond(x: np.ndarray) -> np.ndarray:  # sums over links k ≥ j, per j (axis 1)
+        return np.flip(np.cumsum(np.flip(x, axis=1), axis=1), axis=1)
+
+    m_tail = beyond(np.broadcast_to(masses, (len(Q), K)))[:, 1:]
+    mc_tail = beyond(masses[None, :, None] * centres)[:, 1:]
+    f_tail, fp_tail = beyond(link_f)[:, 1:], beyond(link_fp)[:, 1:]
+    origin = o[:, 1:]
+    moment = mc_tail - m_tail[..., None] * origin - total * (fp_tail - f_tail[..., None] * origin)
+    _, _, axes = model.joint_frames
+    axis = np.einsum("sjab,jb->sja", R[:, 1:], axes)
+    return GRAVITY * np.einsum("sja,sja->sj", axis, np.cross(moment, up[:, None, :]))
