@@ -97,23 +97,17 @@ def _torque_message(
         return head
     if not opt.rights_in_rollout:
         return head
-    rollout = float(opt.torque_peak_Nm.max())
-    branch = max((float(abs(t).max()) for t in opt.nlp.torques), default=None)
-    need = rollout if branch is None else branch
-    where = (
-        "along its rollout (no NLP branch)"
-        if branch is None
-        else f"on the inverted branch the limit applies to ({rollout:.3f} N·m along its rollout)"
-    )
+    need = float(opt.torque_peak_Nm.max())
     raise_to = (
-        f"raise --torque-fraction to at least {math.ceil(100 * need / stall) / 100:g}"
+        f"--torque-fraction {math.ceil(100 * need / stall) / 100:g} admits it (a larger wave "
+        "may need less)"
         if need <= stall
         else "more than stall: only --torque-fraction none finds it"
     )
     return (
         f"{head}; the best two-wave gait without the limit (A = {opt.peak_rad:.3f} rad, "
-        f"ξ = {opt.family.xi:g}) needs {need:.3f} N·m = {need / stall:.2f} × stall {where}: "
-        f"{raise_to}"
+        f"ξ = {opt.family.xi:g}) needs {need:.3f} N·m = {need / stall:.2f} × stall on its "
+        f"replicas' rest states: {raise_to}"
     )
 
 
@@ -173,9 +167,13 @@ def _print(record: dict[str, Any], out: Path) -> None:
     limit = record["torque_limit_Nm"]
     verdict = "no limit"
     if limit is not None:
-        held = "held" if record["torque_within_limit_in_rollout"] else "exceeded"
-        verdict = f"limit {limit:.3f} N·m (held on the NLP branch, {held} along the rollout)"
-    print(f"peak torque     {record['torque_peak_Nm']:.3f} N·m (supported, rollout) vs {verdict}")
+        held = "held" if record["torque_within_limit_in_rollout"] else "EXCEEDED"
+        binds = "it sets A*" if record["torque_binds"] else "A* is not torque-bound"
+        verdict = f"limit {limit:.3f} N·m: {held}; {binds}"
+    print(
+        f"peak torque     {record['torque_peak_Nm']:.3f} N·m (quasi-static, every replica's rest "
+        f"states) vs {verdict}"
+    )
     print(f"peak speed      {record['peak_speed_rad_s']:.3f} rad/s at T = {record['period_s']:g} s")
     if record["fallback_to_two_wave"]:
         fam = record["family"]

@@ -66,9 +66,7 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "torque_peak_per_joint_Nm": [float(x) for x in opt.torque_peak_Nm],
         "torque_limit_Nm": None if limit is None else float(limit.max()),
         "torque_binds": opt.torque_binds,
-        "torque_within_limit_in_rollout": None
-        if limit is None
-        else bool(np.all(opt.torque_peak_Nm <= limit)),
+        "torque_within_limit_in_rollout": None if limit is None else opt.torque_held,
         "joint_names": list(model.joint_names),
         "seconds": opt.seconds,
     }

@@ -70,6 +70,8 @@ class Optimum:
         nlp: The NLP solution.
         refine_rounds: Batched rollout rounds of the refinement.
         fallback: Whether a richer family fell back to the two-wave gait it contains.
+        torque_bound_below: Whether the refinement's largest amplitude below A* rights but
+            exceeds the torque limit.
         seconds: Wall time of its NLP plus the (shared) refinement [s].
     """
 
@@ -86,6 +88,7 @@ class Optimum:
     refine_rounds: int = 0
     fallback: bool = False
     seconds: float = 0.0
+    torque_bound_below: bool = False
 
     @property
     def family(self) -> Family:
@@ -106,8 +109,12 @@ class Optimum:
 
     @property
     def torque_binds(self) -> bool:
-        """Whether the NLP's torque constraint is active at the optimum (within 1 %)."""
-        return self.torque_limit_Nm is not None and self.nlp.torque_peak >= 0.99
+        """Whether the torque limit set A*: the NLP's torque constraint is active (within
+        1 %), or the largest amplitude below A* that the refinement tried rights but exceeds
+        the limit."""
+        if self.torque_limit_Nm is None:
+            return False
+        return self.nlp.torque_peak >= 0.99 or self.torque_bound_below
 
 
 class Searcher:
@@ -354,10 +361,17 @@ class Searcher:
                     torque_limit_Nm=self.limits.torque,
                     nlp=sol,
                     refine_rounds=prob.rounds,
+                    torque_bound_below=_bound_below(prob),
                     seconds=nlp_seconds + shared,
                 )
             )
         return out
+
+
+def _bound_below(prob: Problem) -> bool:
+    """Whether the bracket's lower end rights in the rollout but fails the torque limit."""
+    lo, hi = prob.bracket()
+    return hi is not None and lo is not None and prob.tried[lo][1].rights
 
 
 def _peak(family: Family, theta: np.ndarray, period: float) -> float:
