@@ -1,9 +1,10 @@
-"""Quasi-static joint torques against PyBullet's servo torques on settled shapes.
+"""Quasi-static joint torques: against PyBullet on settled shapes, and as a limit on A*.
 
-For a few two-wave gaits of the 0 and 11 cm reference robots, 16 shapes along the cycle are
-each put down in three orientations (inverted, on the side, upright), descended to their exact
-rest state and held still in PyBullet for 5 s (:func:`validation.statics.hold`). Shapes that
-come to rest where predicted are kept, and the servos' applied torques are compared with
+**Model vs PyBullet.** For a few two-wave gaits of the 0 and 11 cm reference robots, 16
+shapes along the cycle are each put down in three orientations (inverted, on the side,
+upright), descended to their exact rest state and held still in PyBullet for 5 s
+(:func:`validation.statics.hold`). Shapes that come to rest where predicted are kept, and
+the servos' applied torques are compared with
 
 - the elastic-plate model of :func:`optimize.statics.rest_torques` (shares balanced), and
 - the softmax shares of the NLP's smooth model (``SymbolicRobot.supported_torques``, β = 1000
@@ -11,7 +12,12 @@ come to rest where predicted are kept, and the servos' applied torques are compa
 
 as the largest joint's |model − PyBullet| per shape (median, 90th percentile, max).
 
-Run: ``python benchmarks/torque.py`` (about a minute).
+**Torque limit.** The best two-wave gait over the 16 ξ of the grid (``Searcher.best_two_wave``)
+for each robot without a limit and under :data:`FRACTIONS` of stall, then the richer families
+started from the best two-wave gait within :data:`FREE_FORM_FRACTION` of stall: how far below
+it they get, within the same limit.
+
+Run: ``python benchmarks/torque.py`` (several minutes; the machine may be shared).
 """
 
 from __future__ import annotations
@@ -27,6 +33,8 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 import numpy as np  # noqa: E402
 
 from landscape.rollout import descend  # noqa: E402
+from optimize.righting import SolverFailure  # noqa: E402
+from optimize.search import Optimum, Searcher  # noqa: E402
 from optimize.statics import rest_torques  # noqa: E402
 from optimize.symbolic import SymbolicRobot  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
@@ -40,6 +48,9 @@ PHASES = np.linspace(0.0, 2 * math.pi, 17)[:-1]  # [rad]
 STARTS = (math.pi, math.pi / 2, 0.0)  # [rad] roll of the placement before descending
 BETA = 1000.0  # [1/m]: the search's sharpness
 MOVED = 0.05  # [unit]: a held shape that ends this far from the predicted up is dropped
+FRACTIONS = (None, 0.35, 0.3, 0.25, 0.2)  # torque limits as fractions of stall
+FREE_FORM_FRACTION = {0.0: 0.2, 0.11: 0.3}  # per leg length [m]
+FREE_FORMS = ("separate", "per-joint", "harmonic")
 
 
 def _stats(errors: list[float]) -> str:
@@ -82,10 +93,56 @@ def bench_case(leg_m: float, amplitude: float, xi: float) -> None:
     print(f"  softmax shares − PyBullet: {_stats(soft)}")
 
 
+def _line(opt: Optimum) -> str:
+    return (
+        f"A* = {opt.peak_rad:.4f} rad ({math.degrees(opt.peak_rad):5.2f}°) at ξ = "
+        f"{opt.family.xi:.1f}, peak torque {opt.torque_peak_Nm.max():.3f} N·m, "
+        f"binds {opt.torque_binds}"
+    )
+
+
+def bench_limit(leg_m: float) -> None:
+    """A* over the ξ grid under torque limits, then the free forms within one."""
+    model = load_robot(None, leg_m)
+    stall = float(model.effort_limit.max())
+    print(f"\nleg {leg_m * 100:g} cm: best two-wave gait of the 16 ξ under a torque limit")
+    bases: dict[float | None, Optimum] = {}
+    for fraction in FRACTIONS:
+        name = "no limit" if fraction is None else f"{fraction:g} × stall = {fraction * stall:.2f}"
+        t0 = time.perf_counter()
+        try:
+            best, curve = Searcher(model, fraction).best_two_wave()
+        except SolverFailure as err:
+            print(f"  {name:<22} none ({err.status}); {time.perf_counter() - t0:.1f} s")
+            continue
+        bases[fraction] = best
+        n_ok = sum(o is not None and o.meets_limits for o in curve)
+        print(f"  {name:<22} {_line(best)}; {n_ok}/16 ξ right; {time.perf_counter() - t0:.1f} s")
+    fraction = FREE_FORM_FRACTION[leg_m]
+    if fraction not in bases:
+        return
+    base = bases[fraction]
+    searcher = Searcher(model, fraction)
+    for family in FREE_FORMS:
+        t0 = time.perf_counter()
+        try:
+            found = searcher.free_form(family, base)
+        except SolverFailure as err:
+            print(f"  {family:<9} within {fraction:g} × stall: failed ({err.status})")
+            continue
+        print(
+            f"  {family:<9} within {fraction:g} × stall: {_line(found)}, "
+            f"{base.peak_rad - found.peak_rad:.4f} rad below two-wave, meets limits "
+            f"{found.meets_limits}, fallback {found.fallback}; {time.perf_counter() - t0:.1f} s"
+        )
+
+
 def main() -> None:
     print("Joint torques of settled shapes: quasi-static model vs PyBullet servo torques")
     for case in CASES:
         bench_case(*case)
+    for leg_m in (0.0, 0.11):
+        bench_limit(leg_m)
 
 
 if __name__ == "__main__":

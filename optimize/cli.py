@@ -62,12 +62,25 @@ def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None)
             found.append(free.two_wave(xi) if xi is not None else free.best_two_wave()[0])
         return found[0]
 
-    try:
-        if args.family != "two-wave":  # start from the two-wave optimum without torque limit
-            return searcher.free_form(args.family, free_best())
+    def two_wave() -> Optimum:
         if args.xi is not None:
             return searcher.two_wave(args.xi)
         return searcher.best_two_wave(GRID_XIS)[0]
+
+    try:
+        if args.family == "two-wave":
+            return two_wave()
+        # a richer family starts from the two-wave optimum within the limit (never worse than
+        # it), else from the one without the limit
+        base = None
+        if fraction is not None:
+            try:
+                base = two_wave()
+            except SolverFailure:
+                base = None
+        if base is None or not base.meets_limits:
+            base = free_best()
+        return searcher.free_form(args.family, base)
     except SolverFailure as err:
         if fraction is None:
             raise
