@@ -145,3 +145,17 @@ def test_validate_runs_pybullet_trials(tmp_path: Path) -> None:
     argv = ["--leg", "11", "--xi", "0", "--torque-fraction", "none", "--out", str(tmp_path)]
     record = _json_run([*argv, "--validate"])
     assert len(record["validation"]["rolls_per_cycle"]) == record["validation"]["trials"]
+
+
+def test_default_torque_limit_is_held_on_every_replica(tmp_path: Path) -> None:
+    """Limbless, ξ = 0, default limit (1/5 of stall): the optimum rights and the peak torque
+    over its replicas' rest states is within the limit, which sets A* (the free optimum's
+    small wave cantilevers the body and needs about twice the limit)."""
+    record = _json_run(["--leg", "0", "--xi", "0", "--out", str(tmp_path)])
+    assert record["rights_in_rollout"] is True
+    stall = float(load_robot(None, 0.0).effort_limit.max())
+    assert record["torque_limit_Nm"] == pytest.approx(0.2 * stall)
+    assert record["torque_within_limit_in_rollout"] is True
+    assert record["torque_peak_Nm"] <= record["torque_limit_Nm"]
+    assert max(record["torque_peak_per_joint_Nm"]) == pytest.approx(record["torque_peak_Nm"])
+    assert record["torque_binds"] is True
