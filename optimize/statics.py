@@ -39,24 +39,36 @@ CONTACT_TOL = 1e-9  # [m] points this close to the lowest touch the floor
 PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on one edge only)
 
 
+def _contacts(points: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows, columns and shares of the touching points of each rest state (see
+    :func:`reaction_shares`), as sparse triples."""
+    along = np.einsum("spi,si->sp", points, u)
+    rows, cols = np.nonzero(along <= along.min(axis=1, keepdims=True) + CONTACT_TOL)
+    r = points[rows, cols] - along[rows, cols, None] * u[rows]  # offsets across u [m]
+    S = len(u)
+    system = np.empty((S, 4, 4))
+    system[:, 0, 0] = np.bincount(rows, minlength=S)
+    for a in range(3):
+        system[:, 0, a + 1] = system[:, a + 1, 0] = np.bincount(rows, r[:, a], S)
+        for b in range(a, 3):
+            system[:, a + 1, b + 1] = system[:, b + 1, a + 1] = np.bincount(
+                rows, r[:, a] * r[:, b], S
+            )
+    system[:, 1:, 1:] += u[:, :, None] * u[:, None, :] + PLATE_REGULARISATION * np.eye(3)
+    rhs = np.zeros((S, 4))
+    rhs[:, 0] = 1.0
+    ab = np.linalg.solve(system, rhs[..., None])[..., 0]
+    return rows, cols, ab[rows, 0] + np.einsum("ci,ci->c", r, ab[rows, 1:])
+
+
 def reaction_shares(points: np.ndarray, up: np.ndarray) -> np.ndarray:
     """Shares of the weight (S, P) carried by each point, for points (S, P, 3) [m] relative
     to the CoM and world up (S, 3) [unit] at rest states (sum 1, no moment about the CoM)."""
     u = up / np.linalg.norm(up, axis=1, keepdims=True)
-    along = np.einsum("spi,si->sp", points, u)
-    touch = (along <= along.min(axis=1, keepdims=True) + CONTACT_TOL).astype(float)
-    r = points - along[..., None] * u[:, None, :]
-    tr = touch[..., None] * r
-    system = np.empty((len(u), 4, 4))
-    system[:, 0, 0] = touch.sum(axis=1)
-    system[:, 0, 1:] = system[:, 1:, 0] = tr.sum(axis=1)
-    system[:, 1:, 1:] = (
-        tr.transpose(0, 2, 1) @ r + u[:, :, None] * u[:, None, :] + PLATE_REGULARISATION * np.eye(3)
-    )
-    rhs = np.zeros((len(u), 4, 1))
-    rhs[:, 0] = 1.0
-    ab = np.linalg.solve(system, rhs)[..., 0]
-    return touch * (ab[:, :1] + (r @ ab[:, 1:, None])[..., 0])
+    rows, cols, f = _contacts(points, u)
+    shares = np.zeros(points.shape[:2])
+    shares[rows, cols] = f
+    return shares
 
 
 def rest_torques(model: RobotModel, Q: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -73,15 +85,18 @@ def rest_torques(model: RobotModel, Q: np.ndarray, up: np.ndarray) -> np.ndarray
     centres = (R @ levers[None, :, :, None])[..., 0] + o
     total = masses.sum()
     com = masses @ centres / total
-    K = model.n_links
-    links = [np.flatnonzero(owner == k) for k in range(K)]
-    pts = np.empty((len(Q), len(keep), 3))
-    for k, rows in enumerate(links):  # one rigid link at a time: R_k p_local + o_k
-        pts[:, rows] = local[rows] @ R[:, k].transpose(0, 2, 1) + o[:, k, None]
-    shares = reaction_shares(pts - com[:, None], up)
-    fp = shares[..., None] * pts
-    link_f = np.stack([shares[:, rows].sum(axis=1) for rows in links], axis=1)
-    link_fp = np.stack([fp[:, rows].sum(axis=1) for rows in links], axis=1)
+    S, K = len(Q), model.n_links
+    pts = np.empty((S, len(keep), 3))
+    for k in range(K):  # one rigid link at a time: R_k p_local + o_k
+        rows = np.flatnonzero(owner == k)
+        rotated = np.tensordot(R[:, k], local[rows], axes=([2], [1]))  # (S, 3, rows)
+        pts[:, rows] = rotated.transpose(0, 2, 1) + o[:, k, None]
+    rows, cols, f = _contacts(pts - com[:, None], up)
+    key = rows * K + owner[cols]  # (state, link) of each contact
+    link_f = np.bincount(key, f, S * K).reshape(S, K)
+    fp = f[:, None] * pts[rows, cols]
+    link_fp = np.stack([np.bincount(key, fp[:, a], S * K) for a in range(3)], axis=1)
+    link_fp = link_fp.reshape(S, K, 3)
 
     def beyond(x: np.ndarray) -> np.ndarray:  # sums over links k ≥ j, per j (axis 1)
         return np.flip(np.cumsum(np.flip(x, axis=1), axis=1), axis=1)
