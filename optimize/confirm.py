@@ -32,8 +32,8 @@ the tried amplitude nearest A_nlp and is reported as not righting.
 :attr:`Verdict.qualifies`: the gait rights and the torque of every sampled rest state of every
 replica (:func:`optimize.statics.rest_torques`, the exact model's rest states) stays within the
 limit. The NLP's limit holds on its smooth inverted branch only; the rolling that follows can
-need more (long legs lever the body up), and small waves can need more than large ones (a
-slightly bowed body rests on its middle and cantilevers both halves).
+need more, and small waves can need more than large ones (a slightly bowed body rests on its
+middle and cantilevers both halves).
 """
 
 from __future__ import annotations
