@@ -13,9 +13,11 @@ the servos' applied torques are compared with
 as the largest joint's |model − PyBullet| per shape (median, 90th percentile, max).
 
 **Torque limit.** The best two-wave gait over the 16 ξ of the grid (``Searcher.best_two_wave``)
-for each robot without a limit and under :data:`FRACTIONS` of stall, then the richer families
-started from the best two-wave gait within :data:`FREE_FORM_FRACTION` of stall: how far below
-it they get, within the same limit.
+for each robot without a limit and under :data:`FRACTIONS` of stall, each optimum also run in
+PyBullet (the protocol's 5 seeded trials) with its servo torques sampled every 4 steps (the
+largest joint's |τ| per sample: median, 90th and 99th percentile, share above the limit), then
+the richer families started from the best two-wave gait within :data:`FREE_FORM_FRACTION` of
+stall: how far below it they get, within the same limit.
 
 Run: ``python benchmarks/torque.py`` (several minutes; the machine may be shared).
 """
@@ -38,6 +40,7 @@ from optimize.search import Optimum, Searcher  # noqa: E402
 from optimize.statics import rest_torques  # noqa: E402
 from optimize.symbolic import SymbolicRobot  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
+from reduced.protocol import TRIALS, perturbation, trial_seed  # noqa: E402
 from reduced.robot import load_robot  # noqa: E402
 from reduced.roll import roll_frame, up_direction  # noqa: E402
 from validation.sim import SimConfig, Simulator  # noqa: E402
@@ -101,6 +104,38 @@ def _line(opt: Optimum) -> str:
     )
 
 
+class _TorqueSampler:
+    """Trial observer: the largest joint's applied servo torque [N·m] every few steps."""
+
+    every = 4
+
+    def __init__(self) -> None:
+        self.samples: list[float] = []
+
+    def __call__(self, sim: Simulator, t: float) -> None:
+        joints = list(range(sim.model.n_joints))
+        states = sim.p.getJointStates(sim.body, joints, physicsClientId=sim.client)
+        self.samples.append(max(abs(s[3]) for s in states))
+
+
+def _dynamic(model: object, opt: Optimum) -> str:
+    """PyBullet's servo torques over the protocol's trials of an optimum, and their rolls."""
+    sampler, rolls = _TorqueSampler(), []
+    leg_cm = model.leg_cm
+    with Simulator(model) as sim:
+        for k in range(TRIALS):
+            seed = trial_seed(0, leg_cm, opt.peak_rad, opt.family.xi, k)
+            trial = sim.trial(opt.gait, perturbation(seed), observer=sampler)
+            rolls.append(math.nan if trial.count is None else trial.count.rolls_per_cycle)
+    tau = np.array(sampler.samples)
+    limit = math.inf if opt.torque_limit_Nm is None else float(opt.torque_limit_Nm.max())
+    return (
+        f"PyBullet |τ| median {np.median(tau):.2f}, p90 {np.percentile(tau, 90):.2f}, p99 "
+        f"{np.percentile(tau, 99):.2f} N·m, {100 * np.mean(tau > limit):.0f} % of samples above "
+        f"the limit; rolls/cycle {' '.join(f'{r:.2f}' for r in rolls)}"
+    )
+
+
 def bench_limit(leg_m: float) -> None:
     """A* over the ξ grid under torque limits, then the free forms within one."""
     model = load_robot(None, leg_m)
@@ -118,6 +153,7 @@ def bench_limit(leg_m: float) -> None:
         bases[fraction] = best
         n_ok = sum(o is not None and o.meets_limits for o in curve)
         print(f"  {name:<22} {_line(best)}; {n_ok}/16 ξ right; {time.perf_counter() - t0:.1f} s")
+        print(f"  {'':<22} {_dynamic(model, best)}")
     fraction = FREE_FORM_FRACTION[leg_m]
     if fraction not in bases:
         return
