@@ -131,7 +131,10 @@ def _guess(
     """Fold phase and rest states (samples + 1, 2) [rad] at the NLP's phases for a branch.
 
     The fold is first located by bisection between the branch's last sample and one sample
-    step beyond it, so that the NLP starts close to det H = 0.
+    step beyond it, so that the NLP starts close to det H = 0. The last state is the
+    bisection's own: Newton from the branch's last sample can land in another basin there
+    (11 cm legs, ξ = 0.2: γ 0.9 rad off), and with it IPOPT converged at 2 of the 12 started
+    ξ of the grid instead of 7.
     """
     model = calc.robot.model
     lo = float(branch.phases[-1])
@@ -147,10 +150,10 @@ def _guess(
             lo, z_lo = mid, z_mid[0]
         else:
             hi = mid
-    end = lo
-    phases = np.linspace(float(branch.phases[0]), end, samples + 1)
-    angles = np.array(family.angles_function().map(samples + 1)(theta, phases[None, :])).T
-    return end, branch.resample(calc.robot.model, angles, phases, calc.beta)
+    phases = np.linspace(float(branch.phases[0]), lo, samples + 1)
+    angles = np.array(family.angles_function().map(samples)(theta, phases[None, :-1])).T
+    z = branch.resample(calc.robot.model, angles, phases[:-1], calc.beta)
+    return lo, np.vstack([z, z_lo])
 
 
 def solve_righting(
