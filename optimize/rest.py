@@ -141,15 +141,22 @@ class Branch:
 def _local(
     points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """f (S,), ∇f (S, 2), H (S, 2, 2) of f(z) = h_β(u(z)) for S shapes (points from the CoM)."""
+    """f (S,), ∇f (S, 2), H (S, 2, 2) of f(z) = h_β(u(z)) for S shapes (points from the CoM).
+
+    Written as few batched products as possible: the tracker calls it mostly for one to four
+    shapes, where each NumPy call costs more than its arithmetic.
+    """
     x, y, z = frame
-    cg, sg = np.cos(Z[:, 0])[:, None], np.sin(Z[:, 0])[:, None]
-    ct, st = np.cos(Z[:, 1])[:, None], np.sin(Z[:, 1])[:, None]
+    cos, sin = np.cos(Z), np.sin(Z)
+    cg, sg, ct, st = cos[:, :1], sin[:, :1], cos[:, 1:], sin[:, 1:]
     ring = cg * z + sg * y
     u = ct * ring + st * x
-    du = np.stack([ct * (cg * y - sg * z), ct * x - st * ring], axis=2)  # (S, 3, 2)
-    d2 = [-ct * ring, st * (sg * z - cg * y), -u]  # u_γγ, u_γθ, u_θθ
-    e = -beta * (points @ u[:, :, None])[..., 0]
+    side = cg * y - sg * z
+    du = np.empty((len(Z), 3, 2))  # u_γ, u_θ
+    du[..., 0], du[..., 1] = ct * side, ct * x - st * ring
+    d2 = np.empty((len(Z), 3, 3))  # u_γγ, u_γθ, u_θθ
+    d2[..., 0], d2[..., 1], d2[..., 2] = -ct * ring, -st * side, -u
+    e = (points @ u[:, :, None])[..., 0] * -beta
     top = e.max(axis=1, keepdims=True)
     w = np.exp(e - top)
     total = w.sum(axis=1, keepdims=True)
@@ -157,13 +164,11 @@ def _local(
     w /= total
     weighted = points.transpose(0, 2, 1) * w[:, None, :]  # (S, 3, P)
     mean = weighted.sum(axis=2)
-    g_u = -mean
     H_u = beta * (weighted @ points - mean[:, :, None] * mean[:, None])
-    grad = np.einsum("sik,si->sk", du, g_u)
-    c = [np.einsum("si,si->s", g_u, v) for v in d2]
-    H = np.einsum("sik,sij,sjl->skl", du, H_u, du) + np.stack(
-        [np.stack([c[0], c[1]], -1), np.stack([c[1], c[2]], -1)], -2
-    )
+    g_u = -mean[:, None, :]  # (S, 1, 3)
+    grad = (g_u @ du)[:, 0]
+    c = (g_u @ d2)[:, 0]
+    H = du.transpose(0, 2, 1) @ (H_u @ du) + c[:, [[0, 1], [1, 2]]]
     return f, grad, H
 
 
@@ -178,23 +183,20 @@ def _newton(
         if not active.any():
             break
         idx = np.flatnonzero(active)
-        sub = points[idx], tuple(v[idx] for v in frame)
         w = np.linalg.eigvalsh(H[idx])
         shift = np.maximum(0.0, 1e-3 - w[:, 0])  # make H positive definite before solving
         step = -np.linalg.solve(H[idx] + shift[:, None, None] * np.eye(2), g[idx, :, None])[..., 0]
         norm = np.linalg.norm(step, axis=1, keepdims=True)
         step *= np.minimum(1.0, STEP_MAX / np.maximum(norm, 1e-300))
         slope = np.einsum("sk,sk->s", g[idx], step)
-        todo = np.ones(len(idx), dtype=bool)
         for _ in range(BACKTRACKS):  # halve the step until f decreases (Armijo)
-            f_t, g_t, H_t = _local(*sub, Z[idx] + step, beta)
-            good = todo & (f_t <= f[idx] + 1e-4 * slope)
+            f_t, g_t, H_t = _local(points[idx], tuple(v[idx] for v in frame), Z[idx] + step, beta)
+            good = f_t <= f[idx] + 1e-4 * slope
             j = idx[good]
             Z[j], f[j], g[j], H[j] = Z[j] + step[good], f_t[good], g_t[good], H_t[good]
-            todo &= ~good
-            if not todo.any():
+            idx, step, slope = idx[~good], 0.5 * step[~good], slope[~good]
+            if not len(idx):
                 break
-            step[todo] *= 0.5
         active = np.linalg.norm(g, axis=1) >= GRAD_TOL
     ok = ~active & (np.linalg.eigvalsh(H)[:, 0] > 0)
     return Z, ok
@@ -219,6 +221,7 @@ def track(
     phases: np.ndarray,
     z0: np.ndarray,
     beta: float = BETA,
+    exit_band: tuple[float, float] | None = None,
 ) -> list[Branch]:
     """Follow the rest state of G gaits from ``z0`` along the phase samples.
 
@@ -231,6 +234,9 @@ def track(
         phases: Phase samples (M,) [rad], starting at the branch's start.
         z0: Starting guess of (γ, θ) [rad], shape (2,) or (G, 2).
         beta: Sharpness β [1/m].
+        exit_band: (γ_s, capture) [rad]: stop following a gait at the fold that takes it out
+            of that band (its :meth:`Branch.exit_segment` is then decided and unchanged), or
+            ``None`` to follow every gait to the last phase.
 
     Returns:
         One branch per gait; a branch whose start does not converge is empty, with fold
@@ -248,35 +254,47 @@ def track(
     Z, ok = _settle(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
     paths = np.full((G, M, 2), np.nan)
     paths[:, 0] = Z
-    end = np.where(ok, M, 0)
+    end = np.where(ok, M, 0)  # M, or the sample at which the rest state was lost
+    stop = np.full(G, M)  # samples kept: fewer once the gait has left the exit band
+    begin = np.zeros(G, dtype=int)  # first sample of the current fold-free piece
     falls: list[list[int]] = [[] for _ in range(G)]
     for k in range(1, M):
-        Z_new, converged = _newton(points[:, k], [v[:, k] for v in frames], Z, beta)
-        ok = converged & (np.linalg.norm(Z_new - Z, axis=1) < JUMP)
-        retry = np.flatnonzero((end == M) & ~ok)
+        live = np.flatnonzero((end == M) & (stop == M))
+        if not len(live):
+            break
+        Z_live = Z[live]
+        Z_new, converged = _newton(points[live, k], [v[live, k] for v in frames], Z_live, beta)
+        ok = converged & (np.linalg.norm(Z_new - Z_live, axis=1) < JUMP)
+        retry = np.flatnonzero(~ok)
         if len(retry):
             sub = np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:]
-            sp, sf = shapes_at(sub, retry)
-            Zs, good = Z[retry], np.ones(len(retry), dtype=bool)
+            sp, sf = shapes_at(sub, live[retry])
+            Zs, good = Z_live[retry], np.ones(len(retry), dtype=bool)
             for j in range(SUBSTEPS):
                 Zj, okj = _newton(sp[:, j], [v[:, j] for v in sf], Zs, beta)
                 good &= okj & (np.linalg.norm(Zj - Zs, axis=1) < JUMP)
                 Zs = np.where(good[:, None], Zj, Zs)
             Z_new[retry[good]], ok[retry[good]] = Zs[good], True
-        falling = np.flatnonzero((end == M) & ~ok & ~converged)
+        falling = np.flatnonzero(~ok & ~converged)
         if len(falling):  # a long fall: keep descending until it lands
-            pk, fk = points[falling, k], [v[falling, k] for v in frames]
+            rows = live[falling]
+            pk, fk = points[rows, k], [v[rows, k] for v in frames]
             Z_new[falling], converged[falling] = _settle(pk, fk, Z_new[falling], beta)
-        for g in np.flatnonzero((end == M) & ~ok & converged):
+        lost = ~ok & ~converged
+        end[live[lost]] = k
+        paths[live[~lost], k] = Z[live[~lost]] = Z_new[~lost]
+        for g in live[~ok & converged]:
             falls[g].append(k)  # a fold: the body fell to the rest state Newton landed on
-        end = np.where((end == M) & ~ok & ~converged, k, end)
-        alive = end == M
-        paths[alive, k] = Z_new[alive]
-        Z = np.where(alive[:, None], Z_new, Z)
+            if exit_band is not None and k - begin[g] >= 2:
+                gamma_s, capture = exit_band
+                if max(abs(paths[g, k - 1, 0] - gamma_s), abs(Z[g, 0] - gamma_s)) >= capture:
+                    stop[g] = k + 1
+            begin[g] = k
+    n = np.minimum(end, stop)
     return [
         Branch(
-            phases[: end[g]],
-            paths[g, : end[g]],
+            phases[: n[g]],
+            paths[g, : n[g]],
             tuple(falls[g]),
             phases[end[g]] if end[g] < M else math.nan,
         )

@@ -3,17 +3,17 @@ r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact ro
 For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
 (:func:`optimize.rest.track`, with falls) from the inverted state on an amplitude grid, in
 ascending batches, keeping the first :data:`NLP_STARTS` amplitudes at which the body leaves
-the inverted capture band, (2) solves the righting NLP (:func:`optimize.righting.solve_righting`)
-from each and keeps the smallest, and (3) moves its amplitudes to the lower edge of the
-righting interval by the protocol's replicas (:mod:`optimize.confirm`): "rights in the
-rollout" means P_sr ≥ SUCCESS_P_SR over the seeded replicas, exactly as in the predicted
-diagram. Over a grid of ξ the NLPs run one after the other and all refinements together.
-When IPOPT fails at a ξ and no torque limit is set, the refinement starts from the scan's
-first start instead, or from the amplitude limit when no scanned gait leaves the inverted
-state on the smooth landscape (``nlp.status`` says which; the fold phase is then NaN). A warm
-start from the neighbouring ξ's optimum was tried and dropped: IPOPT reported it infeasible or
-ran out of iterations at every ξ tried (0.1 … 0.3, limbless robot), costing about a second
-each.
+the inverted capture band (a gait is tracked only until it has left it), (2) solves the
+righting NLP (:func:`optimize.righting.solve_righting`) from each and keeps the smallest, and
+(3) moves its amplitudes to the lower edge of the righting interval by the protocol's replicas
+(:mod:`optimize.confirm`): "rights in the rollout" means P_sr ≥ SUCCESS_P_SR over the seeded
+replicas, exactly as in the predicted diagram. Over a grid of ξ the NLPs run one after the
+other and all refinements together. When IPOPT fails at a ξ and no torque limit is set, the
+refinement starts from the scan's first start instead, or from the amplitude limit when no
+scanned gait leaves the inverted state on the smooth landscape (``nlp.status`` says which; the
+fold phase is then NaN). A warm start from the neighbouring ξ's optimum was tried and dropped:
+IPOPT reported it infeasible or ran out of iterations at every ξ tried (0.1 … 0.3, limbless
+robot), costing about a second each.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout, so it is never worse.
@@ -44,6 +44,7 @@ SCAN_BATCH = 6  # amplitudes tracked together
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
+BAND = (math.pi, CAPTURE)  # [rad] the inverted capture band a start must leave
 
 
 @dataclass
@@ -144,7 +145,9 @@ class Searcher:
                     [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
                 )
 
-            branches = track(self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta)
+            branches = track(
+                self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta, BAND
+            )
             for j, i in enumerate(todo):
                 for a, b in zip(
                     batch, branches[j * len(batch) : (j + 1) * len(batch)], strict=True
