@@ -22,11 +22,16 @@ wide rounds beat many narrow ones):
   is rolled out once (at the noisy upper edge of the rolling region an isolated cell can
   right: 11 cm legs, ξ = 0.7: A = 23π/48 has P_sr = 0.67, 23.5π/48 0.33, π/2 0);
 - while the lowest amplitude tried rights, the bracket moves down as far (to 0);
-- then each round splits the bracket (lo non-righting, hi righting) into equal parts at most
-  :data:`TOLERANCE` wide (at most :data:`MAX_SECTIONS`) until it is that narrow.
+- then each round cuts the bracket (lo non-righting, hi righting) at the cells of the
+  :data:`TOLERANCE` grid inside it (all of them, or :data:`MAX_SECTIONS` − 1 evenly strided
+  ones in a wider bracket) until it is at most one cell wide. Every amplitude tried but the
+  ceiling is thus a cell of the brute-force search on that grid, and one cutting round
+  usually suffices: over the 16 ξ of the grid the refinement takes 2 rounds for the limbless
+  robot, 3 for the 11 cm one (π/384 cut into at most 9 parts took 3 for both, ≈ 1 s more).
 
 The result is hi, the smallest righting amplitude found; a problem that never rights keeps
-the tried amplitude nearest A_nlp and is reported as not righting.
+the tried amplitude nearest A_nlp and is reported as not righting. TOLERANCE is a quarter of
+the π/48 within which A* must agree with the brute-force search.
 """
 
 from __future__ import annotations
@@ -45,8 +50,8 @@ from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr
 BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves
 OFFSETS = (-2, -1, 0, 1, 2, 4, 8, 16, 32)  # round 0: A_nlp + BRACKET_STEP × these
 MOVES = (1, 2, 4, 8, 16)  # a bracket move tries BRACKET_STEP × these beyond its end
-MAX_SECTIONS = 9  # a cutting round splits the bracket into at most this many parts
-TOLERANCE = math.pi / 384  # [rad] bracket width at which the refinement stops
+MAX_SECTIONS = 32  # a cutting round splits the bracket into at most this many parts
+TOLERANCE = math.pi / 192  # [rad] cell of the cutting grid: the bracket width at the end
 MAX_ROUNDS = 12
 
 
@@ -150,10 +155,12 @@ class Problem:
             return self._within([float(a) for a in grid[~near & (grid > min(tried))]])
         if lo is None:  # the lowest rights: move down
             return self._within([hi - BRACKET_STEP * k for k in MOVES])
-        if hi - lo <= TOLERANCE:
+        if hi - lo <= TOLERANCE * (1.0 + 1e-9):
             return []
-        parts = min(MAX_SECTIONS, math.ceil((hi - lo) / TOLERANCE - 1e-9))
-        return [lo + (hi - lo) * k / parts for k in range(1, parts)]
+        first = math.floor(lo / TOLERANCE + 1e-9) + 1  # grid cells strictly inside (lo, hi)
+        inside = np.arange(first, math.ceil(hi / TOLERANCE - 1e-9))
+        stride = math.ceil((len(inside) + 1) / MAX_SECTIONS)
+        return self._within([TOLERANCE * float(k) for k in inside[stride - 1 :: stride]])
 
     def _within(self, amplitudes: list[float]) -> list[float]:
         """The untried amplitudes in (0, ceiling], each once, ascending."""
