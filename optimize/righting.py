@@ -51,7 +51,7 @@ from optimize.rest import Branch, RestCalculus
 from reduced.errors import SelfRightError
 
 CAPTURE = math.pi / 4  # [rad] the fold must lie beyond this roll from the start state
-SAMPLES = 24  # M: phase intervals per branch
+SAMPLES = 12  # M: phase intervals per branch; 24 took 1.5 × as long, converging no more often
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
 FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting point
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
