@@ -203,33 +203,43 @@ def _descent_step(X: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     g = np.empty((n, 2))
     inside = np.empty(n, dtype=bool)
     tri = np.full((n, 3), -1)
-    count = (v >= (h - ACTIVE_TOL)[:, None]).sum(axis=1)
-    for group in (count <= 3, count > 3):  # ties of many coplanar points are few: pay apart
-        if not group.any():
+    contact = v >= (h - ACTIVE_TOL)[:, None]
+    few = contact.sum(axis=1) <= 3
+    for group in (few, ~few):  # ties of many coplanar points are few: pay apart
+        idx = np.flatnonzero(group)
+        if not len(idx):
             continue
-        cols, mask = _active_columns(v[group], h[group])
-        pa = np.take_along_axis(X[group], cols[..., None], axis=1)
+        cols, mask = _active_columns(v[idx], h[idx])
+        pa = X[idx[:, None], cols]
         t = np.stack(
-            [np.einsum("nki,ni->nk", pa, e1[group]), np.einsum("nki,ni->nk", pa, e2[group])], -1
+            [np.einsum("nki,ni->nk", pa, e1[idx]), np.einsum("nki,ni->nk", pa, e2[idx])], -1
         )
         g_group, inside_group = _min_norm(t, mask)
         rest = inside_group | (np.linalg.norm(g_group, axis=1) < GRAD_TOL)
-        g[group], inside[group] = g_group, inside_group
-        rows = np.flatnonzero(group)[rest]
-        tri[rows] = _contact_triangle(t[rest], mask[rest], cols[rest])
+        g[idx], inside[idx] = g_group, inside_group
+        if rest.any():
+            tri[idx[rest]] = _contact_triangle(t[rest], mask[rest], cols[rest])
     gnorm = np.linalg.norm(g, axis=1)
     stop = inside | (gnorm < GRAD_TOL)
-    move = ~stop
     out = d.copy()
-    if move.any():
+    move = np.flatnonzero(~stop)
+    if len(move):
+        every = len(move) == n  # usually: skip the copies
+        Xm, vm, hm, dm = (X, v, h, d) if every else (X[move], v[move], h[move], d[move])
         gm = gnorm[move, None]
         e = -(g[move, :1] * e1[move] + g[move, 1:] * e2[move]) / gm
-        b = np.einsum("npi,ni->np", X[move], e)
-        low = v[move] < (h[move] - ACTIVE_TOL)[:, None]
-        rise = np.where(low, np.arctan2(h[move, None] - v[move], b + gm), np.inf)
-        bottom = math.pi - np.arctan2(gm[:, 0], h[move])  # h would rise again past here
+        y, x = hm[:, None] - vm, np.einsum("npi,ni->np", Xm, e) + gm
+        low = ~contact if every else ~contact[move]
+        # the first touch-down, min atan2(y, x) over low points (y > 0), is at the largest
+        # x / y: atan2 is taken only where x / y is within rounding of it (same minimum)
+        cot = np.where(low, x / np.where(low, y, 1.0), -np.inf)
+        best = cot.max(axis=1, keepdims=True)
+        near = low & (cot >= best - 1e-9 * (np.abs(best) + 1.0))
+        rise = np.full(y.shape, np.inf)
+        rise[near] = np.arctan2(y[near], x[near])
+        bottom = math.pi - np.arctan2(gm[:, 0], hm)  # h would rise again past here
         s = np.minimum(rise.min(axis=1), bottom)[:, None]
-        new = d[move] * np.cos(s) + e * np.sin(s)
+        new = dm * np.cos(s) + e * np.sin(s)
         out[move] = new / np.linalg.norm(new, axis=1, keepdims=True)
     return out, stop, tri
 
