@@ -2,14 +2,14 @@ r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact ro
 
 For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
 (:func:`optimize.rest.track`, with falls) from the inverted state on an amplitude grid, in
-ascending batches, keeping the first :data:`NLP_STARTS` amplitudes at which the body leaves
-the inverted capture band (a gait is tracked only until it has left it), (2) solves the
-righting NLP (:func:`optimize.righting.solve_righting`) from each and keeps the smallest, and
-(3) moves its amplitudes to the lower edge of the righting interval by the protocol's replicas
+ascending batches, keeping the smallest amplitude at which the body leaves the inverted
+capture band (a gait is tracked only until it has left it; see :meth:`Searcher._scan`), (2)
+solves the righting NLP (:func:`optimize.righting.solve_righting`) from it, and (3) moves its
+amplitudes to the lower edge of the righting interval by the protocol's replicas
 (:mod:`optimize.confirm`): "rights in the rollout" means P_sr ≥ SUCCESS_P_SR over the seeded
 replicas, exactly as in the predicted diagram. Over a grid of ξ the NLPs run one after the
 other and all refinements together. When IPOPT fails at a ξ and no torque limit is set, the
-refinement starts from the scan's first start instead, or from the amplitude limit when no
+refinement starts from the scan's start instead, or from the amplitude limit when no
 scanned gait leaves the inverted state on the smooth landscape (``nlp.status`` says which; the
 fold phase is then NaN). A warm start from the neighbouring ξ's optimum was tried and dropped:
 IPOPT reported it infeasible or ran out of iterations at every ξ tried (0.1 … 0.3, limbless
@@ -39,8 +39,8 @@ from reduced.protocol import GRID_XIS
 
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
 SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
-NLP_STARTS = 1  # smallest qualifying scan amplitudes the NLP is started from
-SCAN_BATCH = 6  # amplitudes tracked together
+SCAN_STRIDE = 2  # beyond its first batch the scan tracks every SCAN_STRIDE-th amplitude
+SCAN_BATCH = 6  # amplitudes per family tracked together
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
@@ -121,41 +121,65 @@ class Searcher:
         self._solvers: dict = {}  # built righting NLPs, reused across ξ and starts
 
     def _scan(self, families: list[Family]) -> list[list[tuple[float, Branch, bool]]]:
-        """Per family, the first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the
-        scan whose smooth rollout from the inverted state leaves its capture band
-        (:meth:`optimize.rest.Branch.exit_segment`).
+        """Per family, the smallest scanned amplitude found whose smooth rollout from the
+        inverted state leaves its capture band (:meth:`optimize.rest.Branch.exit_segment`),
+        as [(amplitude, exit piece, exit flag)], or [] if none does.
 
-        Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`, for all families
-        still without their starts in one :func:`optimize.rest.track` call.
+        The first :data:`SCAN_BATCH` amplitudes are tracked, then every :data:`SCAN_STRIDE`-th,
+        in ascending batches of SCAN_BATCH for all families still without a start in one
+        :func:`optimize.rest.track` call; then, in one more call for all families, the skipped
+        amplitudes below a family's first leaving one. This finds the smallest leaving amplitude
+        of the full grid when the leaving set is contiguous above the first batch (it finds the
+        same starts on both reference robots, in 2/3 of the time for 11 cm legs).
         """
-        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
-        found: list[list[tuple[float, Branch, bool]]] = [[] for _ in families]
-        for lo in range(0, len(amps), SCAN_BATCH):
-            batch = amps[lo : lo + SCAN_BATCH]
-            todo = [i for i in range(len(families)) if len(found[i]) < NLP_STARTS]
+        head = np.arange(min(SCAN_BATCH, len(amps)))
+        tail = np.arange(len(head) + SCAN_STRIDE - 1, len(amps), SCAN_STRIDE)
+        batches = [head] + [tail[lo : lo + SCAN_BATCH] for lo in range(0, len(tail), SCAN_BATCH)]
+        found: list[tuple[int, Branch, bool] | None] = [None] * len(families)
+        for batch in batches:
+            todo = [i for i, f in enumerate(found) if f is None]
             if not todo:
                 break
-            thetas = [np.array([families[i].from_two_wave(a) for a in batch]) for i in todo]
+            for i, exits in zip(todo, self._exits(families, amps, todo, batch), strict=True):
+                found[i] = next((e for e in exits if e is not None), None)
+        below = [i for i, f in enumerate(found) if f is not None and f[0] >= len(head)]
+        if below:
+            skipped = [np.arange(found[i][0] - SCAN_STRIDE + 1, found[i][0]) for i in below]
+            for i, exits in zip(below, self._exits(families, amps, below, skipped), strict=True):
+                found[i] = next((e for e in exits if e is not None), found[i])
+        return [[] if f is None else [(float(amps[f[0]]), f[1], f[2])] for f in found]
 
-            def angles(
-                phi: np.ndarray, todo: list[int] = todo, thetas: list = thetas
-            ) -> np.ndarray:
-                return np.concatenate(
-                    [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
-                )
+    def _exits(
+        self, families: list[Family], amps: np.ndarray, todo: list[int], index: list | np.ndarray
+    ) -> list[list[tuple[int, Branch, bool] | None]]:
+        """For families ``todo`` and amplitude indices ``index`` (one array for all, or one per
+        family), (index, exit piece, exit flag) of each tracked gait or None if it stays."""
+        rows = [
+            np.asarray(index[j] if isinstance(index, list) else index) for j in range(len(todo))
+        ]
+        thetas = [
+            np.array([families[i].from_two_wave(a) for a in amps[r]])
+            for i, r in zip(todo, rows, strict=True)
+        ]
 
-            branches = track(
-                self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta, BAND
+        def angles(phi: np.ndarray) -> np.ndarray:
+            return np.concatenate(
+                [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
             )
-            for j, i in enumerate(todo):
-                for a, b in zip(
-                    batch, branches[j * len(batch) : (j + 1) * len(batch)], strict=True
-                ):
-                    exit_ = b.exit_segment(math.pi, CAPTURE)
-                    if exit_ is not None:
-                        found[i].append((float(a), *exit_))
-        return [f[:NLP_STARTS] for f in found]
+
+        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
+        branches = iter(
+            track(self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta, BAND)
+        )
+        out = []
+        for r in rows:
+            exits = []
+            for k in r:
+                exit_ = next(branches).exit_segment(math.pi, CAPTURE)
+                exits.append(None if exit_ is None else (int(k), *exit_))
+            out.append(exits)
+        return out
 
     def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch, bool]]) -> NlpSolution:
         best, failure = None, None
