@@ -40,7 +40,7 @@ from reduced.protocol import GRID_XIS
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
 SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
 SCAN_STRIDE = 2  # beyond its first batch the scan tracks every SCAN_STRIDE-th amplitude
-SCAN_BATCH = 6  # amplitudes per family tracked together
+SCAN_BATCH = 3  # amplitudes per family tracked together (6: 10 % slower over both robots)
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
@@ -128,13 +128,13 @@ class Searcher:
         The first :data:`SCAN_BATCH` amplitudes are tracked, then every :data:`SCAN_STRIDE`-th,
         in ascending batches of SCAN_BATCH for all families still without a start in one
         :func:`optimize.rest.track` call; then, in one more call for all families, the skipped
-        amplitudes below a family's first leaving one. This finds the smallest leaving amplitude
-        of the full grid when the leaving set is contiguous above the first batch (it finds the
-        same starts on both reference robots, in 2/3 of the time for 11 cm legs).
+        amplitude skipped below a family's first leaving one. This finds the smallest leaving
+        amplitude of the full grid unless a lone skipped amplitude leaves (the same starts as
+        the full ascending scan on both reference robots, in 9.5 s instead of 11.3 s for both).
         """
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
         head = np.arange(min(SCAN_BATCH, len(amps)))
-        tail = np.arange(len(head) + SCAN_STRIDE - 1, len(amps), SCAN_STRIDE)
+        tail = np.arange(len(amps) - 1, len(head) - 1, -SCAN_STRIDE)[::-1]  # ends at a_max
         batches = [head] + [tail[lo : lo + SCAN_BATCH] for lo in range(0, len(tail), SCAN_BATCH)]
         found: list[tuple[int, Branch, bool] | None] = [None] * len(families)
         for batch in batches:
@@ -143,10 +143,15 @@ class Searcher:
                 break
             for i, exits in zip(todo, self._exits(families, amps, todo, batch), strict=True):
                 found[i] = next((e for e in exits if e is not None), None)
-        below = [i for i, f in enumerate(found) if f is not None and f[0] >= len(head)]
+        skipped = {  # untracked amplitudes between the last tracked one and the first leaving
+            i: np.arange(max(f[0] - SCAN_STRIDE + 1, len(head)), f[0])
+            for i, f in enumerate(found)
+            if f is not None
+        }
+        below = [i for i, k in skipped.items() if len(k)]
         if below:
-            skipped = [np.arange(found[i][0] - SCAN_STRIDE + 1, found[i][0]) for i in below]
-            for i, exits in zip(below, self._exits(families, amps, below, skipped), strict=True):
+            finer = [skipped[i] for i in below]
+            for i, exits in zip(below, self._exits(families, amps, below, finer), strict=True):
                 found[i] = next((e for e in exits if e is not None), found[i])
         return [[] if f is None else [(float(amps[f[0]]), f[1], f[2])] for f in found]
 
