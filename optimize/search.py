@@ -129,8 +129,9 @@ class Searcher:
         in ascending batches of SCAN_BATCH for all families still without a start in one
         :func:`optimize.rest.track` call; then, in one more call for all families, the skipped
         amplitude skipped below a family's first leaving one. This finds the smallest leaving
-        amplitude of the full grid unless a lone skipped amplitude leaves (the same starts as
-        the full ascending scan on both reference robots, in 9.5 s instead of 11.3 s for both).
+        amplitude of the full grid unless a skipped one leaves while the next tracked one stays
+        (the same starts as the full ascending scan on both reference robots, in 9.5 s instead
+        of 11.3 s for both).
         """
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
         head = np.arange(min(SCAN_BATCH, len(amps)))
@@ -258,6 +259,7 @@ class Searcher:
             phases,
             np.array([math.pi, 0.0]),
             self.calc.beta,
+            BAND,
         )
         start = path.exit_segment(math.pi, CAPTURE)
         if start is None and len(base.nlp.branches[0]):
