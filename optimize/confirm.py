@@ -10,8 +10,8 @@ replicas, replica k perturbed by ``perturbation(trial_seed(seed, leg_cm, A, ξ, 
 
 **Refinement.** Near the NLP optimum A_nlp the righting set in A is usually an interval, so
 its lower edge is bracketed and then cut, for all problems (e.g. all ξ of the grid) in one
-batched rollout per round (a round's cost grows much less than its number of gaits, so few
-wide rounds beat many narrow ones):
+batched rollout per round (a round costs about 0.6 s plus 25 ms per gait of 5 replicas on
+this 2-core machine, so few wide rounds beat many narrow ones):
 
 - round 0 tries A_nlp + :data:`BRACKET_STEP` × :data:`OFFSETS` (geometric upwards: on the
   smooth landscape the NLP can lie far below the exact A* at large ξ) and the ceiling (joint
