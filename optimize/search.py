@@ -127,7 +127,7 @@ class Searcher:
 
         The first :data:`SCAN_BATCH` amplitudes are tracked, then every :data:`SCAN_STRIDE`-th,
         in ascending batches of SCAN_BATCH for all families still without a start in one
-        :func:`optimize.rest.track` call; then, in one more call for all families, the skipped
+        :func:`optimize.rest.track` call; then, in one more call for all families, the
         amplitude skipped below a family's first leaving one. This finds the smallest leaving
         amplitude of the full grid unless a skipped one leaves while the next tracked one stays
         (the same starts as the full ascending scan on both reference robots, in 9.5 s instead
@@ -142,7 +142,8 @@ class Searcher:
             todo = [i for i, f in enumerate(found) if f is None]
             if not todo:
                 break
-            for i, exits in zip(todo, self._exits(families, amps, todo, batch), strict=True):
+            tracked = self._exits(families, amps, todo, [batch] * len(todo))
+            for i, exits in zip(todo, tracked, strict=True):
                 found[i] = next((e for e in exits if e is not None), None)
         skipped = {  # untracked amplitudes between the last tracked one and the first leaving
             i: np.arange(max(f[0] - SCAN_STRIDE + 1, len(head)), f[0])
@@ -157,13 +158,10 @@ class Searcher:
         return [[] if f is None else [(float(amps[f[0]]), f[1], f[2])] for f in found]
 
     def _exits(
-        self, families: list[Family], amps: np.ndarray, todo: list[int], index: list | np.ndarray
+        self, families: list[Family], amps: np.ndarray, todo: list[int], rows: list[np.ndarray]
     ) -> list[list[tuple[int, Branch, bool] | None]]:
-        """For families ``todo`` and amplitude indices ``index`` (one array for all, or one per
-        family), (index, exit piece, exit flag) of each tracked gait or None if it stays."""
-        rows = [
-            np.asarray(index[j] if isinstance(index, list) else index) for j in range(len(todo))
-        ]
+        """Per family ``todo[j]`` and amplitude index k in ``rows[j]``, all tracked in one
+        call: (k, exit piece, exit flag), or None where the gait stays in the capture band."""
         thetas = [
             np.array([families[i].from_two_wave(a) for a in amps[r]])
             for i, r in zip(todo, rows, strict=True)
