@@ -51,13 +51,13 @@ from optimize.rest import Branch, RestCalculus
 from reduced.errors import SelfRightError
 
 CAPTURE = math.pi / 4  # [rad] the fold must lie beyond this roll from the start state
-SAMPLES = 24  # M: phase intervals per branch
+SAMPLES = 12  # M: phase intervals per branch; 24 took 1.5 × as long, converging no more often
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
 FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting point
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
 TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
 STARTS = (math.pi,)  # [rad] start roll of the branch: the inverted state
-MAX_ITER = 40  # IPOPT iterations: every success on the grid (0, 11 cm) took 11–23; 80 saved none
+MAX_ITER = 30  # successes on the grid (0, 11 cm) took 9–26 iterations; 60 adds 2 (38, 51) for 1.6 s
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
@@ -131,7 +131,10 @@ def _guess(
     """Fold phase and rest states (samples + 1, 2) [rad] at the NLP's phases for a branch.
 
     The fold is first located by bisection between the branch's last sample and one sample
-    step beyond it, so that the NLP starts close to det H = 0.
+    step beyond it, so that the NLP starts close to det H = 0. The last state is the
+    bisection's own: Newton from the branch's last sample can land in another basin there
+    (11 cm legs, ξ = 0.2: γ 0.9 rad off), and with it IPOPT converged at 2 of the 12 started
+    ξ of the grid instead of 7.
     """
     model = calc.robot.model
     lo = float(branch.phases[-1])
@@ -147,10 +150,10 @@ def _guess(
             lo, z_lo = mid, z_mid[0]
         else:
             hi = mid
-    end = lo
-    phases = np.linspace(float(branch.phases[0]), end, samples + 1)
-    angles = np.array(family.angles_function().map(samples + 1)(theta, phases[None, :])).T
-    return end, branch.resample(calc.robot.model, angles, phases, calc.beta)
+    phases = np.linspace(float(branch.phases[0]), lo, samples + 1)
+    angles = np.array(family.angles_function().map(samples)(theta, phases[None, :-1])).T
+    z = branch.resample(calc.robot.model, angles, phases[:-1], calc.beta)
+    return lo, np.vstack([z, z_lo])
 
 
 def solve_righting(

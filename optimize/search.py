@@ -2,21 +2,20 @@ r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact ro
 
 For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
 (:func:`optimize.rest.track`, with falls) from the inverted state on an amplitude grid, in
-ascending batches, keeping the first :data:`NLP_STARTS` amplitudes at which the body leaves
-the inverted capture band, (2) solves the righting NLP (:func:`optimize.righting.solve_righting`)
-from each and keeps the smallest, and (3) moves its amplitudes to the lower edge of the
-righting interval by the protocol's replicas (:mod:`optimize.confirm`): "rights in the
-rollout" means P_sr ≥ SUCCESS_P_SR over the seeded replicas, exactly as in the predicted
-diagram. Over a grid of ξ the NLPs run one after the other and all refinements together.
-Under a torque limit the scan prefers gaits whose smooth inverted branch holds it, and the
-refinement's gaits must hold it along every replica
+ascending batches, keeping the smallest amplitude at which the body leaves the inverted
+capture band (a gait is tracked only until it has left it; see :meth:`Searcher._scan`), (2)
+solves the righting NLP (:func:`optimize.righting.solve_righting`) from it, and (3) moves its
+amplitudes to the lower edge of the righting interval by the protocol's replicas
+(:mod:`optimize.confirm`): "rights in the rollout" means P_sr ≥ SUCCESS_P_SR over the seeded
+replicas, exactly as in the predicted diagram. Over a grid of ξ the NLPs run one after the
+other and all refinements together. Under a torque limit the scan prefers gaits whose smooth
+inverted branch holds it, and the refinement's gaits must hold it along every replica
 (:attr:`optimize.confirm.Verdict.qualifies`). When IPOPT fails at a ξ, the refinement starts
-from the scan's first start instead (under a limit only if that start holds it), or, without a
+from the scan's start instead (under a limit only if that start holds it), or, without a
 limit, from the amplitude limit when no scanned gait leaves the inverted state on the smooth
-landscape (``nlp.status`` says which; the fold phase is then NaN). A warm
-start from the neighbouring ξ's optimum was tried and dropped: IPOPT reported it infeasible or
-ran out of iterations at every ξ tried (0.1 … 0.3, limbless robot), costing about a second
-each.
+landscape (``nlp.status`` says which; the fold phase is then NaN). A warm start from the
+neighbouring ξ's optimum was tried and dropped: IPOPT reported it infeasible or ran out of
+iterations at every ξ tried (0.1 … 0.3, limbless robot), costing about a second each.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout (within the torque limit), so
@@ -43,11 +42,12 @@ from reduced.protocol import GRID_XIS
 
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
 SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
-NLP_STARTS = 1  # smallest qualifying scan amplitudes the NLP is started from
-SCAN_BATCH = 6  # amplitudes tracked together
+SCAN_STRIDE = 2  # beyond its first batch the scan tracks every SCAN_STRIDE-th amplitude
+SCAN_BATCH = 3  # amplitudes per family tracked together (6: 10 % slower over both robots)
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
+BAND = (math.pi, CAPTURE)  # [rad] the inverted capture band a start must leave
 
 
 @dataclass
@@ -144,47 +144,90 @@ class Searcher:
         self._solvers: dict = {}  # built righting NLPs, reused across ξ and starts
 
     def _scan(self, families: list[Family]) -> list[tuple[list[tuple[float, Branch, bool]], bool]]:
-        """Per family, the first :data:`NLP_STARTS` (amplitude, exit piece, exit flag) of the
-        scan whose smooth rollout from the inverted state leaves its capture band
-        (:meth:`optimize.rest.Branch.exit_segment`) and whose inverted branch holds the torque
-        limit, and True; when no leaving gait holds it, the first leaving one and False.
+        """Per family, the smallest scanned amplitude found whose smooth rollout from the
+        inverted state leaves its capture band (:meth:`optimize.rest.Branch.exit_segment`) and
+        whose inverted branch holds the torque limit, as ([(amplitude, exit piece, exit flag)],
+        True); when no leaving gait holds it, the smallest leaving one and False; ([], True) if
+        none leaves.
 
-        Amplitudes are tracked in ascending batches of :data:`SCAN_BATCH`, for all families
-        still without their starts in one :func:`optimize.rest.track` call.
+        The first :data:`SCAN_BATCH` amplitudes are tracked, then every :data:`SCAN_STRIDE`-th,
+        in ascending batches of SCAN_BATCH for all families still without a start in one
+        :func:`optimize.rest.track` call; then, in one more call for all families, the
+        amplitude skipped below a family's first leaving one. This finds the smallest leaving
+        amplitude of the full grid unless a skipped one leaves while the next tracked one stays
+        (the same starts as the full ascending scan on both reference robots, in 9.5 s instead
+        of 11.3 s for both).
         """
-        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
-        found: list[list[tuple[float, Branch, bool]]] = [[] for _ in families]
-        leaving: list[list[tuple[float, Branch, bool]]] = [[] for _ in families]
-        for lo in range(0, len(amps), SCAN_BATCH):
-            batch = amps[lo : lo + SCAN_BATCH]
-            todo = [i for i in range(len(families)) if len(found[i]) < NLP_STARTS]
+        head = np.arange(min(SCAN_BATCH, len(amps)))
+        tail = np.arange(len(amps) - 1, len(head) - 1, -SCAN_STRIDE)[::-1]  # ends at a_max
+        batches = [head] + [tail[lo : lo + SCAN_BATCH] for lo in range(0, len(tail), SCAN_BATCH)]
+        found: list[tuple[int, Branch, bool] | None] = [None] * len(families)
+        leaving: list[tuple[int, Branch, bool] | None] = [None] * len(families)
+
+        def first(i: int, exits: list, held: bool = True) -> tuple[int, Branch, bool] | None:
+            """The first exit of family i (that holds the torque limit, if ``held``)."""
+            return next(
+                (
+                    e
+                    for e in exits
+                    if e is not None
+                    and (not held or self._holds_torque(families[i], amps[e[0]], e[1]))
+                ),
+                None,
+            )
+
+        for batch in batches:
+            todo = [i for i, f in enumerate(found) if f is None]
             if not todo:
                 break
-            thetas = [np.array([families[i].from_two_wave(a) for a in batch]) for i in todo]
+            tracked = self._exits(families, amps, todo, [batch] * len(todo))
+            for i, exits in zip(todo, tracked, strict=True):
+                leaving[i] = leaving[i] or first(i, exits, held=False)
+                found[i] = first(i, exits)
+        skipped = {  # untracked amplitudes between the last tracked one and the first leaving
+            i: np.arange(max(f[0] - SCAN_STRIDE + 1, len(head)), f[0])
+            for i, f in enumerate(found)
+            if f is not None
+        }
+        below = [i for i, k in skipped.items() if len(k)]
+        if below:
+            finer = [skipped[i] for i in below]
+            for i, exits in zip(below, self._exits(families, amps, below, finer), strict=True):
+                found[i] = first(i, exits) or found[i]
+        out = []
+        for f, g in zip(found, leaving, strict=True):
+            start, held = (f, True) if f is not None else (g, g is None)
+            out.append(([] if start is None else [(float(amps[start[0]]), *start[1:])], held))
+        return out
 
-            def angles(
-                phi: np.ndarray, todo: list[int] = todo, thetas: list = thetas
-            ) -> np.ndarray:
-                return np.concatenate(
-                    [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
-                )
-
-            branches = track(self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta)
-            for j, i in enumerate(todo):
-                for a, b in zip(
-                    batch, branches[j * len(batch) : (j + 1) * len(batch)], strict=True
-                ):
-                    exit_ = b.exit_segment(math.pi, CAPTURE)
-                    if exit_ is None:
-                        continue
-                    leaving[i].append((float(a), *exit_))
-                    if self._holds_torque(families[i], a, exit_[0]):
-                        found[i].append((float(a), *exit_))
-        return [
-            (f[:NLP_STARTS], True) if f else (g[:NLP_STARTS], not g)
-            for f, g in zip(found, leaving, strict=True)
+    def _exits(
+        self, families: list[Family], amps: np.ndarray, todo: list[int], rows: list[np.ndarray]
+    ) -> list[list[tuple[int, Branch, bool] | None]]:
+        """Per family ``todo[j]`` and amplitude index k in ``rows[j]``, all tracked in one
+        call: (k, exit piece, exit flag), or None where the gait stays in the capture band."""
+        thetas = [
+            np.array([families[i].from_two_wave(a) for a in amps[r]])
+            for i, r in zip(todo, rows, strict=True)
         ]
+
+        def angles(phi: np.ndarray) -> np.ndarray:
+            return np.concatenate(
+                [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
+            )
+
+        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
+        branches = iter(
+            track(self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta, BAND)
+        )
+        out = []
+        for r in rows:
+            exits = []
+            for k in r:
+                exit_ = next(branches).exit_segment(math.pi, CAPTURE)
+                exits.append(None if exit_ is None else (int(k), *exit_))
+            out.append(exits)
+        return out
 
     def _holds_torque(self, family: Family, amplitude: float, piece: Branch) -> bool:
         """Whether the smooth inverted branch ``piece`` of the family's two-wave gait of
@@ -269,6 +312,7 @@ class Searcher:
             phases,
             np.array([math.pi, 0.0]),
             self.calc.beta,
+            BAND,
         )
         start = path.exit_segment(math.pi, CAPTURE)
         if start is None and len(base.nlp.branches[0]):
