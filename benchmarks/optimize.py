@@ -5,7 +5,7 @@ replicas in the exact rollout, P_sr ≥ SUCCESS_P_SR) beside the brute-force rol
 a π/96 amplitude grid (landscape.diagram.minimal_righting_amplitude, the same 5 seeded
 replicas per cell), the time of all 16 ξ (and of the brute force on the protocol's π/24 grid
 for scale), then the free-form families started from the best two-wave gait, and the
-supported gravity torque at the optimum against the 1/5-of-stall limit.
+quasi-static joint torque at the optimum against the 1/5-of-stall limit.
 
 Run: ``python benchmarks/optimize.py`` (a few minutes; the machine may be shared).
 """
@@ -85,21 +85,23 @@ def bench_leg(leg_m: float) -> None:
 
     limit = 0.2 * float(model.effort_limit.max())
     print(
-        f"  supported torque at the two-wave optimum: NLP branch "
-        f"{max((np.abs(t).max() for t in best.nlp.torques), default=math.nan):.3f} N·m, rollout "
-        f"{best.torque_peak_Nm.max():.3f} N·m; limit 1/5 stall = {limit:.3f} N·m"
+        f"  quasi-static torque at the two-wave optimum: NLP branch "
+        f"{max((np.abs(t).max() for t in best.nlp.torques), default=math.nan):.3f} N·m, every "
+        f"replica's rest states {best.torque_peak_Nm.max():.3f} N·m; limit 1/5 stall = "
+        f"{limit:.3f} N·m (A* under limits over the whole grid: benchmarks/torque.py)"
     )
     t0 = time.perf_counter()
     try:
         constrained = Searcher(model, 0.2).two_wave(best.family.xi)
         print(
-            f"  with the 1/5-stall limit: A* = {constrained.peak_rad:.4f} rad "
-            f"(binds: {constrained.torque_binds}); {time.perf_counter() - t0:.1f} s"
+            f"  with the 1/5-stall limit at ξ = {best.family.xi:.1f}: A* = "
+            f"{constrained.peak_rad:.4f} rad, meets the limits {constrained.meets_limits}, "
+            f"torque binds {constrained.torque_binds}; {time.perf_counter() - t0:.1f} s"
         )
     except SolverFailure as err:
         print(
-            f"  with the 1/5-stall limit: infeasible ({err.status}); torque binds, not "
-            f"amplitude; {time.perf_counter() - t0:.1f} s"
+            f"  with the 1/5-stall limit at ξ = {best.family.xi:.1f}: none ({err.status}); "
+            f"{time.perf_counter() - t0:.1f} s"
         )
 
 
