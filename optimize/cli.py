@@ -99,7 +99,7 @@ def _torque_message(
     stall = float(model.effort_limit.max())
     why = status if status.startswith("no ") else f"IPOPT: {status}"  # ours, else IPOPT's
     if status == "no two-wave gait rights in the rollout":
-        why = "the NLP's gaits within it do not right in the rollout"
+        why = "no gait the search tried within it rights in the rollout"
     head = (
         f"no {args.family} gait rights under the torque limit {fraction:g} × stall = "
         f"{fraction * stall:.3f} N·m ({why})"
