@@ -8,7 +8,7 @@ import math
 import os
 import sys
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
@@ -74,10 +74,8 @@ def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None)
         # it), else from the one without the limit
         base = None
         if fraction is not None:
-            try:
+            with suppress(SolverFailure):
                 base = two_wave()
-            except SolverFailure:
-                base = None
         if base is None or not base.meets_limits:
             base = free_best()
         return searcher.free_form(args.family, base)
