@@ -79,14 +79,22 @@ class Gait:
         """Joint angles [rad], shape (len(t), n_joints), model order, at times ``t`` [s]."""
         return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
-    def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
+    def _argument(
+        self, phase: np.ndarray | float, roles: Sequence[str]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The waves' argument ωt + 2πξi/N + φ0 (len(phase), n_joints) [rad] and which
+        joints are lateral."""
         phase = np.atleast_1d(np.asarray(phase, dtype=float))
         index, is_lat = role_indices(roles)
         n_lat = int(is_lat.sum())
         if n_lat == 0:
             raise InvalidValue("roles", tuple(roles), "need at least one lateral joint (N ≥ 1)")
         arg = phase[:, None] + 2.0 * math.pi * self.xi * index[None, :] / n_lat + self.phase
+        return arg, is_lat
+
+    def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
+        arg, is_lat = self._argument(phase, roles)
         return np.where(is_lat, self.A_lat * np.sin(arg), self.A_vert * np.cos(arg))
 
     def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
@@ -96,15 +104,10 @@ class Gait:
     def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         r"""Joint velocities [rad/s], shape (len(phase), n_joints), at gait phases ωt [rad].
 
-        In closed form: :math:`\dotlpha_	ext{lat} = \omega A_	ext{lat}\cos(\cdot)`,
-        :math:`\dotlpha_	ext{vert} = -\omega A_	ext{vert}\sin(\cdot)`.
+        In closed form: :math:`\dot\alpha_\text{lat} = \omega A_\text{lat}\cos(\cdot)`,
+        :math:`\dot\alpha_\text{vert} = -\omega A_\text{vert}\sin(\cdot)`.
         """
-        phase = np.atleast_1d(np.asarray(phase, dtype=float))
-        index, is_lat = role_indices(roles)
-        n_lat = int(is_lat.sum())
-        if n_lat == 0:
-            raise InvalidValue("roles", tuple(roles), "need at least one lateral joint (N ≥ 1)")
-        arg = phase[:, None] + 2.0 * math.pi * self.xi * index[None, :] / n_lat + self.phase
+        arg, is_lat = self._argument(phase, roles)
         rate = np.where(is_lat, self.A_lat * np.cos(arg), -self.A_vert * np.sin(arg))
         return self.omega * rate
 
