@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -131,11 +131,10 @@ def verdicts(
     seeds, runs = replica_rollouts(model, gaits, cells, leg_cm, TRIALS, seed)
     out = []
     for gait, a, row, cell in zip(gaits, amplitudes, seeds, runs, strict=True):
-        verdict = Verdict(float(a), row, cell, p_sr([r.count.rolls_per_cycle for r in cell]))
-        if torque_limit is not None:
-            verdict.torque_limit = torque_limit
-            if verdict.rights:
-                verdict.torque_peak = replica_torques(model, gait, row, cell)
+        rolls = [r.count.rolls_per_cycle for r in cell]
+        verdict = Verdict(float(a), row, cell, p_sr(rolls), torque_limit)
+        if torque_limit is not None and verdict.rights:
+            verdict = replace(verdict, torque_peak=replica_torques(model, gait, row, cell))
         out.append(verdict)
     return out
 
