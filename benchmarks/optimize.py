@@ -26,7 +26,7 @@ import numpy as np  # noqa: E402
 from landscape.diagram import minimal_righting_amplitude, predict_diagram  # noqa: E402
 from optimize.righting import SolverFailure  # noqa: E402
 from optimize.search import Searcher  # noqa: E402
-from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
+from reduced.protocol import GRID_XIS  # noqa: E402
 from reduced.robot import load_robot  # noqa: E402
 
 REFERENCE_AMPLITUDES = math.pi / 96 * np.arange(1, 49)  # [rad]
@@ -49,7 +49,7 @@ def bench_leg(leg_m: float) -> None:
     refs = [minimal_righting_amplitude(model, float(x), REFERENCE_AMPLITUDES) for x in GRID_XIS]
     t_ref = time.perf_counter() - t0
     t0 = time.perf_counter()
-    predict_diagram([(leg_m * 100, model)], GRID_AMPLITUDES, GRID_XIS)
+    predict_diagram([(leg_m * 100, model)])
     t_grid = time.perf_counter() - t0
     print(f"\n=== leg {leg_m * 100:g} cm ===")
     print("  ξ    A*(ξ) NLP+rollout [rad]   NLP alone            brute force [rad]      |Δ|≤π/48")

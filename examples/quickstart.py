@@ -9,7 +9,7 @@ import math
 
 from landscape import gait_barriers, predict_diagram, straight
 from landscape.rollout import rollout
-from reduced import Gait, Morphology, RobotModel, perturbation, trial_seed
+from reduced import STANDARD, Cell, Gait, Grid, Morphology, RobotModel
 
 
 def main() -> None:
@@ -30,16 +30,15 @@ def main() -> None:
         f"at ωt = {scan.min_phase_rad:.2f} rad"
     )
 
-    shake = perturbation(trial_seed(0, 11.0, gait.A_lat, gait.xi, 0))
-    run = rollout(model, gait, perturbation=shake)
+    trial_0 = STANDARD.perturbations(Cell.two_wave(11.0, gait.A_lat, gait.xi))[0]
+    run = rollout(model, gait, perturbation=trial_0)
     print(
         f"quasi-static rollout: {run.count.rolls_per_cycle:+.2f} rolls per cycle, "
         f"rights: {run.rights()}"
     )
 
-    diagram = predict_diagram(
-        [(11.0, model)], amplitudes=[math.pi / 8, math.pi / 6, math.pi / 4], xis=[0.0, 0.5, 1.0]
-    )
+    grid = Grid(amplitudes=(math.pi / 8, math.pi / 6, math.pi / 4), xis=(0.0, 0.5, 1.0))
+    diagram = predict_diagram([(11.0, model)], grid, STANDARD)
     for xi, a_star in diagram.a_star()["11"].items():
         shown = "none" if a_star is None else f"{a_star:.4f} rad ({math.degrees(a_star):.1f}°)"
         print(f"A*(ξ = {xi}) = {shown}")

@@ -13,7 +13,6 @@ from landscape.barrier import (
 from landscape.compute import LandscapeReport, compute, write_outputs
 from landscape.diagram import (
     DesignChart,
-    Diagram,
     design_chart,
     minimal_righting_amplitude,
     one_shot_minimal_amplitude,
@@ -36,7 +35,6 @@ from landscape.sphere import GridPass, grid_pass
 __all__ = [
     "Barrier",
     "DesignChart",
-    "Diagram",
     "EnergyMap",
     "GaitBarriers",
     "GridPass",

@@ -3,15 +3,24 @@
 from __future__ import annotations
 
 import argparse
+import math
 
-from reduced.cli import (
-    OneLineParser,
+from reduced.options import (
+    angle,
+    engine_arguments,
     grid_arguments,
     grid_from_args,
+    int_within,
+    number,
+    number_list,
+    protocol_arguments,
+    protocol_from_args,
+    quiet_argument,
+    robot_arguments,
     robots_arguments,
     robots_from_args,
-    run_main,
 )
+from reduced.runner import OneLineParser, run_main
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -29,8 +38,6 @@ def get_argument_parser() -> argparse.ArgumentParser:
 
 # ---- landscape compute --------------------------------------------------------------------------
 def _add_compute(sub: argparse._SubParsersAction) -> None:
-    from reduced.cli import robot_arguments
-
     p = sub.add_parser(
         "compute",
         help="landscape, rest states and barriers of one robot",
@@ -42,20 +49,29 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
     robot_arguments(p)
     p.add_argument(
         "--amplitude",
-        default="pi/4",
+        type=angle("--amplitude"),
+        default=math.pi / 4,
         metavar="A",
-        help="gait amplitude A_lat = A_vert: radians (0.785), pi/4-style or 45deg (default pi/4)",
+        help="gait amplitude A_lat = A_vert: radians (0.785), pi/4-style or 45deg (default pi/4; "
+        "within the joint limits)",
     )
-    p.add_argument("--xi", default="0", help="spatial frequency ξ (default 0: the rolling gait)")
+    p.add_argument(
+        "--xi",
+        type=number("--xi"),
+        default=0.0,
+        help="spatial frequency ξ (default 0: the rolling gait)",
+    )
     p.add_argument(
         "--phases",
-        default="64",
+        type=int_within(1, 4096),
+        default=64,
         metavar="N",
         help="gait phases over one cycle ωt ∈ [0, 2π) (default 64)",
     )
     p.add_argument(
         "--grid",
-        default="40000",
+        type=int_within(1000, 1_000_000),
+        default=40000,
         metavar="N",
         help="points of the sphere grid that checks the exact barrier (default 40000)",
     )
@@ -69,38 +85,19 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_compute)
 
 
-def _int_option(text: str, name: str, lo: int, hi: int) -> int:
-    from reduced.errors import InvalidValue
-
-    try:
-        value = int(str(text).strip())
-    except ValueError as err:
-        raise InvalidValue(name, text, "expected an integer") from err
-    if not lo <= value <= hi:
-        raise InvalidValue(name, text, f"must be within {lo} … {hi}")
-    return value
-
-
 def _cmd_compute(args: argparse.Namespace) -> int:
     import json
-    from pathlib import Path
 
     from landscape.compute import compute, write_outputs
-    from reduced.cli import UsageError, robot_from_args
     from reduced.gait import Gait
-    from reduced.units import parse_angle, parse_float
+    from reduced.options import robot_from_args
+    from reduced.runner import output_folder, writing
 
-    amplitude = parse_angle(args.amplitude, "--amplitude")
-    xi = parse_float(args.xi, "--xi")
-    phases = _int_option(args.phases, "--phases", 1, 4096)
-    grid = _int_option(args.grid, "--grid", 1000, 1_000_000)
+    out = output_folder(args.out)
     model = robot_from_args(args)
-    report = compute(model, Gait.two_wave(amplitude, xi), phases, grid)
-    out = Path(args.out)
-    try:
+    report = compute(model, Gait.two_wave(args.amplitude, args.xi), args.phases, args.grid)
+    with writing(out):
         paths = write_outputs(report, out)
-    except OSError as err:
-        raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
     info = report.summary()
     if args.json:
         print(json.dumps(info))
@@ -110,6 +107,8 @@ def _cmd_compute(args: argparse.Namespace) -> int:
 
 
 def _print_compute(info: dict, out: object, n_files: int) -> None:
+    from reduced.units import format_angle
+
     st, gait = info["straight"], info["gait"]
     leg = "user robot" if info["leg_m"] is None else f"legs {info['leg_m'] * 100:g} cm"
     print(f"robot: {leg}, total mass {info['mass_kg'] * 1000:.1f} g")
@@ -139,7 +138,7 @@ def _print_compute(info: dict, out: object, n_files: int) -> None:
             f"(grid resolution {gc['resolution_J'] * 1000:.1f} mJ)"
         )
     print(
-        f"gait A_lat {gait['A_lat_rad']:.4f} rad, A_vert {gait['A_vert_rad']:.4f} rad, "
+        f"gait A_lat {format_angle(gait['A_lat_rad'])}, A_vert {format_angle(gait['A_vert_rad'])}, "
         f"ξ {gait['xi']:g}, {gait['phases']} phases over one cycle:"
     )
     low = gait["min_barrier_J"]
@@ -149,149 +148,117 @@ def _print_compute(info: dict, out: object, n_files: int) -> None:
 
 
 # ---- landscape diagram --------------------------------------------------------------------------
+DIAGRAM_OUT = "diagram-out"
+CHART_OUT = "design-chart-out"
+
+
 def _add_diagram(sub: argparse._SubParsersAction) -> None:
     from landscape.rollout import STEPS_PER_CYCLE
-    from reduced.engine import INSTALL_HINT
     from reduced.protocol import TRIALS
 
     p = sub.add_parser(
         "diagram",
         help="quasi-static predicted behaviour diagram",
         description="Predicted self-righting probability P_sr over the (A, ξ) grid by the "
-        "quasi-static rollout, per leg length: writes DIR/diagram.csv (one row per replica), "
+        "quasi-static rollout, per leg length: writes DIR/diagram.csv (one row per trial), "
         "one P_sr heatmap per leg (heatmap_leg<L>cm.png) with the minimal righting amplitude "
-        "A*(ξ) drawn as a boundary, and prints A*(ξ) [rad]. Amplitudes in radians, "
-        "pi/8-style or degrees (45deg); legs in centimetres.",
+        "A*(ξ) drawn as a boundary, and prints A*(ξ) [rad and deg]. Amplitudes in radians, "
+        "pi/8-style or degrees (45deg), within the joint limits; legs in centimetres.",
     )
     robots_arguments(p)
     p.add_argument(
         "--leg-sweep",
+        type=number_list("--leg-sweep"),
         metavar="START:STOP:STEP",
         help="design chart over these leg lengths [cm]: A* versus leg length for the "
-        "one-shot gait and for the best ξ (design_chart.csv, .png); not with --leg",
+        f"one-shot gait and for the best ξ (design_chart.csv, .png; default --out ./{CHART_OUT}); "
+        "not with --leg",
     )
-    p.add_argument(
-        "--replicas",
-        type=int,
-        default=TRIALS,
-        help=f"perturbed replicas per cell (default {TRIALS})",
-    )
+    protocol_arguments(p, TRIALS)
     grid_arguments(p)
-    p.add_argument("--seed", type=int, default=0, help="base seed of the replicas (default 0)")
     p.add_argument(
         "--steps-per-cycle",
-        type=int,
+        type=int_within(4),
         default=STEPS_PER_CYCLE,
         metavar="M",
         help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
     )
     p.add_argument(
         "--out",
-        default="diagram-out",
-        metavar="DIR",
-        help="output directory (default ./diagram-out)",
-    )
-    p.add_argument(
-        "--scheduler",
         default=None,
-        metavar="tcp://HOST:PORT",
-        help="run the cells, in chunks, on this dask.distributed scheduler instead of this "
-        f"process (same results; needs {INSTALL_HINT})",
+        metavar="DIR",
+        help=f"output directory (default ./{DIAGRAM_OUT}, or ./{CHART_OUT} with --leg-sweep)",
     )
+    engine_arguments(p, default_workers=1)
+    quiet_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=_cmd_diagram)
 
 
-class _ProgressBar:
-    """A one-line progress bar on stderr."""
-
-    def __call__(self, done: int, total: int) -> None:
-        import sys
-
-        filled = 40 * done // max(total, 1)
-        percent = 100 * done // max(total, 1)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (40 - filled)}] {percent:3d} %")
-        if done >= total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 def _sweep_legs(args: argparse.Namespace) -> list[float]:
     """Leg lengths [cm] of ``--leg-sweep``."""
-    from reduced.cli import UsageError
     from reduced.errors import InvalidValue
-    from reduced.units import parse_list
+    from reduced.runner import UsageError
 
     if args.leg:
         raise UsageError("landscape diagram: use --leg or --leg-sweep, not both")
-    legs = parse_list(args.leg_sweep, "--leg-sweep")
-    if legs.min() < 0:
-        raise InvalidValue("--leg-sweep", args.leg_sweep, "leg lengths must be ≥ 0 cm")
-    return [float(v) for v in legs]
+    if args.leg_sweep.min() < 0:
+        raise InvalidValue("--leg-sweep", args.leg_sweep.tolist(), "leg lengths must be ≥ 0 cm")
+    return [float(v) for v in args.leg_sweep]
 
 
 def _cmd_diagram(args: argparse.Namespace) -> int:
     import json
-    import sys
     import time
-    from pathlib import Path
 
     from landscape.diagram import design_chart, predict_diagram
     from landscape.diagram_plots import plot_design_chart, plot_heatmap
-    from reduced.cli import UsageError
-    from reduced.engine import DaskEngine
-    from reduced.errors import InvalidValue
     from reduced.model import RobotModel
-    from reduced.protocol import CYCLES
+    from reduced.options import engine_from_args
+    from reduced.progress import progress_bar, progress_callback
+    from reduced.runner import output_folder, writing
 
-    amplitudes, xis = grid_from_args(args)
-    if args.replicas < 1:
-        raise InvalidValue("--replicas", args.replicas, "must be ≥ 1")
-    if args.steps_per_cycle < 4:
-        raise InvalidValue("--steps-per-cycle", args.steps_per_cycle, "must be ≥ 4")
+    legs = None if args.leg_sweep is None else _sweep_legs(args)
+    out = output_folder(args.out or (DIAGRAM_OUT if legs is None else CHART_OUT))
+    grid, protocol = grid_from_args(args), protocol_from_args(args)
 
     def robot(leg: float) -> RobotModel:
         return robots_from_args(args, [leg])[0][1]
 
-    legs = None if args.leg_sweep is None else _sweep_legs(args)
     robots = robots_from_args(args, legs)
-    bar = _ProgressBar() if sys.stderr.isatty() else None
-    engine = None if args.scheduler is None else DaskEngine(args.scheduler)
     start = time.perf_counter()
     chart = None
-    options = (amplitudes, xis, args.replicas, args.seed)
-    try:
-        if args.leg_sweep is not None:
-            chart, diagram = design_chart(robot, legs, *options, args.steps_per_cycle, bar, engine)
+    with engine_from_args(args) as engine, progress_bar(1, "predicting", args.quiet) as bar:
+        jobs = None if args.scheduler is None and (args.workers or 1) == 1 else engine
+        report = progress_callback(bar)
+        if legs is not None:
+            chart, diagram = design_chart(
+                robot, legs, grid, protocol, jobs, args.steps_per_cycle, report
+            )
         else:
-            diagram = predict_diagram(robots, *options, CYCLES, args.steps_per_cycle, bar, engine)
-    finally:
-        if engine is not None:
-            engine.close()
+            diagram = predict_diagram(robots, grid, protocol, jobs, args.steps_per_cycle, report)
     elapsed = time.perf_counter() - start
-    out = Path(args.out)
     files = [out / "diagram.csv"] + [out / f"heatmap_leg{leg:g}cm.png" for leg in diagram.legs_cm]
     if chart is not None:
         files += [out / "design_chart.csv", out / "design_chart.png"]
-    try:
-        out.mkdir(parents=True, exist_ok=True)
+    with writing(out):
         diagram.write_csv(files[0])
         for i in range(len(diagram.legs_cm)):
             plot_heatmap(diagram, i, files[1 + i])
         if chart is not None:
             chart.write_csv(files[-2])
             plot_design_chart(chart, files[-1])
-    except OSError as err:
-        raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
     result = {
         "robot": "reference" if args.robot is None else str(args.robot),
         "legs_cm": diagram.legs_cm.tolist(),
         "amplitudes_rad": diagram.amplitudes.tolist(),
         "xis": diagram.xis.tolist(),
-        "replicas": args.replicas,
-        "cycles": CYCLES,
-        "seed": args.seed,
+        "trials": protocol.trials,
+        "replicas": protocol.trials,
+        "cycles": protocol.cycles,
+        "seed": protocol.seed,
         "steps_per_cycle": args.steps_per_cycle,
+        "protocol": protocol.constants(),
         "cells": diagram.cells(),
         "A_star": diagram.a_star(),
         "files": [str(f) for f in files],
@@ -305,26 +272,22 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     return 0
 
 
-def _angle_text(value: float | None) -> str:
-    import math
-
-    return "none" if value is None else f"{value:.4f} ({math.degrees(value):.1f}°)"
-
-
 def _print_diagram(result: dict, elapsed: float) -> None:
+    from reduced.units import format_angle as _angle_text
+
     legs = [f"{leg:g}" for leg in result["legs_cm"]]
     if result["robot"].lower().endswith(".urdf"):
         print(f"robot {result['robot']}: its own legs, labelled leg 0 cm in the outputs")
     print(
         f"predicted diagram: legs {', '.join(legs)} cm; {len(result['amplitudes_rad'])} "
-        f"amplitudes × {len(result['xis'])} ξ; {result['replicas']} replicas × "
-        f"{result['cycles']} cycles; {result['steps_per_cycle']} steps/cycle; {elapsed:.1f} s"
+        f"amplitudes × {len(result['xis'])} ξ; {result['trials']} trials × "
+        f"{result['cycles']:g} cycles; {result['steps_per_cycle']} steps/cycle; {elapsed:.1f} s"
     )
-    print("minimal righting amplitude A*(ξ) [rad (deg)] = lowest A with P_sr ≥ 0.5:")
-    print("    ξ" + "".join(f"{'leg ' + leg + ' cm':>18}" for leg in legs))
+    print("minimal righting amplitude A*(ξ) = lowest grid A with P_sr ≥ 0.5:")
+    print("    ξ" + "".join(f"{'leg ' + leg + ' cm':>22}" for leg in legs))
     for xi in result["xis"]:
         cells = [_angle_text(result["A_star"][leg][f"{xi:g}"]) for leg in legs]
-        print(f"{xi:5g}" + "".join(f"{c:>18}" for c in cells))
+        print(f"{xi:5g}" + "".join(f"{c:>22}" for c in cells))
     for row in result.get("design_chart", []):
         best = _angle_text(row["A_star_best"])
         if row["best_xi"] is not None:

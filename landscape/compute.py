@@ -29,6 +29,7 @@ from landscape.rest import roll_pitch
 from landscape.sphere import GridPass, grid_pass
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
+from reduced.limits import check_gait
 from reduced.model import RobotModel
 
 ROLLS = 360  # roll samples of every U(γ)
@@ -122,6 +123,7 @@ def compute(
         raise InvalidValue("phases", phases, "must be an integer ≥ 1")
     if phases > 4096:
         raise InvalidValue("phases", phases, "must be ≤ 4096")
+    check_gait(model, gait, allow_overspeed=True)  # a frozen shape: its speed does not matter
     gamma = roll_grid(ROLLS)
     st = straight(model)
     profile = roll_profile(st.graph, st.frame, st.mass, gamma)

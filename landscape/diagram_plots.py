@@ -1,4 +1,4 @@
-"""Pictures of the predicted diagram: P_sr heatmaps with the A*(ξ) boundary, the design chart."""
+"""Pictures of the predicted diagram: P_sr heatmaps (reduced.heatmap) and the design chart."""
 
 from __future__ import annotations
 
@@ -11,53 +11,16 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from landscape.diagram import DesignChart, Diagram
-from reduced.protocol import SUCCESS_P_SR
+from landscape.diagram import DesignChart
+from reduced.diagram import Diagram
+from reduced.heatmap import save_heatmap
 
 
-def _edges(values: np.ndarray) -> np.ndarray:
-    """Cell edges around sorted centres (half-way between neighbours)."""
-    if len(values) == 1:
-        step = 0.1 if values[0] == 0 else abs(values[0]) * 0.1
-        return np.array([values[0] - step, values[0] + step])
-    mid = (values[1:] + values[:-1]) / 2.0
-    return np.concatenate([[2 * values[0] - mid[0]], mid, [2 * values[-1] - mid[-1]]])
-
-
-def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> None:
-    """P_sr over (ξ, A) for leg ``diagram.legs_cm[index]`` with A*(ξ) as a boundary; PNG."""
+def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> Path:
+    """Predicted P_sr of leg ``diagram.legs_cm[index]`` with A*(ξ) as a boundary; PNG."""
     leg = diagram.legs_cm[index]
-    a_deg = np.degrees(diagram.amplitudes)
-    x_edges, y_edges = _edges(diagram.xis), _edges(a_deg)
-    fig, ax = plt.subplots(figsize=(7.0, 5.4), dpi=110)
-    mesh = ax.pcolormesh(
-        x_edges, y_edges, diagram.p_sr[index], cmap="viridis", vmin=0.0, vmax=1.0, shading="flat"
-    )
-    fig.colorbar(mesh, ax=ax, label="predicted $P_{sr}$ (quasi-static)")
-    a_star = diagram.minimal_amplitudes()[index]
-    lower = np.interp(np.degrees(a_star), a_deg, y_edges[:-1])  # bottom edge of the A* cell
-    xs = np.repeat(x_edges, 2)[1:-1]
-    ys = np.repeat(np.where(np.isnan(a_star), y_edges[-1], lower), 2)
-    ax.plot(xs, ys, color="red", lw=2.0, label=f"A*(ξ): lowest A with $P_{{sr}}$ ≥ {SUCCESS_P_SR}")
-    none = np.isnan(a_star)
-    if none.any():
-        ax.plot(
-            diagram.xis[none],
-            np.full(none.sum(), y_edges[-1]),
-            "rv",
-            ms=6,
-            clip_on=False,
-            label="no righting amplitude",
-        )
-    ax.set_xlabel("spatial frequency ξ [waves per N lateral joints]")
-    ax.set_ylabel("amplitude A [deg]")
-    ax.set_title(
-        f"Predicted self-righting, legs {leg:g} cm ({diagram.rolls.shape[-1]} replicas)", pad=12
-    )
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    title = f"Predicted self-righting (quasi-static), legs {leg:g} cm, {diagram.trials} trials"
+    return save_heatmap(diagram, index, path, title)
 
 
 def plot_design_chart(chart: DesignChart, path: str | Path) -> None:

@@ -22,11 +22,12 @@ from optimize.schedule import (
     write_schedule,
 )
 from optimize.search import TORQUE_FRACTION, Optimum, Searcher
-from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_args, run_main
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
+from reduced.options import robot_arguments, robot_from_args
 from reduced.protocol import GRID_XIS, TRIALS, p_sr, perturbation, trial_seed
+from reduced.runner import OneLineParser, UsageError, run_main
 from reduced.units import parse_float
 
 

@@ -49,11 +49,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from landscape.diagram_jobs import replica_rollouts
 from landscape.rollout import Rollout
+from landscape.trials import trial_rollouts
 from optimize.statics import rest_torques
 from reduced.model import RobotModel
-from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr, perturbation
+from reduced.protocol import SUCCESS_P_SR, Cell, Protocol, p_sr, perturbation
 
 BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves
 OFFSETS = (-2, -1, 0, 1, 2, 4, 8, 16, 32)  # round 0: A_nlp + BRACKET_STEP × these
@@ -127,8 +127,8 @@ def verdicts(
         torque_limit: Joint torque limits (n,) [N·m]: the torques of righting gaits are
             checked against them (:attr:`Verdict.qualifies`); None for no limit.
     """
-    cells = list(zip(amplitudes, xis, strict=True))
-    seeds, runs = replica_rollouts(model, gaits, cells, leg_cm, TRIALS, seed)
+    cells = [Cell.two_wave(leg_cm, a, x) for a, x in zip(amplitudes, xis, strict=True)]
+    seeds, runs = trial_rollouts(model, gaits, cells, Protocol(seed=seed))
     out = []
     for gait, a, row, cell in zip(gaits, amplitudes, seeds, runs, strict=True):
         rolls = [r.count.rolls_per_cycle for r in cell]

@@ -1,23 +1,42 @@
 """Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll."""
 
+from reduced.diagram import Diagram
 from reduced.errors import InvalidMorphology, InvalidRobot, InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD, Gait, one_shot, rolling, sequential
 from reduced.model import RobotModel
 from reduced.morphology import Legs, Morphology, ServoModule
-from reduced.protocol import Perturbation, RollCount, count_rolls, p_sr, perturbation, trial_seed
+from reduced.protocol import (
+    FULL_GRID,
+    STANDARD,
+    Cell,
+    Grid,
+    Perturbation,
+    Protocol,
+    RollCount,
+    count_rolls,
+    p_sr,
+    perturbation,
+    trial_seed,
+)
 from reduced.robot import load_robot
 from reduced.roll import roll_angles, roll_frame, roll_series, unwrap_roll
 from reduced.urdf import write_urdf
 
 __all__ = [
     "DEFAULT_PERIOD",
+    "FULL_GRID",
+    "STANDARD",
+    "Cell",
+    "Diagram",
     "Gait",
+    "Grid",
     "InvalidMorphology",
     "InvalidRobot",
     "InvalidValue",
     "Legs",
     "Morphology",
     "Perturbation",
+    "Protocol",
     "RobotModel",
     "RollCount",
     "SelfRightError",

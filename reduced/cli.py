@@ -4,140 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import sys
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 
-from reduced.errors import SelfRightError
 from reduced.model import RobotModel
-from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS
-from reduced.robot import load_robot, parse_roles
-from reduced.units import parse_angle_list, parse_leg_cm, parse_list
-
-
-class UsageError(SelfRightError):
-    """Bad command-line usage."""
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line on stderr and exit status 2."""
-
-    def error(self, message: str) -> NoReturn:
-        """Raise instead of printing usage, so ``main`` prints one line and returns 2."""
-        raise UsageError(f"{self.prog}: {message}")
-
-
-def run_main(parser: argparse.ArgumentParser, argv: list[str] | None) -> int:
-    """Parse ``argv`` and call ``args.func(args)``; selfright errors become one line and 2."""
-    try:
-        args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
-    except SelfRightError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    except BrokenPipeError:  # output piped into e.g. `head`: stop quietly
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        return 0
-
-
-def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--robot",
-        default=None,
-        metavar="FILE",
-        help="robot morphology (.toml, SI units) or URDF (.urdf) instead of the reference robot",
-    )
-    parser.add_argument(
-        "--roles",
-        default=None,
-        metavar="NAME=ROLE,...",
-        help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",
-    )
-    parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
-
-
-def robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """The robot-selection options every command shares."""
-    parser.add_argument(
-        "--leg",
-        type=str,
-        default=None,
-        metavar="CM",
-        help="leg length in centimetres (0 = limbless; default 0 for the reference robot)",
-    )
-    _robot_file_arguments(parser)
-
-
-def robot_from_args(args: argparse.Namespace) -> RobotModel:
-    """The robot model the shared options select."""
-    leg_m = None if args.leg is None else parse_leg_cm(args.leg) / 100.0
-    roles = None if args.roles is None else parse_roles(args.roles)
-    return load_robot(args.robot, leg_m, roles, args.base_link)
-
-
-def robots_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options selecting one robot per leg length: repeatable ``--leg`` plus the robot file."""
-    parser.add_argument(
-        "--leg",
-        action="append",
-        metavar="CM",
-        help="leg length in centimetres, repeatable (default: 0 and 11 for the reference "
-        "robot, the robot's own with --robot)",
-    )
-    _robot_file_arguments(parser)
-
-
-def robots_from_args(
-    args: argparse.Namespace, legs_cm: list[float] | None = None
-) -> list[tuple[float, RobotModel]]:
-    """(leg label [cm], model) per leg length: ``legs_cm``, else ``--leg``, else the defaults.
-
-    The defaults are the protocol's leg lengths for the reference robot and the file's own legs
-    (0 cm for a URDF) for ``--robot``.
-    """
-    roles = None if args.roles is None else parse_roles(args.roles)
-    if legs_cm is None and args.leg:
-        legs_cm = [parse_leg_cm(text) for text in args.leg]
-    if legs_cm is None:
-        if args.robot is not None:
-            model = load_robot(args.robot, None, roles, args.base_link)
-            return [(model.leg_cm, model)]
-        legs_cm = [float(v) for v in GRID_LEGS_CM]
-    models = [load_robot(args.robot, leg / 100.0, roles, args.base_link) for leg in legs_cm]
-    return [(model.leg_cm, model) for model in models]
-
-
-def grid_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--amplitudes`` and ``--xis``: a sub-grid of the behaviour diagram."""
-    parser.add_argument(
-        "--amplitudes",
-        default=None,
-        metavar="LIST",
-        help="amplitude sub-grid [rad]: a,b,c or START:STOP:STEP in any angle notation, "
-        "e.g. pi/24:pi/2:pi/24 (the default grid) or 15deg,30deg",
-    )
-    parser.add_argument(
-        "--xis",
-        default=None,
-        metavar="LIST",
-        help="ξ sub-grid: a,b,c or START:STOP:STEP (default 0:1.5:0.1; negative values as "
-        "--xis=-1.5:0:0.1)",
-    )
-
-
-def grid_from_args(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray]:
-    """Amplitudes [rad] and ξ values selected by :func:`grid_arguments` (default: full grid)."""
-    amplitudes = (
-        GRID_AMPLITUDES
-        if args.amplitudes is None
-        else parse_angle_list(args.amplitudes, "--amplitudes")
-    )
-    xis = GRID_XIS if args.xis is None else parse_list(args.xis, "--xis")
-    return amplitudes, xis
+from reduced.options import robot_arguments, robot_from_args
+from reduced.runner import OneLineParser, UsageError, run_main
 
 
 def summary(model: RobotModel) -> dict[str, Any]:

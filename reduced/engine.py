@@ -38,16 +38,16 @@ J = TypeVar("J")
 R = TypeVar("R")
 
 INSTALL_HINT = "pip install 'selfright[cluster]'"
-SCHEDULER_HELP = (
-    "run the jobs on this dask.distributed scheduler instead of local processes "
-    f"(needs {INSTALL_HINT})"
-)
 MAX_ERROR = 200  # characters kept of a failed job's error line
 RECOUNT_S = 5.0  # [s] interval between counts of a cluster's worker threads
 
 
 class EngineError(SelfRightError):
     """An engine cannot run (its package is missing, its scheduler is unreachable)."""
+
+
+class TaskLost(EngineError):
+    """A task's result was lost with the worker that held it; the job can run again."""
 
 
 @dataclass(frozen=True)
@@ -209,7 +209,7 @@ def _distributed() -> Any:
         import distributed
     except ImportError as err:
         raise EngineError(
-            f"--scheduler needs dask.distributed, which is not installed: {INSTALL_HINT}"
+            f"a scheduler needs dask.distributed, which is not installed: {INSTALL_HINT}"
         ) from err
     return distributed
 
@@ -294,9 +294,10 @@ class DaskEngine(Engine):
 
 
 def _is_killed(err: BaseException) -> bool:
+    """Whether a job failed through the loss of its worker (and so may run again)."""
     from distributed.scheduler import KilledWorker
 
-    return isinstance(err, KilledWorker)
+    return isinstance(err, KilledWorker | TaskLost)
 
 
 def make_engine(workers: int | None = None, scheduler: str | None = None) -> Engine:
@@ -305,7 +306,7 @@ def make_engine(workers: int | None = None, scheduler: str | None = None) -> Eng
     if scheduler is None:
         return LocalEngine(workers)
     if workers is not None:
-        raise InvalidValue("--workers", workers, "does not apply with --scheduler")
+        raise InvalidValue("workers", workers, "do not apply with a scheduler")
     return DaskEngine(scheduler)
 
 
@@ -317,4 +318,4 @@ def _task_outcome(job: J, future: Any) -> Outcome[J, Any]:
         except Exception as err:  # the task's own error, or the loss of its result
             return Outcome(job, error=describe(err), exception=err)
     reason = f"its task was {future.status}"
-    return Outcome(job, error=f"TaskLost: {reason}", exception=EngineError(reason))
+    return Outcome(job, error=f"TaskLost: {reason}", exception=TaskLost(reason))

@@ -39,11 +39,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from reduced.errors import InvalidValue
+from reduced.gait import DEFAULT_PERIOD, Gait
 
 CYCLES = 3
 TRIALS = 5
 GRID_AMPLITUDES = math.pi / 24 * np.arange(1, 13)  # [rad] π/24 … π/2
 GRID_XIS = np.round(0.1 * np.arange(16), 12)  # 0 … 1.5
+GRID_AMPLITUDES_TUPLE = tuple(float(a) for a in GRID_AMPLITUDES)
+GRID_XIS_TUPLE = tuple(float(x) for x in GRID_XIS)
 GRID_LEGS_CM = (0.0, 11.0)  # [cm]
 SUCCESS_P_SR = 0.5  # a cell is in the righting class when P_sr ≥ this
 
@@ -94,17 +97,147 @@ def trial_seed(seed: int, leg_cm: float, amplitude: float, xi: float, trial: int
     return int(np.random.SeedSequence(key).generate_state(1, dtype=np.uint64)[0] >> np.uint64(1))
 
 
-def perturbation(seed: int) -> Perturbation:
-    """The perturbation drawn from ``seed`` (see the module docstring for the distributions)."""
+def perturbation(seed: int, scale: float = 1.0) -> Perturbation:
+    """The perturbation drawn from ``seed`` (see the module docstring for the distributions).
+
+    ``scale`` multiplies every half-width (roll, pitch, phase, friction spread); 1 is the
+    protocol's, and the draws themselves do not depend on it.
+    """
     rng = np.random.default_rng(seed)
     u = rng.uniform(-1.0, 1.0, size=4)
     return Perturbation(
-        roll_offset=float(u[0] * ROLL_OFFSET_MAX),
-        pitch_offset=float(u[1] * PITCH_OFFSET_MAX),
-        phase_offset=float(u[2] * PHASE_OFFSET_MAX),
-        friction_scale=float(1.0 + u[3] * FRICTION_SPREAD),
+        roll_offset=float(u[0] * (ROLL_OFFSET_MAX * scale)),
+        pitch_offset=float(u[1] * (PITCH_OFFSET_MAX * scale)),
+        phase_offset=float(u[2] * (PHASE_OFFSET_MAX * scale)),
+        friction_scale=float(1.0 + u[3] * (FRICTION_SPREAD * scale)),
         seed=int(seed),
     )
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One cell of the behaviour diagram: a robot (by its leg label) and a two-wave gait.
+
+    Attributes:
+        leg_cm: Leg length label of the robot [cm] (it enters the trials' seeds).
+        A_lat: Lateral amplitude [rad].
+        A_vert: Vertical amplitude [rad].
+        xi: Spatial frequency ξ.
+    """
+
+    leg_cm: float
+    A_lat: float
+    A_vert: float
+    xi: float
+
+    @classmethod
+    def two_wave(cls, leg_cm: float, amplitude: float, xi: float) -> Cell:
+        """The cell of the equal-amplitude gait A_lat = A_vert = ``amplitude`` [rad]."""
+        return cls(float(leg_cm), float(amplitude), float(amplitude), float(xi))
+
+    @property
+    def amplitude(self) -> float:
+        """The cell's amplitude on the diagram's axis: the lateral one [rad]."""
+        return self.A_lat
+
+
+@dataclass(frozen=True)
+class Protocol:
+    r"""How a cell is run: trials, cycles, base seed, perturbation size, gait period.
+
+    Trial ``k`` of a cell is seeded by :func:`trial_seed` from the base seed, the cell's leg
+    label, its lateral amplitude, ξ and ``k`` — the one definition both the quasi-static
+    and the dynamic side use, so trial k is the same experiment on both.
+
+    Attributes:
+        trials: Trials per cell (≥ 1).
+        cycles: Gait cycles per trial (> 0; ½ is the one-shot strategy).
+        seed: Base seed.
+        perturbation_scale: Multiplier of every perturbation half-width (≥ 0; 1 = MISSION's).
+        period: Gait period T [s] (> 0; the quasi-static side does not depend on it).
+    """
+
+    trials: int = TRIALS
+    cycles: float = CYCLES
+    seed: int = 0
+    perturbation_scale: float = 1.0
+    period: float = DEFAULT_PERIOD  # [s]
+
+    def __post_init__(self) -> None:
+        if isinstance(self.trials, bool) or int(self.trials) != self.trials or self.trials < 1:
+            raise InvalidValue("trials", self.trials, "must be an integer ≥ 1")
+        if not (math.isfinite(self.cycles) and self.cycles > 0):
+            raise InvalidValue("cycles", self.cycles, "must be > 0")
+        if isinstance(self.seed, bool) or int(self.seed) != self.seed:
+            raise InvalidValue("seed", self.seed, "must be an integer")
+        if not (math.isfinite(self.perturbation_scale) and self.perturbation_scale >= 0):
+            raise InvalidValue("perturbation_scale", self.perturbation_scale, "must be ≥ 0")
+        if not (math.isfinite(self.period) and self.period > 0):
+            raise InvalidValue("period", self.period, "must be > 0 s")
+        object.__setattr__(self, "trials", int(self.trials))
+        object.__setattr__(self, "seed", int(self.seed))
+
+    def seeds(self, cell: Cell) -> list[int]:
+        """The seeds of the cell's trials, trial 0 first."""
+        return [
+            trial_seed(self.seed, cell.leg_cm, cell.A_lat, cell.xi, k) for k in range(self.trials)
+        ]
+
+    def perturbations(self, cell: Cell) -> list[Perturbation]:
+        """The seeded perturbations of the cell's trials, trial 0 first."""
+        return [perturbation(s, self.perturbation_scale) for s in self.seeds(cell)]
+
+    def gait(self, cell: Cell) -> Gait:
+        """The cell's gait at this protocol's period."""
+        return Gait(cell.A_lat, cell.A_vert, cell.xi, self.period)
+
+    def constants(self) -> dict[str, float | int]:
+        """This protocol and the shared constants, for the metadata of every file written."""
+        return {
+            "trials": self.trials,
+            "cycles": self.cycles,
+            "seed": self.seed,
+            "perturbation_scale": self.perturbation_scale,
+            "period_s": self.period,
+            "SUCCESS_P_SR": SUCCESS_P_SR,
+            "ROLL_OFFSET_MAX": ROLL_OFFSET_MAX,
+            "PITCH_OFFSET_MAX": PITCH_OFFSET_MAX,
+            "PHASE_OFFSET_MAX": PHASE_OFFSET_MAX,
+            "FRICTION_SPREAD": FRICTION_SPREAD,
+            "CAPTURE": CAPTURE,
+        }
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The (A, ξ) grid of a behaviour diagram; every robot runs every cell of it.
+
+    Attributes:
+        amplitudes: Amplitudes A = A_lat = A_vert [rad], sorted, unique, ≥ 0.
+        xis: Spatial frequencies ξ, sorted, unique.
+    """
+
+    amplitudes: tuple[float, ...] = GRID_AMPLITUDES_TUPLE
+    xis: tuple[float, ...] = GRID_XIS_TUPLE
+
+    def __post_init__(self) -> None:
+        for name, minimum in (("amplitudes", 0.0), ("xis", None)):
+            raw = getattr(self, name)
+            values = np.unique(np.asarray(raw, dtype=float).ravel())
+            if values.size == 0 or not np.isfinite(values).all():
+                raise InvalidValue(name, raw, "must be a non-empty list of finite numbers")
+            if minimum is not None and values[0] < minimum:
+                raise InvalidValue(name, float(values[0]), f"must be ≥ {minimum}")
+            object.__setattr__(self, name, tuple(float(v) for v in values))
+
+    def cells(self, leg_cm: float) -> list[Cell]:
+        """The grid's cells for one robot, amplitude-major (A, then ξ)."""
+        return [Cell.two_wave(leg_cm, a, x) for a in self.amplitudes for x in self.xis]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(number of amplitudes, number of ξ)."""
+        return len(self.amplitudes), len(self.xis)
 
 
 @dataclass
@@ -174,3 +307,7 @@ def p_sr(rolls_per_cycle: Sequence[float]) -> float:
     if len(values) == 0:
         return float("nan")
     return float(np.clip(np.mean(np.abs(values)), 0.0, 1.0))
+
+
+FULL_GRID = Grid()  # the behaviour diagram's grid of MISSION.md
+STANDARD = Protocol()  # MISSION.md's protocol: 5 trials, 3 cycles, seed 0, ×1 perturbations

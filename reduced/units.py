@@ -90,3 +90,10 @@ def parse_leg_cm(text: str, name: str = "--leg") -> float:
     if value < 0:
         raise InvalidValue(name, text, "leg length must be ≥ 0 cm")
     return value
+
+
+def format_angle(value: float | None, digits: int = 4) -> str:
+    """An angle as every command prints it: ``0.7854 rad (45.0°)``; ``none`` for None/NaN."""
+    if value is None or not math.isfinite(value):
+        return "none"
+    return f"{value:.{digits}f} rad ({math.degrees(value):.1f}°)"

@@ -1,7 +1,7 @@
 """PyBullet validation: dynamic trials, the simulated behaviour diagram, comparison plots."""
 
 from validation.cell import CellResult, run_cell, run_cells
-from validation.compare import Agreement, Diagram, agreement, compare, read_diagrams
+from validation.compare import Agreement, agreement, compare
 from validation.health import Health, assess
 from validation.sim import SimConfig, SimulationError, Simulator
 from validation.state import Trial
@@ -11,7 +11,6 @@ from validation.sweep import TrialJob, run_job, sweep
 __all__ = [
     "Agreement",
     "CellResult",
-    "Diagram",
     "Health",
     "SimConfig",
     "SimulationError",
@@ -22,7 +21,6 @@ __all__ = [
     "agreement",
     "assess",
     "compare",
-    "read_diagrams",
     "run_cell",
     "run_cells",
     "run_job",

@@ -14,7 +14,7 @@ import numpy as np
 from reduced import protocol
 from reduced.engine import Engine, LocalEngine
 from reduced.errors import InvalidValue
-from reduced.gait import DEFAULT_PERIOD
+from reduced.limits import check_gait
 from reduced.model import RobotModel
 from validation.render import GifRecorder
 from validation.sim import SimConfig, Simulator
@@ -68,28 +68,25 @@ class CellResult:
 def run_cells(
     models: dict[float, RobotModel],
     cells: list[tuple[float, float, float]],
-    trials: int = protocol.TRIALS,
-    cycles: float = protocol.CYCLES,
-    period: float = DEFAULT_PERIOD,
-    seed: int = 0,
-    config: SimConfig | None = None,
+    proto: protocol.Protocol = protocol.STANDARD,
     engine: Engine | None = None,
+    config: SimConfig | None = None,
     inverted: bool = True,
     gif: Path | None = None,
+    allow_overspeed: bool = False,
 ) -> list[CellResult]:
     """Run the trials of several cells through one engine.
 
     Args:
         models: Robot per leg length label [cm] (the label enters the trial seeds).
-        cells: (A_lat [rad], A_vert [rad], ξ) of each cell, run for every robot.
-        trials: Seeded trials per cell.
-        cycles: Gait cycles per trial.
-        period: Gait period [s].
-        seed: Base seed.
-        config: Simulation settings.
+        cells: (A_lat [rad], A_vert [rad], ξ) of each cell, run for every robot; the
+            amplitudes must lie within each robot's joint limits.
+        proto: Trials, cycles, seed, perturbation size and period.
         engine: Executor of the trials (default: serial).
+        config: Simulation settings.
         inverted: Inverted start (protocol) or upright (sidewinding).
         gif: Path of an animated GIF of the first cell's trial 0 (run in this process).
+        allow_overspeed: Run gaits faster than the servos' no-load speed instead of raising.
 
     Returns:
         One result per (robot, cell), robots in ascending leg length, cells in order.
@@ -101,20 +98,10 @@ def run_cells(
     keys, jobs = [], []
     for leg, model in sorted(models.items()):
         for A_lat, A_vert, xi in cells:
-            keys.append((float(leg), float(A_lat), float(A_vert), float(xi)))
-            jobs += cell_jobs(
-                model,
-                leg,
-                A_lat,
-                xi,
-                trials,
-                seed,
-                A_vert,
-                cycles=cycles,
-                period=period,
-                config=config,
-                inverted=inverted,
-            )
+            cell = protocol.Cell(float(leg), float(A_lat), float(A_vert), float(xi))
+            check_gait(model, proto.gait(cell), allow_overspeed)
+            keys.append(cell)
+            jobs += cell_jobs(model, cell, proto, config, inverted)
     rows: dict[tuple, TrialRow] = {}
     if gif is not None:
         row = _render(models[min(models)], jobs[0], gif)
@@ -123,30 +110,27 @@ def run_cells(
     for row in engine.map_unordered(run_job, jobs):
         rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
     out = []
-    for leg, A_lat, A_vert, xi in keys:
-        mine = [rows[(leg, A_lat, xi, k)] for k in range(trials)]
-        out.append(CellResult(leg, A_lat, A_vert, xi, mine, cell_p_sr(mine)))
+    for cell in keys:
+        mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
+        out.append(CellResult(cell.leg_cm, cell.A_lat, cell.A_vert, cell.xi, mine, cell_p_sr(mine)))
     return out
 
 
-def run_cell(
-    model: RobotModel, leg_cm: float, amplitude: float, xi: float, **kwargs: object
-) -> CellResult:
-    """Run the trials of one two-wave cell (A_lat = A_vert = ``amplitude`` [rad]).
+def run_cell(model: RobotModel, cell: protocol.Cell, **kwargs: object) -> CellResult:
+    """Run the trials of one cell on ``model`` (labelled ``cell.leg_cm``).
 
-    ``kwargs`` are those of :func:`run_cells` (trials, cycles, period, seed, config, engine,
-    inverted, gif).
+    ``kwargs`` are those of :func:`run_cells` (proto, engine, config, inverted, gif,
+    allow_overspeed).
     """
-    (cell,) = run_cells({leg_cm: model}, [(amplitude, amplitude, xi)], **kwargs)
-    return cell
+    waves = [(cell.A_lat, cell.A_vert, cell.xi)]
+    (result,) = run_cells({cell.leg_cm: model}, waves, **kwargs)
+    return result
 
 
 def _render(model: RobotModel, job: TrialJob, path: Path) -> TrialRow:
     """Run ``job`` in this process with a GIF recorder, save the GIF, return its row."""
     with Simulator(model, job.config) as sim:
         recorder = GifRecorder(job.config.timestep)
-        trial = sim.trial(
-            job.gait(), protocol.perturbation(job.seed), job.cycles, job.inverted, recorder
-        )
+        trial = sim.trial(job.gait(), job.perturbation(), job.cycles, job.inverted, recorder)
         recorder.save(path)
     return trial_row(job, trial)

@@ -4,33 +4,29 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
-from pathlib import Path
+import math
 
-from reduced.cli import (
-    OneLineParser,
-    UsageError,
+from reduced.engine import LocalEngine
+from reduced.options import (
+    angle,
+    engine_arguments,
+    engine_from_args,
     grid_arguments,
     grid_from_args,
+    number,
+    positive_int,
+    protocol_from_args,
+    quiet_argument,
     robot_arguments,
     robot_from_args,
     robots_arguments,
     robots_from_args,
-    run_main,
 )
-from reduced.engine import SCHEDULER_HELP, LocalEngine, cpu_count, make_engine
-from reduced.protocol import GRID_XIS, TRIALS
+from reduced.protocol import GRID_XIS, TRIALS, Cell
 from reduced.robot import load_robot
-from reduced.units import parse_angle, parse_float
+from reduced.runner import OneLineParser, output_folder, run_main
 from validation import commands
-from validation.options import (
-    UNITS,
-    cycles_period,
-    positive_int,
-    sim_arguments,
-    sim_config,
-    writable,
-)
+from validation.options import UNITS, sim_arguments, sim_config, writable
 from validation.store import json_safe
 
 
@@ -41,23 +37,16 @@ def _print_json(data: dict) -> None:
 # ---- validate run -------------------------------------------------------------------------
 def _cmd_run(args: argparse.Namespace) -> int:
     model = robot_from_args(args)
-    amplitude = parse_angle(args.amplitude, "--amplitude")
-    xi = parse_float(args.xi, "--xi")
-    cycles, period = cycles_period(args)
-    config = sim_config(args)
+    cell = Cell.two_wave(model.leg_cm, args.amplitude, args.xi)
     gif = None if args.gif is None else writable(args.gif, "--gif")
     result = commands.run_cell(
         model,
-        model.leg_cm,
-        amplitude,
-        xi,
-        args.trials,
-        cycles,
-        period,
-        args.seed,
-        config,
+        cell,
+        protocol_from_args(args),
+        sim_config(args),
         LocalEngine(args.workers),
         gif,
+        args.allow_overspeed,
     )
     if args.json:
         _print_json(result)
@@ -77,11 +66,15 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     robot_arguments(p)
     p.add_argument(
         "--amplitude",
+        type=angle("--amplitude"),
         required=True,
         metavar="A",
-        help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
+        help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg; within the joint "
+        "limits)",
     )
-    p.add_argument("--xi", default="0", help="spatial frequency ξ (default 0: rolling gait)")
+    p.add_argument(
+        "--xi", type=number("--xi"), default=0.0, help="spatial frequency ξ (default 0: rolling)"
+    )
     sim_arguments(p, TRIALS)
     p.add_argument(
         "--workers",
@@ -100,26 +93,19 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
 
 # ---- validate sweep -----------------------------------------------------------------------
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    out = output_folder(args.out)
     models = dict(robots_from_args(args))
-    amplitudes, xis = grid_from_args(args)
-    cycles, period = cycles_period(args)
-    config = sim_config(args)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {args.out} is not a directory")
-    with make_engine(args.workers, args.scheduler) as engine:
+    grid, protocol = grid_from_args(args), protocol_from_args(args)
+    with engine_from_args(args) as engine:
         summary = commands.run_sweep(
             models,
             out,
-            amplitudes,
-            xis,
-            args.trials,
-            cycles,
-            period,
-            args.seed,
-            config,
+            grid,
+            protocol,
+            sim_config(args),
             engine,
-            progress=None if args.quiet else sys.stderr,
+            args.quiet,
+            args.allow_overspeed,
         )
     if args.json:
         _print_json(summary)
@@ -140,25 +126,17 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
     robots_arguments(p)
     grid_arguments(p)
     sim_arguments(p, TRIALS)
-    p.add_argument(
-        "--workers",
-        type=positive_int,
-        default=None,
-        help=f"worker processes (default: CPU count = {cpu_count()})",
-    )
-    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help=SCHEDULER_HELP)
+    engine_arguments(p, default_workers=None)
     p.add_argument(
         "--out", default="simulated", metavar="DIR", help="output directory (default ./simulated)"
     )
-    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    quiet_argument(p)
     p.set_defaults(func=_cmd_sweep)
 
 
 # ---- validate compare ---------------------------------------------------------------------
 def _cmd_compare(args: argparse.Namespace) -> int:
-    out = Path(args.out if args.out is not None else args.simulated)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {out} is not a directory")
+    out = output_folder(args.out if args.out is not None else args.simulated)
     result = commands.run_compare(args.predicted, args.simulated, out)
     if args.json:
         _print_json(result)
@@ -192,28 +170,21 @@ def _add_compare(sub: argparse._SubParsersAction) -> None:
 # ---- validate sidewind --------------------------------------------------------------------
 def _cmd_sidewind(args: argparse.Namespace) -> int:
     model = robot_from_args(args)
-    a_vert = parse_angle(args.a_vert, "--a-vert")
-    a_lat = parse_angle(args.a_lat, "--a-lat")
-    xi = parse_float(args.xi, "--xi")
-    cycles, period = cycles_period(args)
-    config = sim_config(args)
     plot = None if args.plot is None else writable(args.plot, "--plot")
     models = {model.leg_cm: model}
     if args.xi_sweep and args.robot is None and model.morphology.legs.length > 0:
         models[0.0] = load_robot(None, 0.0)
-    xis = list(GRID_XIS) if args.xi_sweep else [xi]
+    xis = list(GRID_XIS) if args.xi_sweep else [args.xi]
     result = commands.run_sidewind(
         models,
-        a_lat,
-        a_vert,
+        args.a_lat,
+        args.a_vert,
         xis,
-        args.trials,
-        cycles,
-        period,
-        args.seed,
-        config,
+        protocol_from_args(args),
+        sim_config(args),
         LocalEngine(args.workers),
         plot,
+        args.allow_overspeed,
     )
     if args.json:
         _print_json(result)
@@ -232,12 +203,22 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
     )
     robot_arguments(p)
     p.add_argument(
-        "--a-vert", default="pi/9", metavar="A", help="vertical amplitude [rad] (default pi/9)"
+        "--a-vert",
+        type=angle("--a-vert"),
+        default=math.pi / 9,
+        metavar="A",
+        help="vertical amplitude [rad] (default pi/9)",
     )
     p.add_argument(
-        "--a-lat", default="pi/3", metavar="A", help="lateral amplitude [rad] (default pi/3)"
+        "--a-lat",
+        type=angle("--a-lat"),
+        default=math.pi / 3,
+        metavar="A",
+        help="lateral amplitude [rad] (default pi/3)",
     )
-    p.add_argument("--xi", default="0.6", help="spatial frequency ξ (default 0.6)")
+    p.add_argument(
+        "--xi", type=number("--xi"), default=0.6, help="spatial frequency ξ (default 0.6)"
+    )
     p.add_argument(
         "--xi-sweep",
         action="store_true",
@@ -248,7 +229,7 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
         "--workers",
         type=positive_int,
         default=None,
-        help=f"worker processes (default: CPU count = {cpu_count()})",
+        help="worker processes (default: CPU count)",
     )
     p.add_argument("--plot", default=None, metavar="PNG", help="save the ξ curve as a PNG")
     p.set_defaults(func=_cmd_sidewind)

@@ -4,59 +4,74 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
+from reduced.diagram import Diagram
 from reduced.engine import Engine
 from reduced.model import RobotModel
-from reduced.protocol import SUCCESS_P_SR
+from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
+from reduced.units import format_angle
 from validation import cell as cells
 from validation.cell import run_cells
-from validation.compare import compare, read_diagrams
+from validation.compare import compare
 from validation.plots import plot_comparison, plot_diagram, plot_sidewind
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
 
 
-def _angle(x: float) -> str:
-    k = x / (math.pi / 24)
-    return f"{x:.6f} rad ({round(k)}π/24)" if abs(k - round(k)) < 1e-9 else f"{x:.6f} rad"
+def _speed_note(model_speeds: list[float], peak: float, allowed: bool) -> dict[str, Any]:
+    """The run's peak commanded speed, whether it exceeds the servos', and the warning."""
+    limit = min(model_speeds)
+    over = peak > limit * (1 + 1e-12)
+    if over and allowed:
+        print(
+            f"warning: peak commanded joint speed {peak:.3f} rad/s exceeds the servos' no-load "
+            f"speed {limit:.3f} rad/s (--allow-overspeed): the joints will lag the gait",
+            file=sys.stderr,
+        )
+    return {
+        "peak_speed_rad_s": float(peak),
+        "no_load_speed_rad_s": float(limit),
+        "overspeed": bool(over),
+    }
 
 
 # ---- run ------------------------------------------------------------------------------------
 def run_cell(
     model: RobotModel,
-    leg_cm: float,
-    amplitude: float,
-    xi: float,
-    trials: int,
-    cycles: float,
-    period: float,
-    seed: int,
+    cell: Cell,
+    proto: Protocol,
     config: SimConfig,
     engine: Engine,
     gif: Path | None,
+    allow_overspeed: bool = False,
 ) -> dict[str, Any]:
     """Trials of one cell; the result as plain data."""
-    cell = cells.run_cell(
+    result = cells.run_cell(
         model,
-        leg_cm,
-        amplitude,
-        xi,
-        trials=trials,
-        cycles=cycles,
-        period=period,
-        seed=seed,
-        config=config,
+        cell,
+        proto=proto,
         engine=engine,
+        config=config,
         gif=gif,
+        allow_overspeed=allow_overspeed,
     )
-    out = cell.to_dict()
-    out.update(A_rad=amplitude, cycles=cycles, period_s=period, seed=seed, config=asdict(config))
+    out = result.to_dict()
+    out.update(
+        A_rad=cell.A_lat,
+        cycles=proto.cycles,
+        period_s=proto.period,
+        seed=proto.seed,
+        config=asdict(config),
+    )
+    peak = proto.gait(cell).peak_speed()
+    out.update(_speed_note(list(model.velocity_limit), peak, allow_overspeed))
     out["valid_trials"] = sum(r["valid"] for r in out["trials"])
     if gif is not None:
         out["gif"] = str(gif)
@@ -66,7 +81,7 @@ def run_cell(
 def print_run(r: dict[str, Any]) -> None:
     """Readable summary of :func:`run_cell`."""
     print(
-        f"leg {r['leg_cm']:g} cm, A = {_angle(r['A_rad'])}, ξ = {r['xi']:g}: "
+        f"leg {r['leg_cm']:g} cm, A = {format_angle(r['A_rad'])}, ξ = {r['xi']:g}: "
         f"{len(r['trials'])} trials × {r['cycles']:g} cycles, period {r['period_s']:g} s, "
         f"inverted start"
     )
@@ -93,51 +108,36 @@ def print_run(r: dict[str, Any]) -> None:
 def run_sweep(
     models: dict[float, RobotModel],
     out: Path,
-    amplitudes: Any,
-    xis: Any,
-    trials: int,
-    cycles: float,
-    period: float,
-    seed: int,
+    grid: Grid,
+    proto: Protocol,
     config: SimConfig,
     engine: Engine,
-    progress: TextIO | None,
+    quiet: bool,
+    allow_overspeed: bool = False,
 ) -> dict[str, Any]:
     """Run or resume a sweep, plot one heatmap per leg; the summary as plain data."""
-    total = len(models) * len(amplitudes) * len(xis) * trials
-    rows = sweep(
-        models,
-        out,
-        amplitudes,
-        xis,
-        trials=trials,
-        cycles=cycles,
-        seed=seed,
-        period=period,
-        config=config,
-        engine=engine,
-        progress=progress,
-    )
+    total = len(models) * len(grid.amplitudes) * len(grid.xis) * proto.trials
+    rows = sweep(models, out, grid, proto, config, engine, None, quiet, allow_overspeed)
     legs = []
-    for leg, d in read_diagrams(out / DIAGRAM).items():
-        png = plot_diagram(
-            d, out / f"diagram_leg{leg:g}cm.png", f"simulated P_sr (PyBullet), leg {leg:g} cm"
-        )
+    diagram = Diagram.read_csv(out / DIAGRAM)
+    for i, leg in enumerate(diagram.legs_cm.tolist()):
+        png = plot_diagram(diagram, leg, out / f"diagram_leg{leg:g}cm.png")
         mine = [r for r in rows if r.leg_cm == leg]
+        p = diagram.p_sr[i]
         legs.append(
             {
                 "leg_cm": leg,
-                "cells": int(d.p_sr.size),
-                "righting_cells": int((d.p_sr >= SUCCESS_P_SR).sum()),
+                "cells": int(np.isfinite(p).sum()),
+                "righting_cells": int((p >= SUCCESS_P_SR).sum()),
                 "invalid_trials": sum(not r.valid for r in mine),
                 "failed_trials": sum(r.failed for r in mine),
                 "max_tracking_error_rad": max(
                     (r.tracking_error_rad for r in mine if not r.failed), default=math.nan
                 ),
                 "boundary_A_rad": [
-                    None if i is None else float(d.amplitudes[i]) for i in d.boundary()
+                    None if j is None else float(diagram.amplitudes[j]) for j in diagram.boundary(i)
                 ],
-                "xi": [float(x) for x in d.xis],
+                "xi": [float(x) for x in diagram.xis],
                 "plot": str(png),
             }
         )
@@ -166,7 +166,7 @@ def print_sweep(s: dict[str, Any]) -> None:
             f"error {leg['max_tracking_error_rad']:.3f} rad; heatmap {leg['plot']}"
         )
         bounds = ", ".join(
-            f"ξ={x:g}: " + ("none" if a is None else f"{a / (math.pi / 24):.0f}π/24")
+            f"ξ={x:g}: " + ("none" if a is None else f"{math.degrees(a):.1f}°")
             for x, a in zip(leg["xi"], leg["boundary_A_rad"], strict=True)
         )
         print(f"  minimal righting A per ξ: {bounds}")
@@ -217,26 +217,15 @@ def run_sidewind(
     a_lat: float,
     a_vert: float,
     xis: list[float],
-    trials: int,
-    cycles: float,
-    period: float,
-    seed: int,
+    proto: Protocol,
     config: SimConfig,
     engine: Engine,
     plot: Path | None,
+    allow_overspeed: bool = False,
 ) -> dict[str, Any]:
     """Lateral displacement per cycle from an upright start, per robot and ξ."""
-    cells = run_cells(
-        models,
-        [(a_lat, a_vert, float(x)) for x in xis],
-        trials,
-        cycles,
-        period,
-        seed,
-        config,
-        engine,
-        inverted=False,
-    )
+    waves = [(a_lat, a_vert, float(x)) for x in xis]
+    cells = run_cells(models, waves, proto, engine, config, False, None, allow_overspeed)
     curves = [
         {
             "leg_cm": c.leg_cm,
@@ -253,11 +242,14 @@ def run_sidewind(
     result: dict[str, Any] = {
         "A_lat_rad": a_lat,
         "A_vert_rad": a_vert,
-        "cycles": cycles,
-        "period_s": period,
-        "seed": seed,
+        "cycles": proto.cycles,
+        "period_s": proto.period,
+        "seed": proto.seed,
         "curves": curves,
     }
+    peak = max(abs(a_lat), abs(a_vert)) * 2 * math.pi / proto.period
+    speeds = [float(np.min(m.velocity_limit)) for m in models.values()]
+    result.update(_speed_note(speeds, peak, allow_overspeed))
     if len(xis) == 1 and len(models) == 1:
         result["lateral_bl_per_cycle"] = curves[0]["lateral_bl_per_cycle"]
         result["xi"] = curves[0]["xi"]
@@ -270,8 +262,8 @@ def run_sidewind(
 def print_sidewind(r: dict[str, Any]) -> None:
     """Readable summary of :func:`run_sidewind`."""
     print(
-        f"sidewinding from upright: A_lat = {_angle(r['A_lat_rad'])}, "
-        f"A_vert = {_angle(r['A_vert_rad'])}, {r['cycles']:g} cycles of {r['period_s']:g} s"
+        f"sidewinding from upright: A_lat = {format_angle(r['A_lat_rad'])}, "
+        f"A_vert = {format_angle(r['A_vert_rad'])}, {r['cycles']:g} cycles of {r['period_s']:g} s"
     )
     for c in r["curves"]:
         print(

@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from reduced.cli import UsageError
 from reduced.gait import DEFAULT_PERIOD
-from reduced.protocol import CYCLES
-from reduced.units import parse_float
+from reduced.options import number, positive, positive_int, protocol_arguments
+from reduced.runner import UsageError
 from validation.sim import SimConfig
 
 UNITS = (
@@ -17,60 +16,41 @@ UNITS = (
 )
 
 
-def positive_int(text: str) -> int:
-    """An integer ≥ 1 (argparse type)."""
-    try:
-        value = int(text)
-    except ValueError as err:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from err
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be ≥ 1, got {value}")
-    return value
-
-
 def sim_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
     """Protocol (trials, cycles, period, seed) and simulation options, plus ``--json``."""
     d = SimConfig()
+    protocol_arguments(parser, trials, cycles=True, period=DEFAULT_PERIOD)
     parser.add_argument(
-        "--trials",
-        type=positive_int,
-        default=trials,
-        help=f"seeded trials per cell (default {trials})",
+        "--allow-overspeed",
+        action="store_true",
+        help="run a gait whose peak joint speed exceeds the servos' no-load speed (warned "
+        "about and marked in the results) instead of refusing it",
     )
-    parser.add_argument(
-        "--cycles",
-        default=str(CYCLES),
-        metavar="N",
-        help=f"gait cycles per trial (default {CYCLES})",
-    )
-    parser.add_argument(
-        "--period",
-        default=str(DEFAULT_PERIOD),
-        metavar="S",
-        help=f"gait period T [s] (default {DEFAULT_PERIOD})",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="base seed of the trials (default 0)")
     parser.add_argument(
         "--timestep",
-        default=None,
+        type=positive("--timestep"),
+        default=d.timestep,
         metavar="S",
         help=f"physics step [s] (default 1/240 = {d.timestep:.6f})",
     )
     parser.add_argument(
         "--friction",
-        default=str(d.friction),
+        type=positive("--friction"),
+        default=d.friction,
         metavar="MU",
         help=f"floor friction coefficient (default {d.friction}, acrylic/ABS "
         "on a hard floor; scaled per trial by the perturbation)",
     )
     parser.add_argument(
         "--kp",
-        default=str(d.position_gain),
+        type=positive("--kp"),
+        default=d.position_gain,
         help=f"servo position gain (default {d.position_gain})",
     )
     parser.add_argument(
         "--kd",
-        default=str(d.velocity_gain),
+        type=number("--kd"),
+        default=d.velocity_gain,
         help=f"servo velocity gain (default {d.velocity_gain})",
     )
     parser.add_argument(
@@ -84,26 +64,13 @@ def sim_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
 
 def sim_config(args: argparse.Namespace) -> SimConfig:
     """The simulation settings the options select."""
-    base = SimConfig()
-    timestep = base.timestep if args.timestep is None else parse_float(args.timestep, "--timestep")
     return SimConfig(
-        timestep=timestep,
-        friction=parse_float(args.friction, "--friction"),
-        position_gain=parse_float(args.kp, "--kp"),
-        velocity_gain=parse_float(args.kd, "--kd"),
+        timestep=args.timestep,
+        friction=args.friction,
+        position_gain=args.kp,
+        velocity_gain=args.kd,
         solver_iterations=args.solver_iterations,
     )
-
-
-def cycles_period(args: argparse.Namespace) -> tuple[float, float]:
-    """Gait cycles (> 0) and period [s] (> 0) from the options."""
-    cycles = parse_float(args.cycles, "--cycles")
-    period = parse_float(args.period, "--period")
-    if cycles <= 0:
-        raise UsageError(f"--cycles must be > 0, got {args.cycles}")
-    if period <= 0:
-        raise UsageError(f"--period must be > 0 s, got {args.period}")
-    return cycles, period
 
 
 def writable(path: str, what: str) -> Path:

@@ -1,12 +1,12 @@
 """The simulated behaviour diagram: independent seeded trials over the grid, in parallel.
 
-Trial k of cell (leg, A, ξ) uses seed ``reduced.protocol.trial_seed(seed, leg_cm, A, ξ, k)``
-and ``reduced.protocol.perturbation`` of it — the same definition as the quasi-static
-replicas — so a trial is a pure function of its :class:`TrialJob`, whichever worker runs it
-and in whatever order. Jobs go through a :class:`reduced.engine.Engine` (local processes or a
-Dask cluster); each result is journaled the moment it arrives (validation.store), so an
-interrupted sweep resumes where it stopped. A trial the engine cannot run is journaled as
-failed-to-run with its error (:func:`failed_row`) and the sweep goes on.
+Trial k of a cell uses the seed and perturbation that :class:`reduced.protocol.Protocol`
+gives it — the same definition as the quasi-static trials — so a trial is a pure function of
+its :class:`TrialJob`, whichever worker runs it and in whatever order. Jobs go through a
+:class:`reduced.engine.Engine` (local processes or a Dask cluster); each result is journaled
+the moment it arrives (validation.store), so an interrupted sweep resumes where it stopped. A
+trial the engine cannot run is journaled as failed-to-run with its error (:func:`failed_row`)
+and the sweep goes on.
 """
 
 from __future__ import annotations
@@ -16,17 +16,17 @@ import json
 import platform
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any, TextIO
 
 from reduced import protocol
 from reduced.engine import Engine, LocalEngine, Outcome
 from reduced.gait import DEFAULT_PERIOD, Gait
+from reduced.limits import check_amplitudes, check_speed, overspeed
 from reduced.model import RobotModel
-from validation.progress import Progress
+from reduced.progress import progress_bar
 from validation.sim import SimConfig, Simulator
 from validation.state import Trial
 from validation.store import (
@@ -62,6 +62,7 @@ class TrialJob:
         period: Gait period [s].
         config: Simulation settings.
         inverted: Inverted (True) or upright start.
+        perturbation_scale: Multiplier of the perturbation half-widths.
     """
 
     urdf: str
@@ -77,10 +78,15 @@ class TrialJob:
     period: float = DEFAULT_PERIOD  # [s]
     config: SimConfig = field(default_factory=SimConfig)
     inverted: bool = True
+    perturbation_scale: float = 1.0
 
     def gait(self) -> Gait:
         """The job's gait."""
         return Gait(self.A_lat, self.A_vert, self.xi, self.period)
+
+    def perturbation(self) -> protocol.Perturbation:
+        """The trial's seeded perturbation."""
+        return protocol.perturbation(self.seed, self.perturbation_scale)
 
 
 _WORKER: dict[tuple, Simulator] = {}
@@ -101,7 +107,7 @@ def _simulator(job: TrialJob) -> Simulator:
 def run_job(job: TrialJob) -> TrialRow:
     """Run one trial and return its stored row (deterministic in ``job``)."""
     sim = _simulator(job)
-    trial = sim.trial(job.gait(), protocol.perturbation(job.seed), job.cycles, job.inverted)
+    trial = sim.trial(job.gait(), job.perturbation(), job.cycles, job.inverted)
     return trial_row(job, trial)
 
 
@@ -152,30 +158,31 @@ def failed_row(job: TrialJob, error: str) -> TrialRow:
 
 def cell_jobs(
     model: RobotModel,
-    leg_cm: float,
-    A_lat: float,
-    xi: float,
-    trials: int,
-    seed: int,
-    A_vert: float | None = None,
-    **kwargs: Any,
+    cell: protocol.Cell,
+    proto: protocol.Protocol,
+    config: SimConfig | None = None,
+    inverted: bool = True,
 ) -> list[TrialJob]:
-    """The ``trials`` jobs of one cell (seeded from the lateral amplitude, see the module)."""
+    """The protocol's trial jobs of one cell, trial 0 first."""
     roles = tuple(zip(model.joint_names, model.roles, strict=True))
     return [
         TrialJob(
             model.urdf,
             roles,
             model.chain.base_link,
-            float(leg_cm),
-            float(A_lat),
-            float(A_lat if A_vert is None else A_vert),
-            float(xi),
+            float(cell.leg_cm),
+            float(cell.A_lat),
+            float(cell.A_vert),
+            float(cell.xi),
             k,
-            protocol.trial_seed(seed, leg_cm, A_lat, xi, k),
-            **kwargs,
+            seed,
+            cycles=proto.cycles,
+            period=proto.period,
+            config=config or SimConfig(),
+            inverted=inverted,
+            perturbation_scale=proto.perturbation_scale,
         )
-        for k in range(trials)
+        for k, seed in enumerate(proto.seeds(cell))
     ]
 
 
@@ -194,75 +201,59 @@ def _versions() -> dict[str, str]:
     return out
 
 
-def protocol_constants() -> dict[str, Any]:
-    """The shared protocol's constants, for the metadata."""
-    names = (
-        "CYCLES",
-        "TRIALS",
-        "SUCCESS_P_SR",
-        "ROLL_OFFSET_MAX",
-        "PITCH_OFFSET_MAX",
-        "PHASE_OFFSET_MAX",
-        "FRICTION_SPREAD",
-        "CAPTURE",
-    )
-    return {name: getattr(protocol, name) for name in names}
-
-
 def sweep(
     models: dict[float, RobotModel],
     out_dir: Path,
-    amplitudes: Sequence[float] = protocol.GRID_AMPLITUDES,
-    xis: Sequence[float] = protocol.GRID_XIS,
-    trials: int = protocol.TRIALS,
-    cycles: float = protocol.CYCLES,
-    seed: int = 0,
-    period: float = DEFAULT_PERIOD,
+    grid: protocol.Grid = protocol.FULL_GRID,
+    proto: protocol.Protocol = protocol.STANDARD,
     config: SimConfig | None = None,
     engine: Engine | None = None,
     on_row: Callable[[TrialRow, int, int], None] | None = None,
-    progress: TextIO | None = None,
+    quiet: bool = True,
+    allow_overspeed: bool = False,
 ) -> list[TrialRow]:
     """Run (or resume) the simulated behaviour diagram and write its files in ``out_dir``.
 
     Args:
         models: Robot per leg length [cm].
         out_dir: Directory of ``trials.csv``, ``diagram.csv`` and ``meta.json``.
-        amplitudes: Grid amplitudes A = A_lat = A_vert [rad].
-        xis: Grid spatial frequencies ξ.
-        trials: Trials per cell.
-        cycles: Gait cycles per trial.
-        seed: Base seed.
-        period: Gait period [s].
+        grid: Amplitudes A = A_lat = A_vert [rad] (within every robot's joint limits) and ξ.
+        proto: Trials, cycles, seed, perturbation size and period.
         config: Simulation settings.
         engine: Executor (default: :class:`~reduced.engine.LocalEngine` on every CPU).
         on_row: Called with (row, finished, total) after each trial is stored.
-        progress: Stream for a progress bar with ETA (e.g. ``sys.stderr``); none if ``None``.
+        quiet: No progress bar (the bar is on stderr, only when it is a terminal).
+        allow_overspeed: Run gaits whose peak commanded speed exceeds the servos' no-load
+            speed (marked in ``meta.json``) instead of raising.
 
     Returns:
         The diagram's rows (this grid only), sorted.
     """
     config = config or SimConfig()
+    fastest = proto.gait(protocol.Cell.two_wave(0.0, max(grid.amplitudes), 0.0))
+    for model in models.values():
+        check_amplitudes(model, grid.amplitudes, "amplitudes")
+        if not allow_overspeed:
+            check_speed(model, fastest.peak_speed(), proto.period)
     engine = engine or LocalEngine()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     fingerprint = {
         "robots": {repr(float(leg)): robot_hash(m) for leg, m in sorted(models.items())},
         "config": asdict(config),
-        "seed": seed,
-        "cycles": cycles,
-        "period_s": period,
+        "seed": proto.seed,
+        "cycles": proto.cycles,
+        "period_s": proto.period,
     }
+    if proto.perturbation_scale != 1.0:
+        fingerprint["perturbation_scale"] = proto.perturbation_scale
     check_meta(out_dir / META, fingerprint)
     journal = Journal(out_dir / JOURNAL)
     jobs = [
         job
         for leg, model in sorted(models.items())
-        for A in amplitudes
-        for xi in xis
-        for job in cell_jobs(
-            model, leg, A, xi, trials, seed, cycles=cycles, period=period, config=config
-        )
+        for cell in grid.cells(leg)
+        for job in cell_jobs(model, cell, proto, config)
     ]
     wanted = {trial_key(j.leg_cm, j.A_lat, j.xi, j.trial, j.seed) for j in jobs}
     todo = [
@@ -271,31 +262,28 @@ def sweep(
     meta = {
         "fingerprint": fingerprint,
         "versions": _versions(),
-        "protocol": protocol_constants(),
+        "protocol": proto.constants(),
         "grid": {
             "legs_cm": sorted(models),
-            "A_rad": [float(a) for a in amplitudes],
-            "xi": [float(x) for x in xis],
-            "trials": trials,
+            "A_rad": list(grid.amplitudes),
+            "xi": list(grid.xis),
+            "trials": proto.trials,
         },
         "command": sys.argv,
         "started_unix": time.time(),
+        "peak_speed_rad_s": fastest.peak_speed(),
+        "overspeed": any(overspeed(m, fastest.peak_speed()) for m in models.values()),
     }
     write_atomic(out_dir / META, json.dumps(json_safe(meta), indent=2) + "\n")
     wall0 = time.perf_counter()
     finished = len(jobs) - len(todo)
-    bar = Progress(len(todo), stream=progress, skipped=finished) if progress else None
-    try:
+    with progress_bar(len(jobs), "trials", quiet, "trial", initial=finished) as bar:
         for row in _rows(engine, todo):
             journal.append(row)
             finished += 1
-            if bar is not None:
-                bar.update()
+            bar.update()
             if on_row is not None:
                 on_row(row, finished, len(jobs))
-    finally:
-        if bar is not None:
-            bar.close()
     rows = [r for r in journal.rows if r.key() in wanted]
     write_diagram(out_dir / DIAGRAM, rows)
     meta["summary"] = {

@@ -8,17 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from landscape.diagram import (
-    CSV_HEADER,
-    Diagram,
-    design_chart,
-    minimal_righting_amplitude,
-    predict_diagram,
-)
+from landscape.diagram import design_chart, minimal_righting_amplitude, predict_diagram
+from reduced.diagram import CSV_HEADER, Diagram
 from reduced.errors import InvalidValue
 from reduced.model import RobotModel
 from reduced.morphology import Morphology
-from reduced.protocol import GRID_AMPLITUDES, p_sr, perturbation, trial_seed
+from reduced.protocol import GRID_AMPLITUDES, Grid, Protocol, p_sr, perturbation, trial_seed
 
 AMPLITUDES = GRID_AMPLITUDES[::3]  # π/24, π/6, 7π/24, 5π/12 [rad]
 XIS = np.array([0.0, 0.5, 1.0])
@@ -28,7 +23,9 @@ XIS = np.array([0.0, 0.5, 1.0])
 def diagram(limbless, legged) -> Diagram:
     """A small two-leg diagram with two replicas per cell (a coarser step: plumbing only)."""
     robots = [(0.0, limbless), (11.0, legged)]
-    return predict_diagram(robots, AMPLITUDES, XIS, replicas=2, seed=4, steps_per_cycle=96)
+    return predict_diagram(
+        robots, Grid(tuple(AMPLITUDES), tuple(XIS)), Protocol(trials=2, seed=4), steps_per_cycle=96
+    )
 
 
 def test_cells_follow_the_protocol(diagram: Diagram) -> None:
@@ -53,7 +50,7 @@ def test_a_star_is_the_lowest_righting_amplitude() -> None:
     p = np.array([[[0.0, 0.0], [0.4, 0.0], [0.6, 0.0], [1.0, 0.2]]])
     amps = np.array([0.1, 0.2, 0.3, 0.4])
     zeros = np.zeros((*p.shape, 1))
-    d = Diagram(np.array([3.0]), amps, np.array([0.0, 0.7]), zeros.astype(int), zeros, p)
+    d = Diagram(np.array([3.0]), amps, np.array([0.0, 0.7]), p, zeros.astype(int), zeros)
     assert d.a_star() == {"3": {"0": 0.3, "0.7": None}}
     assert d.cells()[2] == {"leg_cm": 3.0, "A": 0.2, "xi": 0.0, "P_sr": 0.4}
 
@@ -77,7 +74,9 @@ def test_minimal_amplitude_does_not_decrease_with_leg_length() -> None:
     values = []
     for leg in (0.0, 5.0, 11.0):
         model = RobotModel.from_morphology(Morphology.reference(leg))
-        a = minimal_righting_amplitude(model, 0.0, GRID_AMPLITUDES[:8], replicas=1, leg_cm=leg)
+        a = minimal_righting_amplitude(
+            model, 0.0, GRID_AMPLITUDES[:8], Protocol(trials=1), leg_cm=leg
+        )
         values.append(math.inf if a is None else a)
     assert values == sorted(values)
     assert values[0] < values[-1]
@@ -89,7 +88,8 @@ def test_replicas_use_the_trial_perturbations(limbless) -> None:
     from reduced.gait import Gait
 
     a, xi = float(AMPLITUDES[3]), 0.5
-    d = predict_diagram([(0.0, limbless)], [a], [xi], replicas=2, seed=9, steps_per_cycle=96)
+    grid, protocol = Grid((a,), (xi,)), Protocol(trials=2, seed=9)
+    d = predict_diagram([(0.0, limbless)], grid, protocol, steps_per_cycle=96)
     perts = [[perturbation(trial_seed(9, 0.0, a, xi, k)) for k in range(2)]]
     runs = rollouts(limbless, [Gait.two_wave(a, xi)], perts, steps_per_cycle=96)[0]
     assert d.rolls[0, 0, 0].tolist() == [r.count.rolls_per_cycle for r in runs]
@@ -99,7 +99,8 @@ def test_design_chart_reads_the_diagram(limbless, legged) -> None:
     """The design chart's best A* is the lowest A*(ξ) of each leg, at its ξ; the one-shot A*
     is an amplitude of the grid or none."""
     models = {0.0: limbless, 11.0: legged}
-    chart, d = design_chart(models.__getitem__, [0.0, 11.0], AMPLITUDES[:4], [0.0, 0.5], replicas=1)
+    grid = Grid(tuple(AMPLITUDES[:4]), (0.0, 0.5))
+    chart, d = design_chart(models.__getitem__, [0.0, 11.0], grid, Protocol(trials=1))
     a_star = d.minimal_amplitudes()
     np.testing.assert_array_equal(chart.best, np.nanmin(a_star, axis=1))
     for i, xi in enumerate(chart.best_xi):
@@ -110,10 +111,24 @@ def test_design_chart_reads_the_diagram(limbless, legged) -> None:
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "name"),
-    [({"amplitudes": [-0.1]}, "amplitudes"), ({"xis": []}, "xis"), ({"replicas": 0}, "replicas")],
+    ("build", "name"),
+    [
+        (lambda: Grid((-0.1,), (0.0,)), "amplitudes"),
+        (lambda: Grid((0.3,), ()), "xis"),
+        (lambda: Protocol(trials=0), "trials"),
+        (lambda: Protocol(cycles=0.0), "cycles"),
+    ],
 )
-def test_bad_grids_are_refused(limbless, kwargs: dict, name: str) -> None:
-    """Negative amplitudes, empty grids and zero replicas raise InvalidValue."""
+def test_bad_grids_are_refused(build, name: str) -> None:
+    """Negative amplitudes, empty grids, zero trials or cycles raise InvalidValue."""
     with pytest.raises(InvalidValue, match=name):
-        predict_diagram([(0.0, limbless)], **{"amplitudes": [0.3], "xis": [0.0], **kwargs})
+        build()
+
+
+def test_amplitudes_beyond_the_joint_limits_are_refused(limbless) -> None:
+    """An amplitude past the robot's ±120° joint range is bad input, not a number to compute
+    with; a value above 2π suggests the degree notation."""
+    with pytest.raises(InvalidValue, match=r"±2\.094 rad.*did you mean 15deg"):
+        predict_diagram([(0.0, limbless)], Grid((15.0,), (0.0,)))
+    with pytest.raises(InvalidValue, match=r"±2\.094 rad"):
+        predict_diagram([(0.0, limbless)], Grid((3.0,), (0.0,)))

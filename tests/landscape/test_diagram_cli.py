@@ -11,9 +11,9 @@ import sys
 import pytest
 
 from landscape.cli import main
-from landscape.diagram import CSV_HEADER
+from reduced.diagram import CSV_HEADER
 
-SMALL = ["--amplitudes", "pi/24,pi/4", "--xis", "0,1", "--replicas", "1", "--steps-per-cycle", "48"]
+SMALL = ["--amplitudes", "pi/24,pi/4", "--xis", "0,1", "--trials", "1", "--steps-per-cycle", "48"]
 
 
 def test_diagram_writes_csv_heatmaps_and_json(tmp_path, capsys) -> None:
@@ -38,7 +38,7 @@ def test_diagram_prints_a_star(tmp_path, capsys) -> None:
     """The readable summary prints A*(ξ) per leg in rad and degrees."""
     assert main(["diagram", "--leg", "0", *SMALL, "--out", str(tmp_path)]) == 0
     text = capsys.readouterr().out
-    assert "0.1309 (7.5°)" in text
+    assert "0.1309 rad (7.5°)" in text
     assert "none" in text
 
 
@@ -48,8 +48,11 @@ def test_diagram_prints_a_star(tmp_path, capsys) -> None:
         ["--leg", "-2"],
         ["--amplitudes", "pi/0"],
         ["--xis", "1:0:0.1"],
-        ["--replicas", "0"],
+        ["--trials", "0"],
         ["--replicas", "two"],
+        ["--amplitudes", "45"],
+        ["--amplitudes", "3"],
+        ["--workers", "0"],
         ["--leg", "0", "--leg-sweep", "0:11:11"],
         ["--robot", "missing.urdf", "--leg", "3"],
     ],
@@ -62,6 +65,62 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv: list[str])
     assert len(err.splitlines()) == 1
     assert err.startswith("error:")
     assert not out.exists()
+
+
+def test_amplitude_beyond_the_joint_limit_names_it(tmp_path, capsys) -> None:
+    """--amplitudes 45 (radians) is refused with the joint limit and the degree hint."""
+    assert main(["diagram", "--leg", "11", "--amplitudes", "15,30", "--xis", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "±2.094 rad (120.0°)" in err and "did you mean 15deg" in err
+
+
+def test_replicas_is_an_alias_of_trials(tmp_path, capsys) -> None:
+    """--replicas (one release) gives the --trials result and a deprecation note."""
+    argv = ["diagram", "--leg", "0", "--amplitudes", "pi/24", "--xis", "0", "--json"]
+    assert main([*argv, "--trials", "2", "--out", str(tmp_path / "a")]) == 0
+    new = json.loads(capsys.readouterr().out)
+    assert main([*argv, "--replicas", "2", "--out", str(tmp_path / "b")]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["cells"] == new["cells"]
+    assert new["trials"] == new["replicas"] == 2
+    assert "--replicas is deprecated, use --trials" in captured.err
+
+
+def test_workers_give_the_in_process_rows(tmp_path, capsys) -> None:
+    """--workers 2 runs the cells as jobs in 2 processes and writes the same diagram.csv."""
+    argv = [
+        "diagram",
+        "--leg",
+        "0",
+        "--amplitudes",
+        "pi/24,pi/4",
+        "--xis",
+        "0,0.6",
+        "--trials",
+        "2",
+    ]
+    assert main([*argv, "--out", str(tmp_path / "one")]) == 0
+    assert main([*argv, "--workers", "2", "--out", str(tmp_path / "two")]) == 0
+    one = (tmp_path / "one" / "diagram.csv").read_bytes()
+    assert one == (tmp_path / "two" / "diagram.csv").read_bytes()
+
+
+def test_leg_between_0_and_1_gets_a_note(tmp_path, capsys) -> None:
+    """--leg 0.11 is accepted as 0.11 cm, with one note that 11 cm may be meant."""
+    argv = ["diagram", "--leg", "0.11", "--amplitudes", "pi/24", "--xis", "0", "--trials", "1"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    err = capsys.readouterr().err
+    assert "0.11 cm — did you mean 11 cm?" in err
+
+
+def test_leg_sweep_default_folder_is_not_the_diagram_folder(tmp_path, monkeypatch) -> None:
+    """Without --out, a design chart goes to ./design-chart-out and a diagram to ./diagram-out."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["diagram", "--leg-sweep", "0:11:11", *SMALL]) == 0
+    assert main(["diagram", "--leg", "0", *SMALL]) == 0
+    assert (tmp_path / "design-chart-out" / "design_chart.csv").exists()
+    assert (tmp_path / "diagram-out" / "diagram.csv").exists()
+    assert not (tmp_path / "diagram-out" / "design_chart.csv").exists()
 
 
 def test_leg_sweep_writes_the_design_chart(tmp_path, capsys) -> None:
@@ -81,7 +140,7 @@ def test_leg_sweep_writes_the_design_chart(tmp_path, capsys) -> None:
 def test_subprocess_json(tmp_path) -> None:
     """``python -m landscape diagram --json`` as a real process prints one JSON object."""
     argv = [sys.executable, "-m", "landscape", "diagram", "--leg", "0", "--amplitudes", "pi/24"]
-    argv += ["--xis", "1", "--replicas", "1", "--steps-per-cycle", "48"]
+    argv += ["--xis", "1", "--trials", "1", "--steps-per-cycle", "48"]
     proc = subprocess.run(
         [*argv, "--out", str(tmp_path), "--json"], capture_output=True, text=True, timeout=300
     )

@@ -12,7 +12,7 @@ from landscape.diagram import minimal_righting_amplitude, predict_diagram
 from optimize.righting import CAPTURE, CONTINUITY, SolverFailure
 from optimize.search import Optimum, Searcher
 from reduced.gait import Gait
-from reduced.protocol import SUCCESS_P_SR, TRIALS
+from reduced.protocol import SUCCESS_P_SR, TRIALS, Grid
 
 AGREEMENT = math.pi / 48  # [rad] NLP A* vs the brute-force rollout search
 BISECTION_AMPLITUDES = math.pi / 96 * np.arange(1, 33)  # [rad] fine grid of the reference
@@ -89,7 +89,7 @@ def test_optimum_is_minimal_in_the_rollout(
     """The predicted diagram's cells (protocol replicas) right at A* and not π/48 below it."""
     model = searcher_of(0.11).model
     a = legged_optimum.peak_rad
-    diagram = predict_diagram([(11.0, model)], [a - AGREEMENT, a], [0.0])
+    diagram = predict_diagram([(11.0, model)], Grid((a - AGREEMENT, a), (0.0,)))
     assert diagram.p_sr[0, 1, 0] >= SUCCESS_P_SR > diagram.p_sr[0, 0, 0]
 
 
@@ -98,7 +98,7 @@ def test_rights_in_rollout_is_the_diagram_cell(
 ) -> None:
     """The optimum's replicas are the diagram cell (11 cm, A*, ξ = 0): same seeds, same rolls."""
     model = searcher_of(0.11).model
-    diagram = predict_diagram([(11.0, model)], [legged_optimum.peak_rad], [0.0])
+    diagram = predict_diagram([(11.0, model)], Grid((legged_optimum.peak_rad,), (0.0,)))
     verdict = legged_optimum.verdict
     assert len(verdict.runs) == TRIALS
     assert verdict.seeds == [int(x) for x in diagram.seeds[0, 0, 0]]

@@ -11,9 +11,10 @@ from pathlib import Path
 
 import pytest
 
-from reduced.cli import main, robots_arguments, robots_from_args
+from reduced.cli import main
 from reduced.model import RobotModel
 from reduced.morphology import Legs, Morphology
+from reduced.options import robots_arguments, robots_from_args
 
 
 def test_summary_json_fields(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -135,6 +135,6 @@ def test_missing_distributed_gives_the_install_hint(monkeypatch: pytest.MonkeyPa
 
 def test_make_engine_refuses_workers_with_a_scheduler() -> None:
     """--workers sizes local pools only; with a scheduler it is refused."""
-    with pytest.raises(InvalidValue, match="--workers"):
+    with pytest.raises(InvalidValue, match="workers"):
         make_engine(2, "tcp://127.0.0.1:8786")
     assert make_engine(2, None).workers == 2

@@ -17,6 +17,7 @@ import pytest
 
 from reduced import protocol
 from reduced.engine import INSTALL_HINT, DaskEngine, Engine, LocalEngine, Outcome
+from reduced.protocol import Grid, Protocol
 from reduced.robot import load_robot
 from validation.cli import main
 from validation.store import DIAGRAM, FAILED, JOURNAL, read_rows
@@ -48,16 +49,8 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _sweep(out: Path, engine: Engine, **kwargs: object) -> list:
-    return sweep(
-        {0.0: load_robot(None, 0.0)},
-        out,
-        A_VALUES,
-        [0.0, 1.0],
-        trials=TRIALS,
-        cycles=1.0,
-        engine=engine,
-        **kwargs,
-    )
+    grid, proto = Grid(tuple(A_VALUES), (0.0, 1.0)), Protocol(trials=TRIALS, cycles=1.0)
+    return sweep({0.0: load_robot(None, 0.0)}, out, grid, proto, engine=engine, **kwargs)
 
 
 def _keys(out: Path) -> list[tuple]:

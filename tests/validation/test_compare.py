@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from reduced.diagram import Diagram
 from reduced.errors import InvalidValue
-from validation.compare import compare, read_diagrams
+from validation.compare import compare
 from validation.plots import plot_comparison
 
 AMPS = [math.pi / 24 * k for k in (1, 2, 3, 4)]
@@ -48,10 +49,10 @@ def dirs(tmp_path: Path) -> tuple[Path, Path]:
 
 def test_reads_cells_once_per_grid_point(dirs: tuple[Path, Path]) -> None:
     """Rows of one cell collapse to that cell's P_sr on the (A, ξ) grid."""
-    diagrams = read_diagrams(dirs[0])
-    assert sorted(diagrams) == [0.0, 11.0]
-    np.testing.assert_array_equal(diagrams[11.0].p_sr, PRED)
-    np.testing.assert_allclose(diagrams[11.0].amplitudes, AMPS)
+    diagram = Diagram.read_csv(dirs[0])
+    assert diagram.legs_cm.tolist() == [0.0, 11.0]
+    np.testing.assert_array_equal(diagram.p_sr[diagram.index(11.0)], PRED)
+    np.testing.assert_allclose(diagram.amplitudes, AMPS)
 
 
 def test_agreement_and_boundary_offsets(dirs: tuple[Path, Path]) -> None:
@@ -85,7 +86,7 @@ def test_missing_column_is_an_error(tmp_path: Path) -> None:
     """A file without P_sr is refused with the missing column named."""
     (tmp_path / "diagram.csv").write_text("leg_cm,A_rad,xi\n0,0.1,0\n")
     with pytest.raises(InvalidValue, match="P_sr"):
-        read_diagrams(tmp_path)
+        Diagram.read_csv(tmp_path)
 
 
 def test_comparison_plot_is_written(dirs: tuple[Path, Path], tmp_path: Path) -> None:

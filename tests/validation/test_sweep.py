@@ -13,6 +13,7 @@ from reduced import protocol
 from reduced.engine import LocalEngine
 from reduced.errors import InvalidValue
 from reduced.model import RobotModel
+from reduced.protocol import Grid, Protocol
 from validation.store import COLUMNS, DIAGRAM, JOURNAL, META, Journal, read_rows
 from validation.sweep import sweep
 
@@ -28,16 +29,9 @@ def _table(path: Path) -> list[dict[str, str]]:
 
 
 def _run(limbless: RobotModel, out: Path, **kwargs: object) -> list:
-    return sweep(
-        {0.0: limbless},
-        out,
-        AMPLITUDES,
-        XIS,
-        trials=1,
-        cycles=CYCLES,
-        engine=LocalEngine(1),
-        **kwargs,
-    )
+    grid = Grid(tuple(AMPLITUDES), tuple(XIS))
+    proto = Protocol(trials=1, cycles=CYCLES, seed=kwargs.pop("seed", 0))
+    return sweep({0.0: limbless}, out, grid, proto, engine=LocalEngine(1), **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +98,7 @@ def test_metadata_describes_the_run(limbless: RobotModel, reference: Path) -> No
     assert (
         meta["fingerprint"]["robots"]["0.0"] == hashlib.sha256(limbless.urdf.encode()).hexdigest()
     )
-    assert meta["protocol"]["CYCLES"] == protocol.CYCLES
+    assert meta["protocol"]["cycles"] == CYCLES
     assert "pybullet" in meta["versions"]
     assert meta["summary"]["trials"] == len(AMPLITUDES) * len(XIS)
 
@@ -132,7 +126,7 @@ def test_parallel_sweep_equals_serial(
 ) -> None:
     """Full-protocol trials on 2 workers give the rows of a serial run, both leg lengths."""
     models = {0.0: limbless, 11.0: legged}
-    grid = {"amplitudes": [math.pi / 6, math.pi / 3], "xis": [0.0, 0.8], "trials": 2}
-    sweep(models, tmp_path / "serial", engine=LocalEngine(1), **grid)
-    sweep(models, tmp_path / "pooled", engine=LocalEngine(2), **grid)
+    grid, proto = Grid((math.pi / 6, math.pi / 3), (0.0, 0.8)), Protocol(trials=2)
+    sweep(models, tmp_path / "serial", grid, proto, engine=LocalEngine(1))
+    sweep(models, tmp_path / "pooled", grid, proto, engine=LocalEngine(2))
     assert _table(tmp_path / "serial" / DIAGRAM) == _table(tmp_path / "pooled" / DIAGRAM)

@@ -1,0 +1,184 @@
+r"""The behaviour diagram: P_sr over the (A, ξ) grid per leg length, for both sides.
+
+The quasi-static prediction (``landscape diagram``) and the PyBullet simulation
+(``validate sweep``) both produce a :class:`Diagram`, and ``validate compare`` reads two of
+them back from their ``diagram.csv`` files. A cell that was not run holds NaN.
+
+The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid whose cell has
+:math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR` (NaN / ``None`` when none does).
+
+Both sides' ``diagram.csv`` are tidy, one row per trial, with at least the columns
+``leg_cm, A_rad, xi, P_sr`` (the cell's value repeated on each of its rows); that is all
+:meth:`Diagram.read_csv` needs. Floats are written with ``repr`` so they read back bit for bit.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from reduced.errors import InvalidValue
+from reduced.protocol import SUCCESS_P_SR
+
+DIAGRAM_CSV = "diagram.csv"
+REQUIRED = ("leg_cm", "A_rad", "xi", "P_sr")
+# The predicted file's columns. `replica` is the trial index k (the column keeps its name this
+# release so that existing files and scripts read unchanged; see CHANGELOG).
+CSV_HEADER = ("leg_cm", "A_rad", "xi", "replica", "seed", "rolls_per_cycle", "P_sr")
+MATCH_DIGITS = 9  # A and ξ of two files are matched after rounding to this many decimals
+
+
+@dataclass
+class Diagram:
+    """P_sr over (leg, A, ξ), with the trials behind it when they are known.
+
+    Attributes:
+        legs_cm: Leg lengths (L,) [cm], ascending.
+        amplitudes: Amplitudes A (nA,) [rad], ascending.
+        xis: Spatial frequencies ξ (nX,), ascending.
+        p_sr: Self-righting probability per cell (L, nA, nX); NaN where not run (or no valid
+            trial).
+        seeds: Trial seeds (L, nA, nX, R), or None when read from a file.
+        rolls: Signed rolls per cycle of each trial (L, nA, nX, R), or None.
+    """
+
+    legs_cm: np.ndarray
+    amplitudes: np.ndarray
+    xis: np.ndarray
+    p_sr: np.ndarray
+    seeds: np.ndarray | None = None
+    rolls: np.ndarray | None = None
+
+    @property
+    def trials(self) -> int | None:
+        """Trials per cell, when the trials are known."""
+        return None if self.rolls is None else int(self.rolls.shape[-1])
+
+    def index(self, leg_cm: float) -> int:
+        """Index of a leg length in :attr:`legs_cm`."""
+        hits = np.nonzero(np.isclose(self.legs_cm, float(leg_cm), rtol=0.0, atol=1e-9))[0]
+        if len(hits) == 0:
+            raise InvalidValue("leg_cm", leg_cm, f"is not in the diagram ({self.legs_cm})")
+        return int(hits[0])
+
+    def minimal_amplitudes(self) -> np.ndarray:
+        """A*(ξ) [rad] per leg (L, nX); NaN where no amplitude of the grid rights."""
+        return first_righting(self.p_sr, self.amplitudes)
+
+    def boundary(self, index: int) -> list[int | None]:
+        """Per ξ, the amplitude index of A*(ξ) for leg ``index`` (None where none rights)."""
+        ok = self.p_sr[index] >= SUCCESS_P_SR
+        return [int(np.argmax(col)) if col.any() else None for col in ok.T]
+
+    def a_star(self) -> dict[str, dict[str, float | None]]:
+        """A*(ξ) as ``{leg_cm: {xi: rad or None}}`` (keys formatted with ``%g``)."""
+        table = self.minimal_amplitudes()
+        return {
+            f"{leg:g}": {
+                f"{xi:g}": None if math.isnan(a) else float(a)
+                for xi, a in zip(self.xis, row, strict=True)
+            }
+            for leg, row in zip(self.legs_cm, table, strict=True)
+        }
+
+    def cells(self) -> list[dict[str, float]]:
+        """One ``{leg_cm, A, xi, P_sr}`` record per cell that was run."""
+        return [
+            {"leg_cm": float(leg), "A": float(a), "xi": float(x), "P_sr": float(self.p_sr[i, j, k])}
+            for i, leg in enumerate(self.legs_cm)
+            for j, a in enumerate(self.amplitudes)
+            for k, x in enumerate(self.xis)
+            if np.isfinite(self.p_sr[i, j, k])
+        ]
+
+    def select(self, legs_cm: list[float]) -> Diagram:
+        """The diagram of these leg lengths only."""
+        idx = [self.index(leg) for leg in legs_cm]
+        pick = None if self.seeds is None else self.seeds[idx]
+        rolls = None if self.rolls is None else self.rolls[idx]
+        return Diagram(self.legs_cm[idx], self.amplitudes, self.xis, self.p_sr[idx], pick, rolls)
+
+    def restrict(self, amplitudes: np.ndarray, xis: np.ndarray) -> Diagram:
+        """The diagram on a sub-grid of its amplitudes and ξ (values it holds)."""
+        ia = _positions(self.amplitudes, amplitudes, "amplitudes")
+        ix = _positions(self.xis, xis, "xis")
+        sub = np.ix_(range(len(self.legs_cm)), ia, ix)
+        seeds = None if self.seeds is None else self.seeds[sub]
+        rolls = None if self.rolls is None else self.rolls[sub]
+        return Diagram(
+            self.legs_cm, self.amplitudes[ia], self.xis[ix], self.p_sr[sub], seeds, rolls
+        )
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`)."""
+        if self.seeds is None or self.rolls is None:
+            raise InvalidValue("diagram", "P_sr only", "has no trials to write")
+        with Path(path).open("w", newline="") as f:
+            out = csv.writer(f)
+            out.writerow(CSV_HEADER)
+            for (i, j, k, r), seed in np.ndenumerate(self.seeds):
+                out.writerow(
+                    [
+                        f"{self.legs_cm[i]:g}",
+                        repr(float(self.amplitudes[j])),
+                        f"{self.xis[k]:g}",
+                        r,
+                        int(seed),
+                        repr(float(self.rolls[i, j, k, r])),
+                        repr(float(self.p_sr[i, j, k])),
+                    ]
+                )
+
+    @classmethod
+    def read_csv(cls, path: str | Path) -> Diagram:
+        """The diagram in a ``diagram.csv`` (or a directory holding one), either side's.
+
+        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr`` are read.
+        """
+        path = Path(path)
+        if path.is_dir():
+            path = path / DIAGRAM_CSV
+        values: dict[tuple[float, float, float], float] = {}
+        try:
+            with open(path, newline="") as fh:
+                reader = csv.DictReader(fh)
+                missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
+                if missing:
+                    raise InvalidValue(str(path), reader.fieldnames, f"lacks columns {missing}")
+                for line, row in enumerate(reader, start=2):
+                    try:
+                        leg, A, xi = (float(row[c]) for c in REQUIRED[:3])
+                        text = row["P_sr"]
+                        value = math.nan if text in ("", "nan") else float(text)
+                    except (TypeError, ValueError) as err:
+                        raise InvalidValue(f"{path}:{line}", row, "is not numeric") from err
+                    values[(leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))] = value
+        except OSError as err:
+            raise InvalidValue("diagram", str(path), f"cannot be read ({err.strerror})") from err
+        if not values:
+            raise InvalidValue("diagram", str(path), "holds no cell")
+        legs, amps, xis = (np.array(sorted({key[n] for key in values})) for n in range(3))
+        grid = np.full((len(legs), len(amps), len(xis)), np.nan)
+        for (leg, a, x), v in values.items():
+            grid[np.searchsorted(legs, leg), np.searchsorted(amps, a), np.searchsorted(xis, x)] = v
+        return cls(legs, amps, xis, grid)
+
+
+def first_righting(p: np.ndarray, amplitudes: np.ndarray) -> np.ndarray:
+    """Smallest amplitude along axis −2 of ``p`` with P_sr ≥ SUCCESS_P_SR, NaN if none."""
+    ok = np.asarray(p) >= SUCCESS_P_SR
+    a = np.where(ok, np.asarray(amplitudes)[:, None], np.inf).min(axis=-2)
+    return np.where(np.isfinite(a), a, np.nan)
+
+
+def _positions(have: np.ndarray, want: np.ndarray, name: str) -> np.ndarray:
+    """Indices of ``want`` in ``have`` (both matched to MATCH_DIGITS decimals)."""
+    keys = {round(float(v), MATCH_DIGITS): i for i, v in enumerate(have)}
+    try:
+        return np.array([keys[round(float(v), MATCH_DIGITS)] for v in want], dtype=int)
+    except KeyError as err:
+        raise InvalidValue(name, float(err.args[0]), "is not in the diagram") from err

@@ -1,0 +1,165 @@
+"""The one behaviour-diagram heatmap: amplitude across (degrees, π/24 grid marked), ξ up.
+
+Every P_sr heatmap of the toolkit (predicted, simulated, the comparison) is drawn here, in the
+seed paper's orientation and one colour scale (viridis, P_sr from 0 to 1). Only the cells that
+were run are drawn, each as a tile one grid step wide (π/24 in A, 0.1 in ξ, or the data's own
+finer spacing), so a sparse grid shows its cells and leaves the rest blank. The minimal
+righting amplitude A*(ξ) is drawn as a step line along the left edge of its cell.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from reduced.diagram import Diagram
+from reduced.protocol import SUCCESS_P_SR
+
+A_STEP = math.pi / 24  # [rad] the protocol grid's amplitude step
+XI_STEP = 0.1  # the protocol grid's ξ step
+CMAP = "viridis"
+
+
+def _step(values: np.ndarray, default: float) -> float:
+    """Tile size: the default grid step, or the data's spacing where it is finer."""
+    gaps = np.diff(np.unique(values))
+    gaps = gaps[gaps > 1e-12]
+    return float(min(default, gaps.min())) if len(gaps) else default
+
+
+def _pyplot() -> object:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def draw_heatmap(ax: object, d: Diagram, index: int, title: str) -> object:
+    """P_sr tiles of leg ``index`` on ``ax``; returns the mappable for a colour bar."""
+    from matplotlib.collections import PolyCollection
+    from matplotlib.ticker import FixedLocator
+
+    a_deg = np.degrees(d.amplitudes)
+    wa = math.degrees(_step(d.amplitudes, A_STEP))
+    hx = _step(d.xis, XI_STEP)
+    tiles, values = [], []
+    for j, a in enumerate(a_deg):
+        for k, x in enumerate(d.xis):
+            v = d.p_sr[index, j, k]
+            if np.isfinite(v):
+                x0, y0 = a - wa / 2, x - hx / 2
+                tiles.append([(x0, y0), (x0 + wa, y0), (x0 + wa, y0 + hx), (x0, y0 + hx)])
+                values.append(v)
+    tiles_art = PolyCollection(tiles, array=np.array(values), cmap=CMAP, edgecolors="face")
+    tiles_art.set_clim(0.0, 1.0)
+    ax.add_collection(tiles_art)
+    ax.set_xlim(a_deg.min() - wa / 2, a_deg.max() + wa / 2)
+    ax.set_ylim(d.xis.min() - hx / 2, d.xis.max() + hx / 2)
+    grid_deg = math.degrees(A_STEP)
+    lo, hi = a_deg.min() - wa / 2, a_deg.max() + wa / 2
+    ticks = [k * grid_deg for k in range(math.ceil(lo / grid_deg), math.floor(hi / grid_deg) + 1)]
+    ax.xaxis.set_minor_locator(FixedLocator([t + grid_deg / 2 for t in ticks]))
+    ax.set_xticks(ticks if len(ticks) <= 13 else ticks[:: math.ceil(len(ticks) / 13)])
+    ax.set_xticklabels([f"{t:g}" for t in ax.get_xticks()])
+    ax.set_xlim(lo, hi)
+    ax.tick_params(axis="x", labelsize=8)
+    ax.grid(which="minor", axis="x", color="white", alpha=0.25, lw=0.5)
+    top = ax.secondary_xaxis("top", functions=(lambda v: v / grid_deg, lambda k: k * grid_deg))
+    top.set_xlabel("A [π/24 rad]", fontsize=8)
+    top.tick_params(labelsize=7)
+    ax.set_xlabel("amplitude A [deg]")
+    ax.set_ylabel("spatial frequency ξ [waves per N lateral joints]")
+    ax.set_title(title, fontsize=10)
+    ax.set_facecolor("0.92")
+    return tiles_art
+
+
+def draw_boundary(ax: object, d: Diagram, index: int, label: str, style: str = "w-") -> None:
+    """A*(ξ) of leg ``index`` as a step line on the left edge of its cell; rows where no
+    amplitude rights get a marker at the right edge."""
+    from matplotlib import patheffects
+
+    wa = math.degrees(_step(d.amplitudes, A_STEP))
+    hx = _step(d.xis, XI_STEP)
+    a_deg = np.degrees(d.amplitudes)
+    right = a_deg.max() + wa / 2
+    xs: list[float] = []
+    ys: list[float] = []
+    none_rows = []
+    outline = [patheffects.Stroke(linewidth=4.5, foreground="black"), patheffects.Normal()]
+    for k, i in enumerate(d.boundary(index)):
+        x = right if i is None else a_deg[i] - wa / 2
+        if i is None:
+            none_rows.append(d.xis[k])
+        if xs and abs(d.xis[k] - d.xis[k - 1] - hx) > 1e-9:  # a gap in ξ: start a new line
+            ax.plot(xs, ys, style, lw=2.5, path_effects=outline)
+            xs, ys = [], []
+        xs += [x, x]
+        ys += [d.xis[k] - hx / 2, d.xis[k] + hx / 2]
+    ax.plot(xs, ys, style, lw=2.5, label=label, path_effects=outline)
+    if none_rows:
+        ax.plot(
+            np.full(len(none_rows), right),
+            none_rows,
+            "<",
+            color=style[0] if style[0] in "wrkb" else "w",
+            mec="black",
+            ms=7,
+            clip_on=False,
+            ls="none",
+        )
+
+
+def _legend(fig: object, ax: object) -> None:
+    """The boundary lines' legend below the axes, with the marker's meaning."""
+    from matplotlib.lines import Line2D
+
+    handles, labels = ax.get_legend_handles_labels()
+    none = Line2D([], [], marker="<", ls="none", color="w", mec="black", ms=7)
+    fig.legend(
+        [*handles, none],
+        [*labels, "no grid amplitude rights at this ξ"],
+        loc="outside lower center",
+        ncol=len(labels) + 1,
+        fontsize=8,
+    )
+
+
+def save_heatmap(d: Diagram, index: int, path: str | Path, title: str) -> Path:
+    """One diagram's heatmap of leg ``index`` with its A*(ξ) boundary; returns the PNG path."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.5, 5.6), layout="constrained")
+    tiles = draw_heatmap(ax, d, index, title)
+    draw_boundary(ax, d, index, f"A*(ξ): lowest A with P_sr ≥ {SUCCESS_P_SR}", "w-")
+    _legend(fig, ax)
+    fig.colorbar(tiles, ax=ax, label="P_sr")
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def save_comparison(
+    predicted: Diagram, simulated: Diagram, leg_cm: float, path: str | Path, title: str
+) -> Path:
+    """Predicted and simulated heatmaps of one leg side by side, the predicted boundary over
+    both and the simulated one over its own; returns the PNG path."""
+    plt = _pyplot()
+    ip, isim = predicted.index(leg_cm), simulated.index(leg_cm)
+    fig, axes = plt.subplots(1, 2, figsize=(14.0, 5.6), sharey=True, layout="constrained")
+    draw_heatmap(axes[0], predicted, ip, f"predicted (quasi-static), legs {leg_cm:g} cm")
+    tiles = draw_heatmap(axes[1], simulated, isim, f"simulated (PyBullet), legs {leg_cm:g} cm")
+    for ax in axes:
+        draw_boundary(ax, predicted, ip, "predicted A*(ξ)", "w-")
+    draw_boundary(axes[1], simulated, isim, "simulated A*(ξ)", "r--")
+    _legend(fig, axes[1])
+    fig.suptitle(title)
+    fig.colorbar(tiles, ax=axes, label="P_sr")
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

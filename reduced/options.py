@@ -1,0 +1,301 @@
+"""Command-line options every console script shares, parsed by argparse ``type=`` functions.
+
+Each ``type=`` function is built on :mod:`reduced.units`, so a handler receives values (radians,
+centimetres, :class:`~reduced.protocol.Grid`, :class:`~reduced.protocol.Protocol`), never
+strings; a value that does not parse is one line and exit status 2. Limits that depend on the
+robot (joint range, servo speed) are checked by the library once the robot is known
+(:mod:`reduced.limits`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from reduced.engine import Engine, make_engine
+from reduced.errors import SelfRightError
+from reduced.model import RobotModel
+from reduced.protocol import CYCLES, GRID_LEGS_CM, Grid, Protocol
+from reduced.robot import load_robot, parse_roles
+from reduced.runner import UsageError
+from reduced.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
+
+INSTALL_CLUSTER = "pip install 'selfright[cluster]'"
+SCHEDULER_HELP = (
+    "run the jobs on this dask.distributed scheduler instead of local processes "
+    f"(same results; needs {INSTALL_CLUSTER})"
+)
+
+
+def _typed(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
+    """An argparse type from a parser that raises SelfRightError (its message is kept)."""
+
+    def convert(text: str) -> Any:
+        try:
+            return parse(text)
+        except SelfRightError as err:
+            raise argparse.ArgumentTypeError(str(err)) from err
+
+    convert.__name__ = name
+    return convert
+
+
+def angle(option: str) -> Callable[[str], float]:
+    """An angle [rad]: radians, ``pi/4``-style or ``45deg``."""
+    return _typed(lambda text: parse_angle(text, option), "angle")
+
+
+def angle_list(option: str) -> Callable[[str], np.ndarray]:
+    """Angles [rad]: ``a,b,c`` or ``START:STOP:STEP``, each in any angle notation."""
+    return _typed(lambda text: parse_angle_list(text, option), "angle list")
+
+
+def number(option: str) -> Callable[[str], float]:
+    """A finite number."""
+    return _typed(lambda text: parse_float(text, option), "number")
+
+
+def number_list(option: str) -> Callable[[str], np.ndarray]:
+    """Numbers: ``a,b,c`` or ``START:STOP:STEP``."""
+    return _typed(lambda text: parse_list(text, option), "list")
+
+
+def positive(option: str) -> Callable[[str], float]:
+    """A finite number > 0."""
+
+    def parse(text: str) -> float:
+        value = parse_float(text, option)
+        if value <= 0:
+            raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be > 0")
+        return value
+
+    return _typed(parse, "positive number")
+
+
+def int_within(lo: int, hi: int | None = None) -> Callable[[str], int]:
+    """An integer in [lo, hi] (no upper bound when ``hi`` is None)."""
+
+    def convert(text: str) -> int:
+        try:
+            value = int(str(text).strip())
+        except ValueError as err:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from err
+        if value < lo or (hi is not None and value > hi):
+            bound = f"≥ {lo}" if hi is None else f"within {lo} … {hi}"
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {value}")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
+positive_int = int_within(1)
+
+
+def _leg(text: str) -> float:
+    value = parse_leg_cm(text)
+    if 0 < value < 1:
+        print(f"note: --leg {value:g} cm — did you mean {value * 100:g} cm?", file=sys.stderr)
+    return value
+
+
+leg_cm = _typed(_leg, "leg length")
+
+
+class _Alias(argparse.Action):
+    """An old option name kept one release: stores into the new one with a note on stderr."""
+
+    def __init__(self, *args: Any, new: str, **kwargs: Any) -> None:
+        self.new = new
+        super().__init__(*args, **kwargs)
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        print(f"note: {option_string} is deprecated, use {self.new}", file=sys.stderr)
+        setattr(namespace, self.dest, values)
+
+
+# ---- the robot ----------------------------------------------------------------------------
+def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--robot",
+        default=None,
+        metavar="FILE",
+        help="robot morphology (.toml, SI units) or URDF (.urdf) instead of the reference robot",
+    )
+    parser.add_argument(
+        "--roles",
+        type=_typed(parse_roles, "roles"),
+        default=None,
+        metavar="NAME=ROLE,...",
+        help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",
+    )
+    parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+
+
+def robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that select one robot."""
+    parser.add_argument(
+        "--leg",
+        type=leg_cm,
+        default=None,
+        metavar="CM",
+        help="leg length in centimetres (0 = limbless; default 0 for the reference robot)",
+    )
+    _robot_file_arguments(parser)
+
+
+def robot_from_args(args: argparse.Namespace) -> RobotModel:
+    """The robot model the shared options select."""
+    leg_m = None if args.leg is None else args.leg / 100.0
+    return load_robot(args.robot, leg_m, args.roles, args.base_link)
+
+
+def robots_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options selecting one robot per leg length: repeatable ``--leg`` plus the robot file."""
+    parser.add_argument(
+        "--leg",
+        type=leg_cm,
+        action="append",
+        metavar="CM",
+        help="leg length in centimetres, repeatable (default: 0 and 11 for the reference "
+        "robot, the robot's own with --robot)",
+    )
+    _robot_file_arguments(parser)
+
+
+def robots_from_args(
+    args: argparse.Namespace, legs_cm: Sequence[float] | None = None
+) -> list[tuple[float, RobotModel]]:
+    """(leg label [cm], model) per leg length: ``legs_cm``, else ``--leg``, else the defaults.
+
+    The defaults are the protocol's leg lengths for the reference robot and the file's own legs
+    (0 cm for a URDF) for ``--robot``.
+    """
+    if legs_cm is None and args.leg:
+        legs_cm = list(args.leg)
+    if legs_cm is None:
+        if args.robot is not None:
+            model = load_robot(args.robot, None, args.roles, args.base_link)
+            return [(model.leg_cm, model)]
+        legs_cm = [float(v) for v in GRID_LEGS_CM]
+    models = [load_robot(args.robot, leg / 100.0, args.roles, args.base_link) for leg in legs_cm]
+    return [(model.leg_cm, model) for model in models]
+
+
+# ---- the grid and the protocol ------------------------------------------------------------
+def grid_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--amplitudes`` and ``--xis``: a sub-grid of the behaviour diagram."""
+    parser.add_argument(
+        "--amplitudes",
+        type=angle_list("--amplitudes"),
+        default=None,
+        metavar="LIST",
+        help="amplitude sub-grid [rad]: a,b,c or START:STOP:STEP in any angle notation, "
+        "e.g. pi/24:pi/2:pi/24 (the default grid) or 15deg,30deg; within the joint limits",
+    )
+    parser.add_argument(
+        "--xis",
+        type=number_list("--xis"),
+        default=None,
+        metavar="LIST",
+        help="ξ sub-grid: a,b,c or START:STOP:STEP (default 0:1.5:0.1; negative values as "
+        "--xis=-1.5:0:0.1)",
+    )
+
+
+def grid_from_args(args: argparse.Namespace) -> Grid:
+    """The grid :func:`grid_arguments` selects (default: the full protocol grid)."""
+    default = Grid()
+    amplitudes = default.amplitudes if args.amplitudes is None else tuple(args.amplitudes)
+    xis = default.xis if args.xis is None else tuple(args.xis)
+    return Grid(amplitudes, xis)
+
+
+def protocol_arguments(
+    parser: argparse.ArgumentParser, trials: int, cycles: bool = True, period: float | None = None
+) -> None:
+    """``--trials`` (alias ``--replicas``), ``--seed``, and ``--cycles``/``--period`` if asked."""
+    parser.add_argument(
+        "--trials",
+        type=positive_int,
+        default=trials,
+        metavar="N",
+        help=f"seeded trials per cell (default {trials})",
+    )
+    parser.add_argument(
+        "--replicas",
+        type=positive_int,
+        dest="trials",
+        action=_Alias,
+        new="--trials",
+        metavar="N",
+        help="deprecated alias of --trials (one release)",
+    )
+    parser.add_argument(
+        "--seed", type=int, default=0, help="base seed of the trials' perturbations (default 0)"
+    )
+    if cycles:
+        parser.add_argument(
+            "--cycles",
+            type=positive("--cycles"),
+            default=float(CYCLES),
+            metavar="N",
+            help=f"gait cycles per trial (default {CYCLES})",
+        )
+    if period is not None:
+        parser.add_argument(
+            "--period",
+            type=positive("--period"),
+            default=period,
+            metavar="S",
+            help=f"gait period T [s] (default {period:g}); its peak joint speed A·2π/T must stay "
+            "within the servos' no-load speed",
+        )
+
+
+def protocol_from_args(args: argparse.Namespace) -> Protocol:
+    """The protocol the options select (fields a command has no option for keep defaults)."""
+    fields: dict[str, Any] = {"trials": args.trials, "seed": args.seed}
+    for name in ("cycles", "period"):
+        if getattr(args, name, None) is not None:
+            fields[name] = getattr(args, name)
+    return Protocol(**fields)
+
+
+# ---- where the work runs ------------------------------------------------------------------
+def engine_arguments(parser: argparse.ArgumentParser, default_workers: int | None) -> None:
+    """``--workers`` and ``--scheduler``."""
+    cpus = os.cpu_count() or 1
+    default = f"CPU count = {cpus}" if default_workers is None else str(default_workers)
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        help=f"worker processes on this machine (default {default})",
+    )
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help=SCHEDULER_HELP)
+    parser.set_defaults(default_workers=default_workers)
+
+
+def quiet_argument(parser: argparse.ArgumentParser) -> None:
+    """``--quiet``: no progress bar."""
+    parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+
+
+def engine_from_args(args: argparse.Namespace) -> Engine:
+    """The engine ``--workers``/``--scheduler`` select (close it when done)."""
+    if args.scheduler is not None and args.workers is not None:
+        raise UsageError("--workers does not apply with --scheduler")
+    workers = args.workers if args.workers is not None else args.default_workers
+    return make_engine(None if args.scheduler is not None else workers, args.scheduler)
