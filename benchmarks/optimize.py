@@ -49,7 +49,7 @@ def bench_leg(leg_m: float) -> None:
     refs = [minimal_righting_amplitude(model, float(x), REFERENCE_AMPLITUDES) for x in GRID_XIS]
     t_ref = time.perf_counter() - t0
     t0 = time.perf_counter()
-    predict_diagram([(leg_m * 100, model)], GRID_AMPLITUDES, GRID_XIS)
+    predict_diagram([(model.leg_cm, model)], GRID_AMPLITUDES, GRID_XIS)
     t_grid = time.perf_counter() - t0
     print(f"\n=== leg {leg_m * 100:g} cm ===")
     print("  ξ    A*(ξ) NLP+rollout [rad]   NLP alone            brute force [rad]      |Δ|≤π/48")

@@ -34,7 +34,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 
 import numpy as np  # noqa: E402
 
-from landscape.rollout import descend  # noqa: E402
+from landscape.descent import descend  # noqa: E402
 from optimize.righting import SolverFailure  # noqa: E402
 from optimize.search import Optimum, Searcher  # noqa: E402
 from optimize.statics import rest_torques  # noqa: E402

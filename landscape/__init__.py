@@ -10,7 +10,8 @@ from landscape.barrier import (
     gait_barriers,
     straight,
 )
-from landscape.compute import LandscapeReport, compute, write_outputs
+from landscape.compute import LandscapeReport, compute
+from landscape.descent import RolloutError, descend
 from landscape.diagram import (
     DesignChart,
     Diagram,
@@ -29,8 +30,9 @@ from landscape.maps import (
     roll_grid,
     roll_profile,
 )
+from landscape.outputs import write_outputs
 from landscape.rest import RestState
-from landscape.rollout import Rollout, RolloutError, descend, rollouts
+from landscape.rollout import Rollout, rollouts
 from landscape.sphere import GridPass, grid_pass
 
 __all__ = [

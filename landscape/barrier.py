@@ -21,12 +21,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from landscape.energy import GRAVITY, Shapes
+from landscape.energy import Shapes
 from landscape.hull import HullGraph, hull_graph, hull_graphs
 from landscape.rest import Frame, RestState, rest_states
 from reduced.errors import InvalidValue
-from reduced.gait import Gait
-from reduced.model import RobotModel
+from reduced.gait import GaitLike
+from reduced.model import GRAVITY, RobotModel
 
 ARC_SAMPLES = 24  # samples per tipping edge of a drawn barrier path
 PATH_TOL = 1e-12  # [m] slack on the level when tracing a minimax path
@@ -255,7 +255,7 @@ def gait_phases(phases: int) -> np.ndarray:
     return 2.0 * math.pi * np.arange(phases) / phases
 
 
-def gait_barriers(model: RobotModel, gait: Gait, phases: int = 64) -> GaitBarriers:
+def gait_barriers(model: RobotModel, gait: GaitLike, phases: int = 64) -> GaitBarriers:
     """Barrier out of the inverted basin versus gait phase over one cycle."""
     if isinstance(phases, bool) or not isinstance(phases, int) or phases < 1:
         raise InvalidValue("phases", phases, "must be an integer ≥ 1")
@@ -263,6 +263,6 @@ def gait_barriers(model: RobotModel, gait: Gait, phases: int = 64) -> GaitBarrie
     return GaitBarriers.from_analyses(phase, gait_analyses(model, gait, phase))
 
 
-def gait_analyses(model: RobotModel, gait: Gait, phase: np.ndarray) -> list[ShapeAnalysis]:
+def gait_analyses(model: RobotModel, gait: GaitLike, phase: np.ndarray) -> list[ShapeAnalysis]:
     """Analyses of the gait's shapes at phases ωt [rad]."""
     return analyse_all(Shapes.from_angles(model, gait.angles_at_phase(phase, model.roles)))

@@ -85,7 +85,8 @@ def _cmd_compute(args: argparse.Namespace) -> int:
     import json
     from pathlib import Path
 
-    from landscape.compute import compute, write_outputs
+    from landscape.compute import compute
+    from landscape.outputs import write_outputs
     from reduced.cli import UsageError, robot_from_args
     from reduced.gait import Gait
     from reduced.units import parse_angle, parse_float

@@ -1,18 +1,14 @@
-"""``landscape compute``: the whole quasi-static analysis of one robot, its files and summary.
+"""``landscape compute``: the whole quasi-static analysis of one robot and its summary.
 
 :func:`compute` analyses the straight body (rest states, exact mountain pass with its grid
 check and the roll-only barrier, U(γ) and the roll × pitch map) and the shapes along one gait
-cycle (U(γ) and the barrier at each phase). :func:`write_outputs` saves it as
-``landscape.csv``, ``rest_states.csv``, ``barriers.csv``, ``summary.json`` and PNG plots.
+cycle (U(γ) and the barrier at each phase); :mod:`landscape.outputs` saves it.
 """
 
 from __future__ import annotations
 
-import csv
-import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -95,7 +91,7 @@ class LandscapeReport:
         gb = self.barriers
         return {
             "mass_kg": self.model.total_mass,
-            "leg_m": None if self.model.morphology is None else self.model.morphology.legs.length,
+            "leg_m": self.model.leg_length,
             "straight": out_straight,
             "gait": {
                 "A_lat_rad": self.gait.A_lat,
@@ -148,68 +144,3 @@ def compute(
         profiles,
         GaitBarriers.from_analyses(phase, shapes),
     )
-
-
-def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
-    with path.open("w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(header)
-        writer.writerows(rows)
-
-
-def write_outputs(report: LandscapeReport, out: Path) -> list[Path]:
-    """Write the CSV files, ``summary.json`` and the PNG plots to ``out``; return the paths."""
-    from landscape.plots import plot_all
-
-    out.mkdir(parents=True, exist_ok=True)
-    rows = [
-        ["straight", "", g, u, p]
-        for g, u, p in zip(
-            report.straight_profile.gamma,
-            report.straight_profile.energy_J,
-            report.straight_profile.pitch,
-            strict=True,
-        )
-    ]
-    for ph, prof in zip(report.phases, report.profiles, strict=True):
-        rows += [
-            ["gait", ph, g, u, p]
-            for g, u, p in zip(prof.gamma, prof.energy_J, prof.pitch, strict=True)
-        ]
-    paths = [out / "landscape.csv", out / "rest_states.csv", out / "barriers.csv"]
-    _write_csv(paths[0], ["shape", "phase_rad", "gamma_rad", "energy_J", "pitch_rad"], rows)
-    rows = []
-    for name, ph, a in [("straight", "", report.straight)] + [
-        ("gait", ph, a) for ph, a in zip(report.phases, report.shapes, strict=True)
-    ]:
-        rows += [
-            [name, ph, s.kind, s.energy_J, s.height_m, s.roll_rad, s.pitch_rad] for s in a.states
-        ]
-    _write_csv(
-        paths[1],
-        ["shape", "phase_rad", "kind", "energy_J", "height_m", "roll_rad", "pitch_rad"],
-        rows,
-    )
-    rows = []
-    for name, ph, a in [("straight", "", report.straight)] + [
-        ("gait", ph, a) for ph, a in zip(report.phases, report.shapes, strict=True)
-    ]:
-        b = a.barrier
-        rows.append(
-            [
-                name,
-                ph,
-                b.barrier_J,
-                b.lift_m,
-                b.start.roll_rad if b.start else "",
-                b.target.roll_rad if b.target else "",
-            ]
-        )
-    _write_csv(
-        paths[2],
-        ["shape", "phase_rad", "barrier_J", "lift_m", "start_roll_rad", "target_roll_rad"],
-        rows,
-    )
-    paths.append(out / "summary.json")
-    paths[-1].write_text(json.dumps(report.summary(), indent=2) + "\n")
-    return paths + plot_all(report, out)

@@ -18,10 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reduced.model import RobotModel
+from reduced.model import GRAVITY, RobotModel
 from reduced.roll import roll_frame, up_direction
-
-GRAVITY = 9.81  # [m/s^2]
 
 
 @dataclass

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from landscape.energy import GRAVITY
 from landscape.hull import ARC_TOL, HullGraph, support
+from reduced.model import GRAVITY
 from reduced.roll import up_direction
 
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -13,10 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from landscape.barrier import ShapeAnalysis, barrier_path
+from landscape.compute import LandscapeReport
 from landscape.rest import roll_pitch
-
-if TYPE_CHECKING:
-    from landscape.compute import LandscapeReport
 
 MARKERS = {
     "upright": ("o", "tab:green"),
@@ -44,25 +41,42 @@ def _rest_markers(ax: plt.Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
 
 
 def _title(report: LandscapeReport) -> str:
-    leg = report.model.morphology.legs.length * 100 if report.model.morphology else None
-    robot = f"legs {leg:g} cm" if leg is not None else "user robot"
+    model = report.model
+    robot = "user robot" if model.leg_length is None else f"legs {model.leg_cm:g} cm"
     return f"{robot}, m = {report.model.total_mass * 1000:.0f} g"
 
 
+def _mountain_pass(ax: plt.Axes, shape: ShapeAnalysis) -> None:
+    """The mountain pass at the saddle's energy U_s, and the barrier ΔU up to it from the start
+    rest state, drawn at the saddle's roll."""
+    b = shape.barrier
+    saddle, start = b.saddle_J * 1e3, b.start.energy_J * 1e3
+    roll, _ = roll_pitch(b.saddle_up, shape.frame)
+    ax.axhline(
+        saddle,
+        color="tab:blue",
+        ls="--",
+        label=f"mountain pass: U = {saddle:.1f} mJ, barrier ΔU = {b.barrier_J * 1e3:.1f} mJ",
+    )
+    ax.plot(roll, saddle, "X", color="tab:cyan", mec="k", ms=10, label="saddle")
+    ax.axhline(start, color="tab:gray", ls=":", lw=1)
+    ax.annotate(
+        "",
+        xy=(roll, saddle),
+        xytext=(roll, start),
+        arrowprops={"arrowstyle": "<->", "color": "tab:blue"},
+    )
+    ax.annotate("ΔU", (roll, (saddle + start) / 2), xytext=(4, 0), textcoords="offset points")
+
+
 def plot_straight(report: LandscapeReport, path: Path) -> None:
-    """U(γ) of the straight body with pitch relaxed, its rest states and barrier."""
+    """U(γ) of the straight body with pitch relaxed, its rest states and mountain pass."""
     prof, st = report.straight_profile, report.straight
     fig, ax = plt.subplots(figsize=(7, 4.6))
     ax.plot(prof.gamma, prof.energy_J * 1e3, "k-", label="U(γ), pitch relaxed")
     _rest_markers(ax, st, pitch_axis=False)
-    b = st.barrier
-    if b.start is not None and b.target is not None:
-        ax.axhline(
-            b.saddle_J * 1e3,
-            color="tab:blue",
-            ls="--",
-            label=f"mountain pass: barrier {b.barrier_J * 1e3:.1f} mJ",
-        )
+    if st.barrier.start is not None and st.barrier.target is not None:
+        _mountain_pass(ax, st)
     ax.set_xlabel("roll γ [rad]  (0 upright, ±π inverted; states standing on an end omitted)")
     ax.set_ylabel("potential energy U [mJ]")
     ax.set_xticks(np.linspace(-math.pi, math.pi, 5), ["−π", "−π/2", "0", "π/2", "π"])

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from landscape.energy import GRAVITY
 from landscape.hull import HullGraph
+from reduced.model import GRAVITY
 from reduced.protocol import CAPTURE
 
 KINDS = ("upright", "inverted", "side", "end")

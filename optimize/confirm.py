@@ -52,6 +52,7 @@ import numpy as np
 from landscape.diagram_jobs import replica_rollouts
 from landscape.rollout import Rollout
 from optimize.statics import rest_torques
+from reduced.gait import GaitLike
 from reduced.model import RobotModel
 from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr, perturbation
 
@@ -108,7 +109,7 @@ class Verdict:
 
 def verdicts(
     model: RobotModel,
-    gaits: Sequence,
+    gaits: Sequence[GaitLike],
     amplitudes: Sequence[float],
     xis: Sequence[float],
     leg_cm: float,
@@ -119,7 +120,7 @@ def verdicts(
 
     Args:
         model: The robot.
-        gaits: Gaits (anything with ``angles_at_phase`` and ``omega``).
+        gaits: The gaits.
         amplitudes: Per gait, the amplitude A [rad] of its seeds.
         xis: Per gait, the ξ of its seeds.
         leg_cm: Leg length of the seeds [cm].
@@ -140,7 +141,7 @@ def verdicts(
 
 
 def replica_torques(
-    model: RobotModel, gait: object, seeds: Sequence[int], runs: Sequence[Rollout]
+    model: RobotModel, gait: GaitLike, seeds: Sequence[int], runs: Sequence[Rollout]
 ) -> np.ndarray:
     """Largest |τ_j| [N·m] per joint over the rest states of a gait's replicas.
 
@@ -172,8 +173,8 @@ class Problem:
 
     start: float
     ceiling: float
-    make: Callable[[float], tuple[object, float, float]]
-    tried: dict[float, tuple[object, Verdict]] = field(default_factory=dict)
+    make: Callable[[float], tuple[GaitLike, float, float]]
+    tried: dict[float, tuple[GaitLike, Verdict]] = field(default_factory=dict)
     rounds: int = 0
     done: bool = False
 
@@ -212,7 +213,7 @@ class Problem:
         keep = {round(min(a, self.ceiling), 12) for a in amplitudes if a > 0}
         return sorted(a for a in keep if a not in self.tried)
 
-    def best(self) -> tuple[object, Verdict] | None:
+    def best(self) -> tuple[GaitLike, Verdict] | None:
         """The gait and verdict at the smallest righting amplitude, or None."""
         _, hi = self.bracket()
         return None if hi is None else self.tried[hi]
@@ -228,7 +229,7 @@ def refine(
     """Run the bracketing refinement of all problems, one batched rollout per round
     (a gait counts as righting when :attr:`Verdict.qualifies` under ``torque_limit``)."""
     for _ in range(MAX_ROUNDS):
-        batch: list[tuple[Problem, float, object, float, float]] = []
+        batch: list[tuple[Problem, float, GaitLike, float, float]] = []
         for prob in problems:
             if prob.done:
                 continue

@@ -85,12 +85,44 @@ class Family:
             q = [q[j] + theta[2 * n + j] * ca.sin(2 * phi + theta[3 * n + j]) for j in range(n)]
         return ca.vertcat(*q)
 
+    @property
+    def single_sinusoid(self) -> bool:
+        """Whether every joint follows one sinusoid of φ: then its peak |q_j| is exactly its
+        amplitude, and its peak speed amplitude × ω."""
+        return self.name != "harmonic"
+
+    @property
+    def amplitude_indices(self) -> list[int]:
+        """Indices of θ that are amplitudes [rad] (every sinusoid's, the second harmonic's
+        included): scaling them scales every joint's wave."""
+        n = self.n_joints
+        return {
+            "two-wave": [0],
+            "separate": [0, 1],
+            "per-joint": list(range(n)),
+            "harmonic": list(range(n)) + list(range(2 * n, 3 * n)),
+        }[self.name]
+
+    def peak(self, theta: Sequence[float]) -> float:
+        """Peak amplitude max |q_j(φ)| of θ [rad]: its largest amplitude parameter for a
+        single-sinusoid family (exact), the densely sampled peak otherwise."""
+        theta = np.asarray(theta, dtype=float)
+        if not self.single_sinusoid:
+            return FamilyGait(self, tuple(float(x) for x in theta)).peak_amplitude()
+        return float(np.max(np.abs(theta[self.amplitude_indices])))
+
+    def scaled(self, theta: Sequence[float], scale: float) -> np.ndarray:
+        """θ with every amplitude parameter multiplied by ``scale`` (phases and ξ kept)."""
+        theta = np.array(theta, dtype=float)
+        theta[self.amplitude_indices] *= scale
+        return theta
+
     def amplitudes_expr(self, theta: ca.MX) -> ca.MX | None:
         """Per-joint amplitude (n,) [rad] for single-sinusoid families, else ``None``.
 
         For those, the peak |q_j| is the amplitude and the peak speed is amplitude × ω.
         """
-        if self.name == "harmonic":
+        if not self.single_sinusoid:
             return None
         if self.name == "per-joint":
             return theta[: self.n_joints]
@@ -169,7 +201,7 @@ def _rates_function(family: Family) -> ca.Function:
 
 @dataclass(frozen=True)
 class FamilyGait:
-    """A gait of a family, usable wherever a :class:`reduced.gait.Gait` is read.
+    """A gait of a family: a :class:`reduced.gait.GaitLike`, usable wherever a gait is read.
 
     Attributes:
         family: The family.

@@ -51,13 +51,13 @@ from optimize.rest import Branch, RestCalculus
 from reduced.errors import SelfRightError
 
 CAPTURE = math.pi / 4  # [rad] the fold must lie beyond this roll from the start state
-SAMPLES = 12  # M: phase intervals per branch; 24 took 1.5 × as long, converging no more often
+SAMPLES = 12  # M: phase intervals per branch
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
 FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting point
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
 TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
 STARTS = (math.pi,)  # [rad] start roll of the branch: the inverted state
-MAX_ITER = 30  # successes on the grid (0, 11 cm) took 9–26 iterations; 60 adds 2 (38, 51) for 1.6 s
+MAX_ITER = 30  # IPOPT iteration cap (its successes on the reference grid need fewer)
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
@@ -132,9 +132,8 @@ def _guess(
 
     The fold is first located by bisection between the branch's last sample and one sample
     step beyond it, so that the NLP starts close to det H = 0. The last state is the
-    bisection's own: Newton from the branch's last sample can land in another basin there
-    (11 cm legs, ξ = 0.2: γ 0.9 rad off), and with it IPOPT converged at 2 of the 12 started
-    ξ of the grid instead of 7.
+    bisection's own: Newton from the branch's last sample can land in another basin there,
+    and IPOPT then rarely converges.
     """
     model = calc.robot.model
     lo = float(branch.phases[-1])

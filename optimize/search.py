@@ -13,9 +13,8 @@ inverted branch holds it, and the refinement's gaits must hold it along every re
 (:attr:`optimize.confirm.Verdict.qualifies`). When IPOPT fails at a ξ, the refinement starts
 from the scan's start instead (under a limit only if that start holds it), or, without a
 limit, from the amplitude limit when no scanned gait leaves the inverted state on the smooth
-landscape (``nlp.status`` says which; the fold phase is then NaN). A warm start from the
-neighbouring ξ's optimum was tried and dropped: IPOPT reported it infeasible or ran out of
-iterations at every ξ tried (0.1 … 0.3, limbless robot), costing about a second each.
+landscape (``nlp.status`` says which; the fold phase is then NaN). Each ξ's NLP starts
+from its own scan, not from the neighbouring ξ's optimum.
 
 A richer family starts from the best two-wave gait it contains and falls back to it whenever
 its own optimum is not better or does not right in the rollout (within the torque limit), so
@@ -43,7 +42,7 @@ from reduced.protocol import GRID_XIS
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
 SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
 SCAN_STRIDE = 2  # beyond its first batch the scan tracks every SCAN_STRIDE-th amplitude
-SCAN_BATCH = 3  # amplitudes per family tracked together (6: 10 % slower over both robots)
+SCAN_BATCH = 3  # amplitudes per family tracked together
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
@@ -134,7 +133,7 @@ class Searcher:
         period: float = DEFAULT_PERIOD,
         seed: int = 0,
     ) -> None:
-        self.model, self.seed, self.leg_cm = model, int(seed), model.leg_cm
+        self.model, self.seed = model, int(seed)
         self.calc = RestCalculus(SymbolicRobot(model))
         torque = None if torque_fraction is None else torque_fraction * model.effort_limit
         self.limits = Limits(
@@ -154,9 +153,7 @@ class Searcher:
         in ascending batches of SCAN_BATCH for all families still without a start in one
         :func:`optimize.rest.track` call; then, in one more call for all families, the
         amplitude skipped below a family's first leaving one. This finds the smallest leaving
-        amplitude of the full grid unless a skipped one leaves while the next tracked one stays
-        (the same starts as the full ascending scan on both reference robots, in 9.5 s instead
-        of 11.3 s for both).
+        amplitude of the full grid unless a skipped one leaves while the next tracked one stays.
         """
         amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
         head = np.arange(min(SCAN_BATCH, len(amps)))
@@ -370,16 +367,17 @@ class Searcher:
         speed = float(self.limits.speed.min())
         problems = []
         for family, sol, _ in solved:
-            peak = max(_peak(family, sol.theta, self.limits.period), 1e-9)
+            peak = max(family.peak(sol.theta), 1e-9)
 
             def make(a: float, family: Family = family, sol: NlpSolution = sol, peak: float = peak):
-                gait = _scaled(family, sol.theta, a / peak, self.limits.period)
-                exact = gait.peak_amplitude() if family.name == "harmonic" else a
+                theta = family.scaled(sol.theta, a / peak)
+                gait = FamilyGait(family, tuple(float(x) for x in theta), self.limits.period)
+                exact = a if family.single_sinusoid else gait.peak_amplitude()
                 return gait, exact, _seed_xi(gait)
 
             ceiling = min(self.a_max, peak * speed / make(peak)[0].peak_speed())
             problems.append(Problem(peak, ceiling, make))
-        refine(self.model, problems, self.leg_cm, self.seed, self.limits.torque)
+        refine(self.model, problems, self.model.leg_cm, self.seed, self.limits.torque)
         shared = time.perf_counter() - t0
         out = []
         for (_, sol, nlp_seconds), prob in zip(solved, problems, strict=True):
@@ -418,27 +416,6 @@ def _bound_below(prob: Problem) -> bool:
     return hi is not None and lo is not None and prob.tried[lo][1].rights
 
 
-def _peak(family: Family, theta: np.ndarray, period: float) -> float:
-    """Peak amplitude of θ [rad]: its largest amplitude parameter (single sinusoids, exact),
-    the densely sampled peak (harmonic)."""
-    n = family.n_joints
-    amp = {"two-wave": [0], "separate": [0, 1], "per-joint": list(range(n))}.get(family.name)
-    if amp is None:
-        return FamilyGait(family, tuple(float(x) for x in theta), period).peak_amplitude()
-    return float(np.max(np.abs(np.asarray(theta, dtype=float)[amp])))
-
-
-def _scaled(family: Family, theta: np.ndarray, scale: float, period: float) -> FamilyGait:
-    """The gait with every amplitude parameter of θ multiplied by ``scale``."""
-    theta = np.array(theta, dtype=float)
-    n = family.n_joints
-    amp = {"two-wave": [0], "separate": [0, 1], "per-joint": list(range(n))}.get(
-        family.name, list(range(n)) + list(range(2 * n, 3 * n))
-    )
-    theta[amp] *= scale
-    return FamilyGait(family, tuple(float(x) for x in theta), period)
-
-
 def _seed_xi(gait: FamilyGait) -> float:
     """The ξ of a gait's replica seeds: the family's (``separate``: its own parameter)."""
     return float(gait.family.describe(gait.theta).get("xi", gait.family.xi))
@@ -447,8 +424,9 @@ def _seed_xi(gait: FamilyGait) -> float:
 def _lone(searcher: Searcher, prob: Problem) -> tuple[FamilyGait, Verdict]:
     """The NLP gait and its verdict when the refinement tried nothing (limits exceeded)."""
     gait, amp, xi = prob.make(prob.start)
+    model = searcher.model
     (verdict,) = verdicts(
-        searcher.model, [gait], [amp], [xi], searcher.leg_cm, searcher.seed, searcher.limits.torque
+        model, [gait], [amp], [xi], model.leg_cm, searcher.seed, searcher.limits.torque
     )
     return gait, verdict
 

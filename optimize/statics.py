@@ -31,10 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from landscape.rollout import extreme_points
-from reduced.model import RobotModel
+from reduced.model import GRAVITY, RobotModel
 
-GRAVITY = 9.81  # [m/s^2]
 CONTACT_TOL = 1e-9  # [m] points this close to the lowest touch the floor
 PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on one edge only)
 
@@ -77,7 +75,7 @@ def rest_torques(model: RobotModel, Q: np.ndarray, up: np.ndarray) -> np.ndarray
     Q, up = np.atleast_2d(Q), np.atleast_2d(up)
     up = up / np.linalg.norm(up, axis=1, keepdims=True)
     R, o = model.link_placements_batch(Q)
-    keep = extreme_points(model)
+    keep = model.extreme_points
     owner = model.point_link[keep]
     local = model.points_local[keep]
     masses = model.link_masses

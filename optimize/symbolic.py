@@ -19,7 +19,7 @@ The smooth CoM height is the log-sum-exp support function with sharpness β [1/m
           \qquad h(u) \le h_\beta(u) \le h(u) + \frac{\log n}{\beta}
 
 over the n *contact points*: the bounding points that are vertices of their own link's hull
-(:func:`landscape.rollout.extreme_points`; the others never touch the ground, so h is
+(:attr:`reduced.model.RobotModel.extreme_points`; the others never touch the ground, so h is
 unchanged). Its softmax weights :math:`w_i = \partial h_\beta/\partial(\beta\,d\cdot
 p_i)` are used as the ground reaction's distribution over the points (see
 :attr:`SymbolicRobot.supported_torques`).
@@ -30,10 +30,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from landscape.rollout import extreme_points
-from reduced.model import RobotModel
-
-GRAVITY = 9.81  # [m/s^2]
+from reduced.model import GRAVITY, RobotModel
 
 
 def _rotation(axis: np.ndarray, angle: ca.SX) -> ca.SX:
@@ -94,7 +91,7 @@ class SymbolicRobot:
         up = ca.cos(theta) * (ca.cos(gamma) * z_b + ca.sin(gamma) * y_b) + ca.sin(theta) * x_b
         self.up = ca.Function("up", [q, gamma, theta], [up])
 
-        self.contact_index = extreme_points(model)
+        self.contact_index = model.extreme_points
         contacts = [pts[i] - com for i in self.contact_index]
         self.contacts = ca.Function("contacts", [q], [ca.horzcat(*contacts).T])
         u, beta = ca.SX.sym("u", 3), ca.SX.sym("beta")

@@ -1,8 +1,8 @@
 """Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll."""
 
 from reduced.errors import InvalidMorphology, InvalidRobot, InvalidValue, SelfRightError
-from reduced.gait import DEFAULT_PERIOD, Gait, one_shot, rolling, sequential
-from reduced.model import RobotModel
+from reduced.gait import DEFAULT_PERIOD, Gait, GaitLike, one_shot, rolling, sequential
+from reduced.model import GRAVITY, RobotModel
 from reduced.morphology import Legs, Morphology, ServoModule
 from reduced.protocol import Perturbation, RollCount, count_rolls, p_sr, perturbation, trial_seed
 from reduced.robot import load_robot
@@ -11,7 +11,9 @@ from reduced.urdf import write_urdf
 
 __all__ = [
     "DEFAULT_PERIOD",
+    "GRAVITY",
     "Gait",
+    "GaitLike",
     "InvalidMorphology",
     "InvalidRobot",
     "InvalidValue",

@@ -25,12 +25,53 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from reduced.errors import InvalidValue
 
 DEFAULT_PERIOD = 4.0  # [s]
+
+
+class GaitLike(Protocol):
+    """What the rollout, the simulator and the optimiser read from a gait.
+
+    :class:`Gait` implements it, and so do the optimiser's family gaits
+    (:class:`optimize.families.FamilyGait`). Implementations are frozen dataclasses with a
+    ``phase`` field: the simulator adds a trial's phase offset with :func:`dataclasses.replace`.
+    """
+
+    @property
+    def period(self) -> float:
+        """Period T [s]."""
+        ...
+
+    @property
+    def phase(self) -> float:
+        """Phase offset φ0 [rad] added to the gait phase."""
+        ...
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency ω = 2π/T [rad/s]."""
+        ...
+
+    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(t), n_joints), model order, at times ``t`` [s]."""
+        ...
+
+    def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
+        ...
+
+    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
+        ...
+
+    def peak_speed(self) -> float:
+        """Largest commanded joint speed [rad/s]."""
+        ...
 
 
 @dataclass(frozen=True)

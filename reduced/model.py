@@ -23,6 +23,8 @@ from reduced.errors import InvalidRobot
 from reduced.morphology import Morphology
 from reduced.urdf import write_urdf
 
+GRAVITY = 9.81  # [m/s^2] along world −z, for every model, rollout and simulation
+
 
 def _axis_angle_batch(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rotation matrices (S, 3, 3) about a unit ``axis`` by angles (S,) [rad]."""
@@ -180,6 +182,26 @@ class RobotModel:
         )
 
     @cached_property
+    def extreme_points(self) -> np.ndarray:
+        """Indices (sorted) of the bounding points that are vertices of their own link's hull.
+
+        A point inside (or on a face of) the hull of its rigid link's other points is a convex
+        combination of them in every shape, so it is never a vertex of the body's hull and
+        never the only contact: dropping it leaves the CoM height h(d) and every rest state
+        unchanged.
+        """
+        from scipy.spatial import ConvexHull, QhullError
+
+        keep = []
+        for k in range(self.n_links):
+            idx = np.flatnonzero(self.point_link == k)
+            try:
+                keep.extend(idx[ConvexHull(self.points_local[idx]).vertices])
+            except (QhullError, ValueError):  # flat or tiny link geometry: keep all its points
+                keep.extend(idx)
+        return np.sort(np.asarray(keep, dtype=int))
+
+    @cached_property
     def joint_lower(self) -> np.ndarray:
         """Lower joint limits [rad], head to tail."""
         return np.asarray(self.pin_model.lowerPositionLimit[7:], dtype=float)
@@ -200,11 +222,16 @@ class RobotModel:
         return np.asarray(self.pin_model.velocityLimit[6:], dtype=float)
 
     @property
+    def leg_length(self) -> float | None:
+        """Leg length [m] of the generating morphology, or ``None`` for a user's URDF."""
+        return None if self.morphology is None else self.morphology.legs.length
+
+    @property
     def leg_cm(self) -> float:
         """Leg length [cm] that labels (and seeds) this robot's cells: 0 for a user's URDF."""
-        if self.morphology is None:
+        if self.leg_length is None:
             return 0.0
-        return round(self.morphology.legs.length * 100.0, 6)
+        return round(self.leg_length * 100.0, 6)
 
     @cached_property
     def body_length(self) -> float:
@@ -249,7 +276,7 @@ class RobotModel:
         return np.array([m.rotation for m in oMi]), np.array([m.translation for m in oMi])
 
     def gravity_torques(
-        self, q: np.ndarray, rotation: np.ndarray | None = None, gravity: float = 9.81
+        self, q: np.ndarray, rotation: np.ndarray | None = None, gravity: float = GRAVITY
     ) -> np.ndarray:
         r"""Quasi-static gravity torques at the joints [N·m] for a head-link orientation.
 

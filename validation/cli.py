@@ -199,7 +199,7 @@ def _cmd_sidewind(args: argparse.Namespace) -> int:
     config = sim_config(args)
     plot = None if args.plot is None else writable(args.plot, "--plot")
     models = {model.leg_cm: model}
-    if args.xi_sweep and args.robot is None and model.morphology.legs.length > 0:
+    if args.xi_sweep and args.robot is None and model.leg_cm > 0:
         models[0.0] = load_robot(None, 0.0)
     xis = list(GRID_XIS) if args.xi_sweep else [xi]
     result = commands.run_sidewind(

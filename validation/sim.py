@@ -41,8 +41,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from reduced.errors import InvalidValue, SelfRightError
-from reduced.gait import Gait
-from reduced.model import RobotModel
+from reduced.gait import GaitLike
+from reduced.model import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, Perturbation
 from validation.state import SimState, Trial, start_pose
 
@@ -148,7 +148,7 @@ class Simulator:
         """Empty the world and load the floor and the robot (base pose set later) [μ]."""
         p, cid, cfg = self.p, self.client, self.config
         p.resetSimulation(physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=cid)
         p.setPhysicsEngineParameter(
             fixedTimeStep=cfg.timestep,
             numSolverIterations=cfg.solver_iterations,
@@ -204,7 +204,7 @@ class Simulator:
     # ---- one trial ---------------------------------------------------------------------------
     def trial(
         self,
-        gait: Gait,
+        gait: GaitLike,
         perturbation: Perturbation | None = None,
         cycles: float = CYCLES,
         inverted: bool = True,

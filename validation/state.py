@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from reduced.gait import Gait
+from reduced.gait import GaitLike
 from reduced.model import RobotModel
 from reduced.protocol import Perturbation, RollCount, count_rolls
 from reduced.roll import roll_frame, roll_series, rotation_from_up, up_direction
@@ -165,7 +165,7 @@ class SimState:
         states = p.getLinkStates(self.body, self.links, computeLinkVelocity=1, physicsClientId=cid)
         return float(max(base, max(np.linalg.norm(s[6]) for s in states)))
 
-    def exclude_overlaps(self, gait: Gait, q0: np.ndarray) -> int:
+    def exclude_overlaps(self, gait: GaitLike, q0: np.ndarray) -> int:
         """Stop collisions between links the commanded gait brings into contact; restore ``q0``.
 
         Returns:

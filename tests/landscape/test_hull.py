@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from landscape.barrier import analyse, straight
-from landscape.energy import GRAVITY, Shapes
+from landscape.energy import Shapes
 from landscape.hull import hull_graph, hull_graphs, support
 from landscape.rest import rest_states
 from reduced.gait import rolling
-from reduced.model import RobotModel
+from reduced.model import GRAVITY, RobotModel
 from reduced.morphology import Morphology, ServoModule
 
 ATOL_HEIGHT = 1e-12  # [m] closed-form heights

@@ -8,15 +8,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from landscape.descent import RolloutError, descend
 from landscape.energy import Shapes, height
-from landscape.rollout import (
-    STEPS_PER_CYCLE,
-    RolloutError,
-    descend,
-    extreme_points,
-    rollout,
-    rollouts,
-)
+from landscape.rollout import STEPS_PER_CYCLE, rollout, rollouts
 from reduced.errors import SelfRightError
 from reduced.gait import Gait
 from reduced.protocol import CYCLES, GRID_AMPLITUDES, Perturbation, perturbation, trial_seed
@@ -184,12 +178,6 @@ def test_descend_from_the_top_reaches_a_lower_rest_state(legged) -> None:
     h_end = height(shapes.points, -d)[0]
     assert np.all(h_end <= h_start + 1e-12)
     assert np.all(tri >= 0)
-
-
-def test_extreme_points_drop_only_interior_points(legged, limbless) -> None:
-    """Legged links lose the leg bars' inner corners; every limbless box corner is kept."""
-    assert len(extreme_points(limbless)) == len(limbless.points_local)
-    assert len(extreme_points(legged)) < len(legged.points_local)
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,8 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from landscape.rollout import descend, rollout
+from landscape.descent import descend
+from landscape.rollout import rollout
 from optimize.confirm import replica_torques
 from optimize.search import Searcher
 from optimize.statics import CONTACT_TOL, reaction_shares, rest_torques

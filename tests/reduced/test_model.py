@@ -154,3 +154,9 @@ def test_mesh_geometry_rejected(legged: RobotModel) -> None:
     )
     with pytest.raises(InvalidRobot, match="mesh collision geometry"):
         RobotModel.from_urdf_text(urdf)
+
+
+def test_extreme_points_drop_only_interior_points(legged: RobotModel, limbless: RobotModel) -> None:
+    """Legged links lose the leg bars' inner corners; every limbless box corner is kept."""
+    assert len(limbless.extreme_points) == len(limbless.points_local)
+    assert len(legged.extreme_points) < len(legged.points_local)
