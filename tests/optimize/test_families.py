@@ -56,6 +56,38 @@ def test_peak_amplitude_and_speed_match_the_two_wave_gait(name: str) -> None:
     assert gait.peak_speed() == pytest.approx(reference.peak_speed(), rel=1e-3)
 
 
+def _rich_theta(family: Family) -> np.ndarray:
+    """θ of ``family`` with every parameter nonzero (seeded)."""
+    rng = np.random.default_rng(3)
+    return family.from_two_wave(0.4) + rng.uniform(0.01, 0.2, family.n_params)
+
+
+@pytest.mark.parametrize("name", FAMILIES)
+def test_scaling_the_amplitudes_scales_every_joint_angle(name: str) -> None:
+    """Family.scaled multiplies q(φ) by the scale at every phase, and the peak with it."""
+    scale = 0.7
+    family = Family(name, ROLES, 0.4)
+    theta = _rich_theta(family)
+    scaled = family.scaled(theta, scale)
+    q = FamilyGait(family, tuple(theta)).angles_at_phase(PHASES, ROLES)
+    q_scaled = FamilyGait(family, tuple(scaled)).angles_at_phase(PHASES, ROLES)
+    np.testing.assert_allclose(q_scaled, scale * q, atol=ATOL_ANGLE)
+    assert family.peak(scaled) == pytest.approx(scale * family.peak(theta), rel=1e-12)
+
+
+@pytest.mark.parametrize("name", FAMILIES)
+def test_peak_is_the_largest_joint_angle(name: str) -> None:
+    """Family.peak is max |q_j(φ)| over the cycle (exact for single sinusoids: never below
+    any sampled angle)."""
+    family = Family(name, ROLES, 0.4)
+    theta = _rich_theta(family)
+    dense = np.linspace(0.0, 2 * math.pi, 4001)
+    sampled = np.abs(FamilyGait(family, tuple(theta)).angles_at_phase(dense, ROLES)).max()
+    assert family.peak(theta) == pytest.approx(sampled, abs=ATOL_PEAK)
+    if family.single_sinusoid:
+        assert family.peak(theta) >= sampled - ATOL_ANGLE
+
+
 def test_phase_offset_shifts_the_gait() -> None:
     """A gait's phase offset φ0 shifts it like reduced.gait's phase."""
     family = Family("per-joint", ROLES, 0.3)
