@@ -3,6 +3,12 @@
 
 Run: ``python benchmarks/diagram.py [--steps-per-cycle M] [--repeat N]``. The machine may be
 shared with other work while it runs: the figures are wall-clock times of this process.
+
+Step convergence, measured by running it at M and 2M and comparing the replicas' roll counts
+(1920 replicas): M = 48 → 96 changes 30, 96 → 192 changes 20 (two limbless cells near the edge
+of the rolling region change P_sr; two legged cells with more than two rolls per cycle keep
+P_sr = 1), 192 → 384 changes 5 (one cell: limbless, A = 11π/24, ξ = 1.5, P_sr 1 → 0); hence
+``landscape.rollout.STEPS_PER_CYCLE`` = 192.
 """
 
 from __future__ import annotations
