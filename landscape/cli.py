@@ -88,7 +88,8 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
 def _cmd_compute(args: argparse.Namespace) -> int:
     import json
 
-    from landscape.compute import compute, write_outputs
+    from landscape.compute import compute
+    from landscape.outputs import write_outputs
     from reduced.gait import Gait
     from reduced.options import robot_from_args
     from reduced.runner import output_folder, writing

@@ -2,8 +2,8 @@
 
 from reduced.diagram import Diagram
 from reduced.errors import InvalidMorphology, InvalidRobot, InvalidValue, SelfRightError
-from reduced.gait import DEFAULT_PERIOD, Gait, one_shot, rolling, sequential
-from reduced.model import RobotModel
+from reduced.gait import DEFAULT_PERIOD, Gait, GaitLike, one_shot, rolling, sequential
+from reduced.model import GRAVITY, RobotModel
 from reduced.morphology import Legs, Morphology, ServoModule
 from reduced.protocol import (
     FULL_GRID,
@@ -25,10 +25,12 @@ from reduced.urdf import write_urdf
 __all__ = [
     "DEFAULT_PERIOD",
     "FULL_GRID",
+    "GRAVITY",
     "STANDARD",
     "Cell",
     "Diagram",
     "Gait",
+    "GaitLike",
     "Grid",
     "InvalidMorphology",
     "InvalidRobot",
