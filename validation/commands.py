@@ -15,7 +15,8 @@ from reduced.model import RobotModel
 from reduced.protocol import SUCCESS_P_SR
 from validation import cell as cells
 from validation.cell import run_cells
-from validation.compare import compare, read_diagrams
+from validation.compare import compare, invalid_cells, read_diagrams
+from validation.health import invalid_by_state
 from validation.plots import plot_comparison, plot_diagram, plot_sidewind
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
@@ -25,6 +26,11 @@ from validation.sweep import sweep
 def _angle(x: float) -> str:
     k = x / (math.pi / 24)
     return f"{x:.6f} rad ({round(k)}π/24)" if abs(k - round(k)) < 1e-9 else f"{x:.6f} rad"
+
+
+def _states(counts: dict[str, int], template: str) -> str:
+    """``template`` with ``{}`` replaced by e.g. ``2 tracking, 1 runaway``; empty if no count."""
+    return template.format(", ".join(f"{n} {s}" for s, n in counts.items())) if counts else ""
 
 
 # ---- run ------------------------------------------------------------------------------------
@@ -58,6 +64,7 @@ def run_cell(
     out = cell.to_dict()
     out.update(A_rad=amplitude, cycles=cycles, period_s=period, seed=seed, config=asdict(config))
     out["valid_trials"] = sum(r["valid"] for r in out["trials"])
+    out["invalid_by_state"] = invalid_by_state(r["health"] for r in out["trials"])
     if gif is not None:
         out["gif"] = str(gif)
     return out
@@ -81,9 +88,10 @@ def print_run(r: dict[str, Any]) -> None:
             f"{t['settle_s']:10.2f}  {t['wall_s']:8.2f}  {t['health']}"
         )
     verdict = "rights" if r["succeeded"] else "does not right"
+    invalid = _states(r["invalid_by_state"], "; invalid: {}")
     print(
         f"P_sr = {r['P_sr']:.2f} over {r['valid_trials']} valid trials "
-        f"(class: {verdict}, threshold {SUCCESS_P_SR})"
+        f"(class: {verdict}, threshold {SUCCESS_P_SR}){invalid}"
     )
     if "gif" in r:
         print(f"GIF of trial 0 written to {r['gif']}")
@@ -131,6 +139,7 @@ def run_sweep(
                 "righting_cells": int((d.p_sr >= SUCCESS_P_SR).sum()),
                 "invalid_trials": sum(not r.valid for r in mine),
                 "failed_trials": sum(r.failed for r in mine),
+                "invalid_by_state": invalid_by_state(r.health for r in mine),
                 "max_tracking_error_rad": max(
                     (r.tracking_error_rad for r in mine if not r.failed), default=math.nan
                 ),
@@ -156,14 +165,16 @@ def print_sweep(s: dict[str, Any]) -> None:
     summ = s["summary"]
     print(
         f"{s['trials']} trials in {s['out']} ({summ.get('ran', 0)} run now in "
-        f"{summ.get('run_wall_s', 0):.1f} s, {summ.get('invalid', 0)} invalid, "
+        f"{summ.get('run_wall_s', 0):.1f} s, {summ.get('invalid', 0)} invalid"
+        f"{_states(summ.get('invalid_by_state', {}), ' ({})')}, "
         f"{summ.get('failed', 0)} failed to run)"
     )
     for leg in s["legs"]:
         print(
             f"leg {leg['leg_cm']:g} cm: {leg['righting_cells']}/{leg['cells']} cells right "
-            f"(P_sr ≥ {SUCCESS_P_SR}), {leg['invalid_trials']} invalid trials, max tracking "
-            f"error {leg['max_tracking_error_rad']:.3f} rad; heatmap {leg['plot']}"
+            f"(P_sr ≥ {SUCCESS_P_SR}), {leg['invalid_trials']} invalid trials"
+            f"{_states(leg['invalid_by_state'], ' ({})')}, max tracking error "
+            f"{leg['max_tracking_error_rad']:.3f} rad; heatmap {leg['plot']}"
         )
         bounds = ", ".join(
             f"ξ={x:g}: " + ("none" if a is None else f"{a / (math.pi / 24):.0f}π/24")
@@ -176,6 +187,7 @@ def print_sweep(s: dict[str, Any]) -> None:
 def run_compare(predicted: str, simulated: str, out: Path) -> dict[str, Any]:
     """Agreement per leg, the side-by-side plots and agreement.json in ``out``."""
     agreements = compare(predicted, simulated)
+    invalid = invalid_cells(simulated)
     out.mkdir(parents=True, exist_ok=True)
     legs = []
     for agr in agreements:
@@ -188,6 +200,7 @@ def run_compare(predicted: str, simulated: str, out: Path) -> dict[str, Any]:
                 "boundary_offset_steps": agr.boundary_offset,
                 "xi": agr.xis,
                 "mean_abs_offset_steps": agr.mean_abs_offset(),
+                "invalid_by_state": invalid.get(agr.leg_cm, {}),
                 "plot": str(png),
             }
         )
@@ -204,6 +217,12 @@ def print_compare(r: dict[str, Any]) -> None:
             f"{100 * leg['same_class']:.1f}%, mean |boundary offset| "
             f"{leg['mean_abs_offset_steps']:.2f} grid steps; plot {leg['plot']}"
         )
+        if leg["invalid_by_state"]:
+            states = ", ".join(
+                f"{state} {n['trials']} trials in {n['cells']} cells"
+                for state, n in leg["invalid_by_state"].items()
+            )
+            print(f"  invalid simulated trials: {states}")
         offsets = ", ".join(
             f"ξ={x:g}: " + ("n/a" if o is None else f"{o:+d}")
             for x, o in zip(leg["xi"], leg["boundary_offset_steps"], strict=True)

@@ -25,6 +25,7 @@ import numpy as np
 
 from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
+from validation.health import state_of
 
 REQUIRED = ("leg_cm", "A_rad", "xi", "P_sr")
 MATCH_DIGITS = 9  # A and ξ are matched after rounding to this many decimals
@@ -157,3 +158,25 @@ def compare(predicted: str | Path, simulated: str | Path) -> list[Agreement]:
             "diagrams", f"legs {sorted(pred)} vs {sorted(sim)} cm", "no leg length in common"
         )
     return [agreement(pred[leg], sim[leg]) for leg in legs]
+
+
+def invalid_cells(simulated: str | Path) -> dict[float, dict[str, dict[str, int]]]:
+    """Per leg length and health state, the invalid trials of a simulated diagram and the cells
+    holding them: ``{leg_cm: {state: {"trials": n, "cells": m}}}`` (validation.health states;
+    empty for a diagram without ``valid`` and ``health`` columns)."""
+    path = Path(simulated)
+    if path.is_dir():
+        path = path / "diagram.csv"
+    found: dict[float, dict[str, list[tuple[float, float]]]] = {}
+    with open(path, newline="") as fh:
+        for row in csv.DictReader(fh):
+            if row.get("valid") != "0" or row.get("health") is None:
+                continue
+            cell = (round(float(row["A_rad"]), MATCH_DIGITS), round(float(row["xi"]), MATCH_DIGITS))
+            found.setdefault(float(row["leg_cm"]), {}).setdefault(
+                state_of(row["health"]), []
+            ).append(cell)
+    return {
+        leg: {s: {"trials": len(c), "cells": len(set(c))} for s, c in sorted(states.items())}
+        for leg, states in sorted(found.items())
+    }

@@ -19,7 +19,7 @@ from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.protocol import Perturbation, RollCount, count_rolls
 from reduced.roll import roll_frame, roll_series, rotation_from_up, up_direction
-from validation.health import Health, assess
+from validation.health import Health, assess, tracking_error
 
 OVERLAP_PHASES = 96  # commanded gait phases per cycle checked for self-contact (thin legs
 # sweep through each other between coarser samples)
@@ -76,12 +76,13 @@ class Trial:
         gamma: Unwrapped body roll γ by reduced.roll [rad], shape (S,).
         com: CoM path in the world [m], shape (S, 3).
         count: Rolls counted by reduced.protocol.count_rolls (``None`` if invalid).
-        health: The health verdict; an invalid trial never counts.
+        health: The health verdict (physics and tracking); an invalid trial never counts.
         lateral_bl_per_cycle: CoM displacement (start to end of the gait) across the body
             axis per cycle [body lengths]: along world ẑ × the mean horizontal head → tail
             direction over the run (a curved, undulating body's instantaneous axis swings).
         displacement_bl_per_cycle: Horizontal CoM displacement per cycle [body lengths].
-        tracking_error: Largest |commanded − actual| joint angle during the gait [rad].
+        tracking_error: Largest |commanded − actual| joint angle during the gait [rad]
+            (validation.health.tracking_error; above TRACKING_ERROR_MAX the trial is invalid).
         settle_time: Time spent settling before the gait [s].
         steps: Physics steps simulated (settling and gait).
         wall_time: Wall-clock time of the trial [s].
@@ -202,8 +203,8 @@ class SimState:
         R, o, com = a["R"], a["o"], a["com"]
         idx = model.point_link
         points_z = np.einsum("spj,pj->sp", R[:, idx, 2, :], model.points_local) + o[:, idx, 2]
-        tracking = float(np.max(np.abs(a["q"] - a["q_cmd"])))
-        health = assess(points_z, a["speed"], a["spin"], R, o, com, a["q"])
+        tracking = tracking_error(a["q"], a["q_cmd"])
+        health = assess(points_z, a["speed"], a["spin"], R, o, com, a["q"], tracking=tracking)
         count = None
         gamma = np.full(len(a["t"]), np.nan)
         if health.valid:

@@ -26,6 +26,7 @@ from reduced import protocol
 from reduced.engine import Engine, LocalEngine, Outcome
 from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.model import RobotModel
+from validation import health
 from validation.progress import Progress
 from validation.sim import SimConfig, Simulator
 from validation.state import Trial
@@ -252,6 +253,7 @@ def sweep(
         "seed": seed,
         "cycles": cycles,
         "period_s": period,
+        "health": health.bounds(),
     }
     check_meta(out_dir / META, fingerprint)
     journal = Journal(out_dir / JOURNAL)
@@ -301,6 +303,7 @@ def sweep(
     meta["summary"] = {
         "trials": len(rows),
         "invalid": sum(not r.valid for r in rows),
+        "invalid_by_state": health.invalid_by_state(r.health for r in rows),
         "failed": sum(r.failed for r in rows),
         "run_wall_s": time.perf_counter() - wall0,
         "ran": len(todo),
