@@ -48,15 +48,16 @@ def report(rows: list[dict[str, str]], bound: float) -> None:
         mine = [r for r in rows if float(r["leg_cm"]) == leg]
         e = np.array([float(r["tracking_error_rad"]) for r in mine])
         pct = ", ".join(
-            f"p{p:g} {v:.3f}" for p, v in zip(PERCENTILES, np.percentile(e, PERCENTILES))
+            f"p{p:g} {v:.3f}"
+            for p, v in zip(PERCENTILES, np.percentile(e, PERCENTILES), strict=True)
         )
         print(f"leg {leg:g} cm, {len(e)} trials: tracking error [rad] {pct}")
         print(f"  largest: {', '.join(f'{v:.3f}' for v in np.sort(e)[::-1][:LARGEST])}")
         below, above = e[e <= bound], e[e > bound]
+        smallest = f", smallest {above.min():.3f}" if len(above) else ""
         print(
             f"  at or below {bound:g} rad: {len(below)} trials, largest "
-            f"{below.max(initial=0.0):.3f}; above: {len(above)} trials, smallest "
-            f"{above.min(initial=math.nan):.3f}"
+            f"{below.max(initial=0.0):.3f}; above: {len(above)} trials{smallest}"
         )
         for r in sorted(mine, key=lambda r: (float(r["A_rad"]), float(r["xi"]), int(r["trial"]))):
             if float(r["tracking_error_rad"]) > bound:

@@ -25,7 +25,9 @@ RUNAWAY_SPIN = 60.0  # [rad/s] base angular speed
 PENETRATION_DEPTH = 0.010  # [m] below the floor plane z = 0
 # Largest |commanded − measured| joint angle over a trial's samples and joints. Over the full
 # sweep (1920 trials, legs 0 and 11 cm; `python benchmarks/tracking.py DIR` prints the
-# distribution) honest trials stay below 0.37 rad and jammed ones are above 2.2 rad.
+# distribution) honest trials stay at or below 0.28 rad (p99 0.054 rad limbless, 0.22 rad
+# legged) and the 6 jammed ones (11 cm legs, A = π/2) are above 2.2 rad: the bound sits in that
+# gap, 3.6× the worst honest trial.
 TRACKING_ERROR_MAX = 1.0  # [rad]
 STATES = ("ok", "non-finite", "runaway", "penetration", "tracking")
 

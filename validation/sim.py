@@ -19,7 +19,9 @@ floor (laminate, lab bench).
 servo's stall torque (the model's effort limit) and its speed by the no-load speed (the motor's
 ``maxVelocity``; external forces may still back-drive it faster). The command includes the
 gait's velocity as a feed-forward term, so the default gains track the gait closely; the trial
-reports the tracking error :math:`\max_t \max_j |q_{\text{cmd},j}(t) - q_j(t)|`.
+reports the tracking error :math:`\max_t \max_j |q_{\text{cmd},j}(t) - q_j(t)|`; above
+:data:`validation.health.TRACKING_ERROR_MAX` the joints did not follow the gait and the trial
+is invalid (health state ``tracking``).
 
 **Protocol** (reduced.protocol). The joints start at the gait's angles at t = 0 (with the
 trial's phase offset), the body is placed with roll γ = π (inverted; 0 for an upright start)

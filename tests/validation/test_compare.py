@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from reduced.errors import InvalidValue
-from validation.compare import compare, read_diagrams
+from validation.compare import compare, invalid_cells, read_diagrams
 from validation.plots import plot_comparison
 
 AMPS = [math.pi / 24 * k for k in (1, 2, 3, 4)]
@@ -93,3 +93,28 @@ def test_comparison_plot_is_written(dirs: tuple[Path, Path], tmp_path: Path) -> 
     (agr,) = compare(*dirs)
     path = plot_comparison(agr, tmp_path / "cmp.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_invalid_simulated_trials_per_state_and_cell(tmp_path: Path) -> None:
+    """Invalid trials are counted per leg and health state, with the cells they fall in."""
+    lines = ["leg_cm,A_rad,xi,trial,P_sr,valid,health"]
+    rows = [
+        (11.0, AMPS[3], 0.0, 0, "0", "tracking: joint error 2.3 rad > 1 rad"),
+        (11.0, AMPS[3], 0.0, 1, "0", "tracking: joint error 2.2 rad > 1 rad"),
+        (11.0, AMPS[3], 0.1, 0, "0", "tracking: joint error 2.4 rad > 1 rad"),
+        (11.0, AMPS[2], 0.1, 0, "0", "penetration 12 mm > 10 mm"),
+        (11.0, AMPS[2], 0.1, 1, "1", "ok"),
+        (0.0, AMPS[0], 0.0, 0, "1", "ok"),
+    ]
+    for leg, A, xi, k, valid, health in rows:
+        lines.append(f"{leg!r},{A!r},{xi!r},{k},1.0,{valid},{health}")
+    (tmp_path / "diagram.csv").write_text("\n".join(lines) + "\n")
+    assert invalid_cells(tmp_path) == {
+        11.0: {"penetration": {"trials": 1, "cells": 1}, "tracking": {"trials": 3, "cells": 2}}
+    }
+
+
+def test_a_diagram_without_health_has_no_invalid_trials(dirs: tuple[Path, Path]) -> None:
+    """A predicted diagram, or one without the valid column, reports no invalid trial."""
+    assert invalid_cells(dirs[0]) == {}
+    assert invalid_cells(dirs[1]) == {}

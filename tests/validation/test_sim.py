@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -10,16 +11,26 @@ import pytest
 from reduced import protocol
 from reduced.gait import Gait
 from reduced.model import RobotModel
+from reduced.morphology import Morphology
 from reduced.protocol import Perturbation
 from reduced.urdf import rpy_matrix
 from validation import state as state_module
-from validation.health import PENETRATION_DEPTH, RUNAWAY_SPEED, assess
+from validation.health import (
+    PENETRATION_DEPTH,
+    RUNAWAY_SPEED,
+    TRACKING_ERROR_MAX,
+    assess,
+    invalid_by_state,
+    state_of,
+    tracking_error,
+)
 from validation.sim import SimConfig, Simulator
 
 ATOL_FRAME = 1e-6  # [m] and rotation-matrix entries: PyBullet vs Pinocchio link frames
 ATOL_COM = 1e-6  # [m]
 ATOL_ROLL_REST = 0.15  # [rad] roll of a body left at rest (settling, perturbation offsets)
 MAX_TRACKING = 0.05  # [rad] tracking error the default gains must stay below (limbless)
+WEAK_STALL_TORQUE = 0.01  # [N·m] a servo too weak to lift a module: the joints cannot follow
 
 
 @pytest.fixture(scope="module")
@@ -75,6 +86,7 @@ def test_limbless_rolling_gait_rolls(limbless_sim: Simulator) -> None:
     assert abs(trial.rolls_per_cycle) == 1.0
     assert trial.succeeded()
     assert trial.tracking_error < MAX_TRACKING
+    assert trial.health.state == "ok"
 
 
 def test_counting_is_the_shared_function(
@@ -144,6 +156,64 @@ def test_health_verdicts(points_z: np.ndarray, speed: np.ndarray, fragment: str)
     health = assess(points_z, speed, np.zeros_like(speed))
     assert health.valid == (fragment == "ok")
     assert fragment in health.reason
+    assert health.state == fragment
+
+
+@pytest.mark.parametrize(
+    ("tracking", "state"),
+    [
+        (0.5 * TRACKING_ERROR_MAX, "ok"),
+        (2.0 * TRACKING_ERROR_MAX, "tracking"),
+        (np.nan, "non-finite"),
+    ],
+)
+def test_tracking_verdict(tracking: float, state: str) -> None:
+    """A tracking error above TRACKING_ERROR_MAX makes an otherwise healthy trial invalid."""
+    health = assess(np.zeros((3, 2)), np.zeros(3), np.zeros(3), tracking=tracking)
+    assert health.state == state
+    assert health.valid == (state == "ok")
+
+
+def test_tracking_error_sees_a_short_jam() -> None:
+    """A joint stuck for 5 of 200 samples sets the tracking error though its median is ~0."""
+    t = np.linspace(0.0, 4.0, 200)
+    q_cmd = np.stack([np.sin(t + k) for k in range(6)], axis=1)  # [rad]
+    q = q_cmd + 0.01
+    q[100:105, 3] = q_cmd[100, 3] - 1.5  # jammed 1.5 rad away from where it should be
+    assert np.median(np.abs(q - q_cmd)) == pytest.approx(0.01)
+    assert tracking_error(q, q_cmd) > 1.5
+    assert not assess(np.zeros((1, 1)), np.zeros(1), np.zeros(1), tracking=1.5).valid
+
+
+def test_states_of_stored_reasons() -> None:
+    """Invalid trials are counted per state, the first word of their reason; ok is left out."""
+    reasons = [
+        "ok",
+        "tracking: joint error 2.3 rad > 1 rad",
+        "runaway: base speed 4 m/s > 3.0 m/s",
+        "tracking: joint error 1.2 rad > 1 rad",
+        "non-finite state (NaN/inf)",
+        "failed-to-run",
+    ]
+    assert state_of("penetration 12 mm > 10 mm") == "penetration"
+    assert invalid_by_state(reasons) == {
+        "failed-to-run": 1,
+        "non-finite": 1,
+        "runaway": 1,
+        "tracking": 2,
+    }
+
+
+def test_joints_too_weak_to_follow_are_flagged_tracking() -> None:
+    """Servos of 0.01 N·m cannot bend the chain into the gait: the trial is invalid, tracking."""
+    reference = Morphology.reference(0.0)
+    weak = replace(reference, module=replace(reference.module, stall_torque=WEAK_STALL_TORQUE))
+    with Simulator(RobotModel.from_morphology(weak)) as sim:
+        trial = sim.trial(Gait.two_wave(math.pi / 4), cycles=1)
+    assert trial.tracking_error > TRACKING_ERROR_MAX
+    assert trial.health.state == "tracking"
+    assert not trial.valid
+    assert trial.count is None and not trial.succeeded()
 
 
 @pytest.mark.parametrize(

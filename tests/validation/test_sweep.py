@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -13,12 +14,15 @@ from reduced import protocol
 from reduced.engine import LocalEngine
 from reduced.errors import InvalidValue
 from reduced.model import RobotModel
+from reduced.morphology import Morphology
+from validation import health
 from validation.store import COLUMNS, DIAGRAM, JOURNAL, META, Journal, read_rows
 from validation.sweep import sweep
 
 AMPLITUDES = [math.pi / 4]
 XIS = [0.0, 1.0]
 CYCLES = 1.0
+WEAK_STALL_TORQUE = 0.01  # [N·m] servos too weak to follow the gait
 
 
 def _table(path: Path) -> list[dict[str, str]]:
@@ -107,6 +111,28 @@ def test_metadata_describes_the_run(limbless: RobotModel, reference: Path) -> No
     assert meta["protocol"]["CYCLES"] == protocol.CYCLES
     assert "pybullet" in meta["versions"]
     assert meta["summary"]["trials"] == len(AMPLITUDES) * len(XIS)
+    assert meta["fingerprint"]["health"]["TRACKING_ERROR_MAX"] == health.TRACKING_ERROR_MAX
+    assert meta["summary"]["invalid_by_state"] == {}
+
+
+def test_resume_under_other_health_bounds_is_refused(
+    limbless: RobotModel, reference: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Stored verdicts were made under the stored bounds: a new bound needs a new sweep."""
+    monkeypatch.setattr(health, "TRACKING_ERROR_MAX", 2 * health.TRACKING_ERROR_MAX)
+    with pytest.raises(InvalidValue, match="health"):
+        _run(limbless, reference)
+
+
+def test_tracking_failures_are_invalid_and_counted(tmp_path: Path) -> None:
+    """Trials whose joints cannot follow are stored invalid (tracking), out of P_sr, counted."""
+    reference = Morphology.reference(0.0)
+    weak = replace(reference, module=replace(reference.module, stall_torque=WEAK_STALL_TORQUE))
+    rows = _run(RobotModel.from_morphology(weak), tmp_path)
+    assert all(not r.valid and health.state_of(r.health) == "tracking" for r in rows)
+    assert all(math.isnan(float(row["P_sr"])) for row in _table(tmp_path / DIAGRAM))
+    meta = json.loads((tmp_path / META).read_text())
+    assert meta["summary"]["invalid_by_state"] == {"tracking": len(rows)}
 
 
 def test_resume_with_other_settings_is_refused(limbless: RobotModel, reference: Path) -> None:

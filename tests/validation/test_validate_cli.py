@@ -24,6 +24,17 @@ def test_run_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert {"rolls_per_cycle", "valid", "seed"} <= set(data["trials"][0])
 
 
+def test_run_shows_tracking_failures(capsys: pytest.CaptureFixture[str]) -> None:
+    """Servos with almost no position gain miss the gait: each trial row and the count line say
+    ``tracking`` and no trial counts towards P_sr."""
+    argv = ["run", "--leg", "0", "--amplitude", "pi/4", "--trials", "2", "--cycles", "1"]
+    assert main([*argv, "--kp", "1e-5", "--kd", "0"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert sum("tracking: joint error" in line for line in lines) == 2
+    assert lines[-1].startswith("P_sr = nan over 0 valid trials")
+    assert lines[-1].endswith("; invalid: 2 tracking")
+
+
 def test_run_gif(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """``--gif`` writes an animated GIF of trial 0."""
     from PIL import Image
@@ -108,6 +119,7 @@ def test_sweep_then_compare_with_itself(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(["compare", "--predicted", str(out), "--simulated", str(out), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["legs"][0]["same_class"] == 1.0
+    assert data["legs"][0]["invalid_by_state"] == {}
     assert (out / "compare_leg0cm.png").exists()
 
 
