@@ -27,6 +27,7 @@ from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.limits import check_amplitudes, check_speed, overspeed
 from reduced.model import RobotModel
 from reduced.progress import progress_bar
+from validation import health
 from validation.sim import SimConfig, Simulator
 from validation.state import Trial
 from validation.store import (
@@ -244,6 +245,7 @@ def sweep(
         "seed": proto.seed,
         "cycles": proto.cycles,
         "period_s": proto.period,
+        "health": health.bounds(),
     }
     if proto.perturbation_scale != 1.0:
         fingerprint["perturbation_scale"] = proto.perturbation_scale
@@ -289,6 +291,7 @@ def sweep(
     meta["summary"] = {
         "trials": len(rows),
         "invalid": sum(not r.valid for r in rows),
+        "invalid_by_state": health.invalid_by_state(r.health for r in rows),
         "failed": sum(r.failed for r in rows),
         "run_wall_s": time.perf_counter() - wall0,
         "ran": len(todo),
