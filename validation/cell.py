@@ -144,7 +144,7 @@ def run_cell(
 def _render(model: RobotModel, job: TrialJob, path: Path) -> TrialRow:
     """Run ``job`` in this process with a GIF recorder, save the GIF, return its row."""
     with Simulator(model, job.config) as sim:
-        recorder = GifRecorder(job.config.timestep)
+        recorder = GifRecorder(job.config.timestep, job.period, cycles=job.cycles)
         trial = sim.trial(
             job.gait(), protocol.perturbation(job.seed), job.cycles, job.inverted, recorder
         )

@@ -104,18 +104,6 @@ class SimConfig:
                 raise InvalidValue(name, value, "must be an integer ≥ 1")
 
 
-FLOOR_TILE_SCALE = 0.1  # PyBullet's checker floor mesh scaled to 0.1 m squares (pictures only)
-
-
-def _floor_visual(p: object, cid: int) -> int:
-    """PyBullet's checkered floor mesh, scaled (for pictures; it does not collide)."""
-    import pybullet_data
-
-    mesh = os.path.join(pybullet_data.getDataPath(), "plane100.obj")
-    scale = [FLOOR_TILE_SCALE, FLOOR_TILE_SCALE, 1.0]
-    return p.createVisualShape(p.GEOM_MESH, fileName=mesh, meshScale=scale, physicsClientId=cid)
-
-
 class Simulator:
     """A PyBullet client (``DIRECT``, headless) that runs trials of one robot, one at a time.
 
@@ -144,7 +132,7 @@ class Simulator:
             self.client = -1
 
     # ---- world -------------------------------------------------------------------------------
-    def reset(self, friction: float, visual_floor: bool = False) -> None:
+    def reset(self, friction: float) -> None:
         """Empty the world and load the floor and the robot (base pose set later) [μ]."""
         p, cid, cfg = self.p, self.client, self.config
         p.resetSimulation(physicsClientId=cid)
@@ -156,8 +144,7 @@ class Simulator:
             physicsClientId=cid,
         )
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
-        visual = _floor_visual(p, cid) if visual_floor else -1
-        self.floor = p.createMultiBody(0.0, plane, visual, physicsClientId=cid)
+        self.floor = p.createMultiBody(0.0, plane, physicsClientId=cid)
         flags = p.URDF_USE_INERTIA_FROM_FILE
         if cfg.self_collision:
             flags |= p.URDF_USE_SELF_COLLISION
@@ -229,7 +216,7 @@ class Simulator:
         gait = replace(gait, phase=gait.phase + pert.phase_offset)
         wall0 = time.perf_counter()
         cfg, p, cid, model = self.config, self.p, self.client, self.model
-        self.reset(cfg.friction * pert.friction_scale, visual_floor=observer is not None)
+        self.reset(cfg.friction * pert.friction_scale)
         roles = model.roles
         q0 = gait.angles(0.0, roles)[0]
         rotation, position = start_pose(
