@@ -16,7 +16,7 @@ from reduced.engine import Engine, LocalEngine
 from reduced.errors import InvalidValue
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
-from validation.render import GifRecorder
+from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_p_sr
 from validation.sweep import TrialJob, cell_jobs, run_job, trial_row
@@ -76,6 +76,7 @@ def run_cells(
     engine: Engine | None = None,
     inverted: bool = True,
     gif: Path | None = None,
+    gif_size: tuple[int, int] = (WIDTH, HEIGHT),
 ) -> list[CellResult]:
     """Run the trials of several cells through one engine.
 
@@ -90,6 +91,7 @@ def run_cells(
         engine: Executor of the trials (default: serial).
         inverted: Inverted start (protocol) or upright (sidewinding).
         gif: Path of an animated GIF of the first cell's trial 0 (run in this process).
+        gif_size: Width and height of the GIF [px].
 
     Returns:
         One result per (robot, cell), robots in ascending leg length, cells in order.
@@ -117,7 +119,7 @@ def run_cells(
             )
     rows: dict[tuple, TrialRow] = {}
     if gif is not None:
-        row = _render(models[min(models)], jobs[0], gif)
+        row = _render(models[min(models)], jobs[0], gif, gif_size)
         rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
         jobs = jobs[1:]
     for row in engine.map_unordered(run_job, jobs):
@@ -135,16 +137,16 @@ def run_cell(
     """Run the trials of one two-wave cell (A_lat = A_vert = ``amplitude`` [rad]).
 
     ``kwargs`` are those of :func:`run_cells` (trials, cycles, period, seed, config, engine,
-    inverted, gif).
+    inverted, gif, gif_size).
     """
     (cell,) = run_cells({leg_cm: model}, [(amplitude, amplitude, xi)], **kwargs)
     return cell
 
 
-def _render(model: RobotModel, job: TrialJob, path: Path) -> TrialRow:
+def _render(model: RobotModel, job: TrialJob, path: Path, size: tuple[int, int]) -> TrialRow:
     """Run ``job`` in this process with a GIF recorder, save the GIF, return its row."""
     with Simulator(model, job.config) as sim:
-        recorder = GifRecorder(job.config.timestep, job.period, cycles=job.cycles)
+        recorder = GifRecorder(job.config.timestep, job.period, *size, cycles=job.cycles)
         trial = sim.trial(
             job.gait(), protocol.perturbation(job.seed), job.cycles, job.inverted, recorder
         )

@@ -26,11 +26,13 @@ from validation import commands
 from validation.options import (
     UNITS,
     cycles_period,
+    image_size,
     positive_int,
     sim_arguments,
     sim_config,
     writable,
 )
+from validation.render import HEIGHT, WIDTH
 from validation.store import json_safe
 
 
@@ -58,6 +60,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         config,
         LocalEngine(args.workers),
         gif,
+        args.gif_size,
     )
     if args.json:
         _print_json(result)
@@ -93,7 +96,15 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         "--gif",
         default=None,
         metavar="PATH",
-        help="render trial 0 as an animated GIF (headless TinyRenderer)",
+        help="draw trial 0 as an animated GIF that plays in real time (10 frames per "
+        "simulated second)",
+    )
+    p.add_argument(
+        "--gif-size",
+        type=image_size,
+        default=(WIDTH, HEIGHT),
+        metavar="WxH",
+        help=f"GIF size in pixels (default {WIDTH}x{HEIGHT})",
     )
     p.set_defaults(func=_cmd_run)
 

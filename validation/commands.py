@@ -17,6 +17,7 @@ from validation import cell as cells
 from validation.cell import run_cells
 from validation.compare import compare, read_diagrams
 from validation.plots import plot_comparison, plot_diagram, plot_sidewind
+from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
@@ -40,8 +41,9 @@ def run_cell(
     config: SimConfig,
     engine: Engine,
     gif: Path | None,
+    gif_size: tuple[int, int] = (WIDTH, HEIGHT),
 ) -> dict[str, Any]:
-    """Trials of one cell; the result as plain data."""
+    """Trials of one cell; the result as plain data (``gif_size``: width, height [px])."""
     cell = cells.run_cell(
         model,
         leg_cm,
@@ -54,6 +56,7 @@ def run_cell(
         config=config,
         engine=engine,
         gif=gif,
+        gif_size=gif_size,
     )
     out = cell.to_dict()
     out.update(A_rad=amplitude, cycles=cycles, period_s=period, seed=seed, config=asdict(config))

@@ -106,6 +106,16 @@ def cycles_period(args: argparse.Namespace) -> tuple[float, float]:
     return cycles, period
 
 
+def image_size(text: str) -> tuple[int, int]:
+    """``WIDTHxHEIGHT`` in pixels, each ≥ 16 (argparse type)."""
+    width, sep, height = text.lower().partition("x")
+    if not (sep and width.isdigit() and height.isdigit()):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, got {text!r}")
+    if int(width) < 16 or int(height) < 16:
+        raise argparse.ArgumentTypeError(f"must be at least 16x16 px, got {text!r}")
+    return int(width), int(height)
+
+
 def writable(path: str, what: str) -> Path:
     """A file path whose directory exists (checked before any work is done)."""
     out = Path(path)

@@ -25,17 +25,17 @@ def test_run_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_run_gif(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """``--gif`` writes an animated GIF of trial 0."""
+    """``--gif`` writes an animated GIF of trial 0 of the ``--gif-size`` asked for."""
     from PIL import Image
 
     gif = tmp_path / "roll.gif"
-    code = main(
-        ["run", "--amplitude", "pi/4", "--trials", "1", "--cycles", "0.25", "--gif", str(gif)]
-    )
+    argv = ["run", "--amplitude", "pi/4", "--trials", "1", "--cycles", "0.5", "--gif", str(gif)]
+    code = main([*argv, "--gif-size", "320x200"])
     assert code == 0
     with Image.open(gif) as image:
         assert image.format == "GIF"
-        assert image.n_frames > 10
+        assert image.size == (320, 200)
+        assert image.n_frames == 20  # 2 s at 10 frames per second
     assert str(gif) in capsys.readouterr().out
 
 
@@ -55,6 +55,7 @@ def test_sidewind_json(capsys: pytest.CaptureFixture[str]) -> None:
         ["run", "--amplitude", "pi/4", "--trials", "0"],
         ["run", "--amplitude", "pi/4", "--friction", "-1"],
         ["run", "--amplitude", "pi/4", "--leg", "-3"],
+        ["run", "--amplitude", "pi/4", "--gif", "x.gif", "--gif-size", "640"],
         ["sweep", "--xis", "1:0:0.1"],
         ["sweep", "--amplitudes", "pi/4,abc"],
         ["sidewind", "--a-lat", "1/0"],
