@@ -14,10 +14,11 @@ gait phase ωt [rad] (ω = 2π/T), the roll γ [rad] and the net rightings so fa
 
 Speed. Frames are sampled every k = round(1 / (FRAME_RATE · Δt)) physics steps (k = 24 at
 240 Hz: :data:`FRAME_RATE` = 10 frames per simulated second, 100 ms each in the GIF, so it
-plays in real time). Boxes are drawn straight into a palette image (no colour quantisation),
-about 5 ms a frame at 640 × 480, so a GIF costs about as much as the trial itself; PyBullet's
-TinyRenderer took 125 ms a frame at that size (with the floor mesh), 6× the whole trial at
-10 fps.
+plays in real time). Boxes are drawn straight into a palette image (no colour quantisation):
+about 6 ms a frame at 640 × 480, drawing and GIF encoding, so a 3-cycle trial's 120 frames add
+0.8 s of CPU time and ``validate run --gif`` costs 1.8× the same run without it
+(``benchmarks/gif.py``). PyBullet's TinyRenderer took 125 ms a frame at that size with its
+floor mesh (25 ms without), 7 to 20× the run at 10 fps.
 """
 
 from __future__ import annotations
@@ -151,7 +152,7 @@ class GifRecorder:
         self.views: list[np.ndarray] = []
         self.boxes: list[tuple[np.ndarray, np.ndarray]] = []  # world centres (B, 3), R (B, 3, 3)
         self._shapes: tuple | None = None
-        self._font = None
+        self._font: object | None = None  # PIL.ImageFont, loaded on the first frame
 
     def _read_shapes(self, sim: object) -> None:
         """Each visual's link, local pose, size and colour slot (from the loaded body)."""
@@ -235,7 +236,11 @@ class GifRecorder:
         return [tuple(line.ravel()) for line in _clip_to_box(px, self.width, self.height)]
 
     def overlay(self, i: int) -> str:
-        """The overlay text of frame ``i``: t [s], ωt [rad], γ [rad] and rightings so far."""
+        """The overlay text of frame ``i``: t [s], ωt [rad], γ [rad] and rightings so far.
+
+        γ is unwrapped over the frames; the rightings are reduced.protocol.count_rolls of the
+        frames' γ up to frame ``i`` (the trial's own count uses its denser samples).
+        """
         t = self.times[i]
         gamma = unwrap_roll(np.array(self.gammas[: i + 1]))
         rightings = count_rolls(gamma, self.cycles).rightings if np.isfinite(gamma).all() else 0
