@@ -26,7 +26,7 @@ from reduced.engine import LocalEngine
 from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.morphology import Morphology
-from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS
+from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS, Cell, Protocol
 from validation.sim import SimConfig, Simulator
 from validation.sweep import cell_jobs, run_job, sweep
 
@@ -63,7 +63,7 @@ def sample_jobs(models: dict[float, RobotModel], n: int, config: SimConfig) -> l
     cells = [(A, xi) for A in GRID_AMPLITUDES for xi in GRID_XIS]
     pick = rng.choice(len(cells), size=n, replace=False)
     return [
-        cell_jobs(model, leg, cells[i][0], cells[i][1], 1, 0, config=config)[0]
+        cell_jobs(model, Cell.two_wave(leg, *cells[i]), Protocol(trials=1), config)[0]
         for leg, model in models.items()
         for i in pick
     ]

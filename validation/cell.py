@@ -16,7 +16,7 @@ from reduced.engine import Engine, LocalEngine
 from reduced.errors import InvalidValue
 from reduced.limits import check_gait
 from reduced.model import RobotModel
-from validation.render import GifRecorder
+from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_p_sr
 from validation.sweep import TrialJob, cell_jobs, run_job, trial_row
@@ -74,6 +74,7 @@ def run_cells(
     inverted: bool = True,
     gif: Path | None = None,
     allow_overspeed: bool = False,
+    gif_size: tuple[int, int] = (WIDTH, HEIGHT),
 ) -> list[CellResult]:
     """Run the trials of several cells through one engine.
 
@@ -87,6 +88,7 @@ def run_cells(
         inverted: Inverted start (protocol) or upright (sidewinding).
         gif: Path of an animated GIF of the first cell's trial 0 (run in this process).
         allow_overspeed: Run gaits faster than the servos' no-load speed instead of raising.
+        gif_size: Width and height of the GIF [px].
 
     Returns:
         One result per (robot, cell), robots in ascending leg length, cells in order.
@@ -104,7 +106,7 @@ def run_cells(
             jobs += cell_jobs(model, cell, proto, config, inverted)
     rows: dict[tuple, TrialRow] = {}
     if gif is not None:
-        row = _render(models[min(models)], jobs[0], gif)
+        row = _render(models[min(models)], jobs[0], gif, gif_size)
         rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
         jobs = jobs[1:]
     for row in engine.map_unordered(run_job, jobs):
@@ -120,17 +122,17 @@ def run_cell(model: RobotModel, cell: protocol.Cell, **kwargs: object) -> CellRe
     """Run the trials of one cell on ``model`` (labelled ``cell.leg_cm``).
 
     ``kwargs`` are those of :func:`run_cells` (proto, engine, config, inverted, gif,
-    allow_overspeed).
+    allow_overspeed, gif_size).
     """
     waves = [(cell.A_lat, cell.A_vert, cell.xi)]
     (result,) = run_cells({cell.leg_cm: model}, waves, **kwargs)
     return result
 
 
-def _render(model: RobotModel, job: TrialJob, path: Path) -> TrialRow:
+def _render(model: RobotModel, job: TrialJob, path: Path, size: tuple[int, int]) -> TrialRow:
     """Run ``job`` in this process with a GIF recorder, save the GIF, return its row."""
     with Simulator(model, job.config) as sim:
-        recorder = GifRecorder(job.config.timestep)
+        recorder = GifRecorder(job.config.timestep, job.period, *size, cycles=job.cycles)
         trial = sim.trial(job.gait(), job.perturbation(), job.cycles, job.inverted, recorder)
         recorder.save(path)
     return trial_row(job, trial)

@@ -26,7 +26,8 @@ from reduced.protocol import GRID_XIS, TRIALS, Cell
 from reduced.robot import load_robot
 from reduced.runner import OneLineParser, output_folder, run_main
 from validation import commands
-from validation.options import UNITS, sim_arguments, sim_config, writable
+from validation.options import UNITS, image_size, sim_arguments, sim_config, writable
+from validation.render import HEIGHT, WIDTH
 from validation.store import json_safe
 
 
@@ -47,6 +48,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         LocalEngine(args.workers),
         gif,
         args.allow_overspeed,
+        args.gif_size,
     )
     if args.json:
         _print_json(result)
@@ -86,7 +88,15 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         "--gif",
         default=None,
         metavar="PATH",
-        help="render trial 0 as an animated GIF (headless TinyRenderer)",
+        help="draw trial 0 as an animated GIF that plays in real time (10 frames per "
+        "simulated second)",
+    )
+    p.add_argument(
+        "--gif-size",
+        type=image_size,
+        default=(WIDTH, HEIGHT),
+        metavar="WxH",
+        help=f"GIF size in pixels (default {WIDTH}x{HEIGHT})",
     )
     p.set_defaults(func=_cmd_run)
 

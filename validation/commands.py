@@ -21,6 +21,7 @@ from validation.cell import run_cells
 from validation.compare import compare, invalid_cells
 from validation.health import invalid_by_state
 from validation.plots import plot_comparison, plot_diagram, plot_sidewind
+from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
@@ -57,8 +58,9 @@ def run_cell(
     engine: Engine,
     gif: Path | None,
     allow_overspeed: bool = False,
+    gif_size: tuple[int, int] = (WIDTH, HEIGHT),
 ) -> dict[str, Any]:
-    """Trials of one cell; the result as plain data."""
+    """Trials of one cell; the result as plain data (``gif_size``: width, height [px])."""
     result = cells.run_cell(
         model,
         cell,
@@ -67,6 +69,7 @@ def run_cell(
         config=config,
         gif=gif,
         allow_overspeed=allow_overspeed,
+        gif_size=gif_size,
     )
     out = result.to_dict()
     out.update(
