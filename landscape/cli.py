@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from reduced.cli import (
     OneLineParser,
@@ -12,6 +13,11 @@ from reduced.cli import (
     robots_from_args,
     run_main,
 )
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from reduced.model import RobotModel
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -231,6 +237,30 @@ def _sweep_legs(args: argparse.Namespace) -> list[float]:
 
 
 def _cmd_diagram(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from reduced.errors import InvalidValue
+    from reduced.lock import folder_lock
+
+    amplitudes, xis = grid_from_args(args)
+    if args.replicas < 1:
+        raise InvalidValue("--replicas", args.replicas, "must be ≥ 1")
+    if args.steps_per_cycle < 4:
+        raise InvalidValue("--steps-per-cycle", args.steps_per_cycle, "must be ≥ 4")
+    legs = None if args.leg_sweep is None else _sweep_legs(args)
+    robots = robots_from_args(args, legs)
+    with folder_lock(Path(args.out)):  # for the whole run: a second one exits 2
+        return _run_diagram(args, amplitudes, xis, legs, robots)
+
+
+def _run_diagram(
+    args: argparse.Namespace,
+    amplitudes: np.ndarray,
+    xis: np.ndarray,
+    legs: list[float] | None,
+    robots: list[tuple[float, RobotModel]],
+) -> int:
+    """Predict the diagram (or design chart), write its files and print it (folder locked)."""
     import json
     import sys
     import time
@@ -240,21 +270,11 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     from landscape.diagram_plots import plot_design_chart, plot_heatmap
     from reduced.cli import UsageError
     from reduced.engine import DaskEngine
-    from reduced.errors import InvalidValue
-    from reduced.model import RobotModel
     from reduced.protocol import CYCLES
-
-    amplitudes, xis = grid_from_args(args)
-    if args.replicas < 1:
-        raise InvalidValue("--replicas", args.replicas, "must be ≥ 1")
-    if args.steps_per_cycle < 4:
-        raise InvalidValue("--steps-per-cycle", args.steps_per_cycle, "must be ≥ 4")
 
     def robot(leg: float) -> RobotModel:
         return robots_from_args(args, [leg])[0][1]
 
-    legs = None if args.leg_sweep is None else _sweep_legs(args)
-    robots = robots_from_args(args, legs)
     bar = _ProgressBar() if sys.stderr.isatty() else None
     engine = None if args.scheduler is None else DaskEngine(args.scheduler)
     start = time.perf_counter()

@@ -1,6 +1,12 @@
 """Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll."""
 
-from reduced.errors import InvalidMorphology, InvalidRobot, InvalidValue, SelfRightError
+from reduced.errors import (
+    FolderLocked,
+    InvalidMorphology,
+    InvalidRobot,
+    InvalidValue,
+    SelfRightError,
+)
 from reduced.gait import DEFAULT_PERIOD, Gait, one_shot, rolling, sequential
 from reduced.model import RobotModel
 from reduced.morphology import Legs, Morphology, ServoModule
@@ -11,6 +17,7 @@ from reduced.urdf import write_urdf
 
 __all__ = [
     "DEFAULT_PERIOD",
+    "FolderLocked",
     "Gait",
     "InvalidMorphology",
     "InvalidRobot",

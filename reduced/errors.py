@@ -51,3 +51,22 @@ class InvalidValue(SelfRightError, ValueError):
         self.value = value
         self.reason = reason
         super().__init__(f"invalid {name} {value!r}: {reason}")
+
+
+class FolderLocked(SelfRightError):
+    """Another run holds the lock of the output folder (see :mod:`reduced.lock`).
+
+    Attributes:
+        folder: The locked folder.
+        pid: Process id of the holder (``None`` when its lock file names none yet).
+        host: Host name of the holder.
+        command: Command line of the holder.
+    """
+
+    def __init__(self, folder: str, pid: int | None, host: str, command: str) -> None:
+        self.folder = folder
+        self.pid = pid
+        self.host = host
+        self.command = command
+        who = "another process" if pid is None else f"process {pid} on {host} ({command})"
+        super().__init__(f"{folder} is in use by {who}: wait for it to end or stop it")

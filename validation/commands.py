@@ -11,6 +11,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from reduced.engine import Engine
+from reduced.lock import locks_folder
 from reduced.model import RobotModel
 from reduced.protocol import SUCCESS_P_SR
 from validation import cell as cells
@@ -90,6 +91,7 @@ def print_run(r: dict[str, Any]) -> None:
 
 
 # ---- sweep ----------------------------------------------------------------------------------
+@locks_folder("out")  # the heatmaps too, not only the trials
 def run_sweep(
     models: dict[float, RobotModel],
     out: Path,

@@ -5,12 +5,15 @@
   skips the trials it holds, keyed by (leg_cm, A_rad, xi, trial, seed). Every line is checked
   on reading (field count, types): a bad last line is a write torn by a kill and is dropped,
   and the file is rewritten without it (temporary file + rename) before anything is appended;
-  a bad line elsewhere is refused. A key is appended at most once per run, and on reading the
-  last row of a key wins, so no trial is ever counted twice.
+  a bad line elsewhere is refused. A key is appended at most once per run, one run at a time
+  holds the folder (reduced.lock), and on reading the first complete row of a key wins (a
+  journal of an older version, written by two runs at once, may hold a trial twice; the
+  rewrite leaves each trial once), so no trial is ever counted twice.
 - A trial the engine could not run (its function raised, or its worker died on every retry)
   is stored as *failed-to-run*: ``health = failed-to-run``, ``valid = 0``, ``error`` = the
   one-line error, measures NaN and ``steps = 0``. It is not counted in P_sr (which uses the
-  valid trials) and a rerun runs it again (its new row replaces the failed one).
+  valid trials) and a rerun runs it again (its new row replaces the failed one, and moves to
+  the end).
 - ``diagram.csv`` — the tidy result, rows sorted by (leg_cm, A_rad, xi, trial), with the
   cell's P_sr repeated on each of its rows (reduced.protocol.p_sr over the cell's valid
   trials; NaN when none is valid). Written to a temporary file, then renamed.
@@ -116,7 +119,10 @@ def _row(fields_: list[str]) -> TrialRow:
 
 
 def read_rows(path: Path) -> list[TrialRow]:
-    """Rows of a journal, the last one of each key; a bad last line is dropped (see above)."""
+    """Rows of a journal, one per key: its first complete row, else its last failed-to-run row.
+
+    A bad last line is dropped (see the module docstring).
+    """
     if not path.exists():
         return []
     parts = path.read_text().split("\n")
@@ -138,8 +144,10 @@ def read_rows(path: Path) -> list[TrialRow]:
             raise InvalidValue(
                 f"{path}:{number}", text.strip(), f"is not a trial row ({err})"
             ) from err
-        rows.pop(row.key(), None)
-        rows[row.key()] = row
+        held = rows.get(row.key())
+        if held is None or held.failed:
+            rows.pop(row.key(), None)
+            rows[row.key()] = row
     return list(rows.values())
 
 

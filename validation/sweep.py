@@ -25,6 +25,7 @@ from typing import Any, TextIO
 from reduced import protocol
 from reduced.engine import Engine, LocalEngine, Outcome
 from reduced.gait import DEFAULT_PERIOD, Gait
+from reduced.lock import locks_folder
 from reduced.model import RobotModel
 from validation.progress import Progress
 from validation.sim import SimConfig, Simulator
@@ -209,6 +210,7 @@ def protocol_constants() -> dict[str, Any]:
     return {name: getattr(protocol, name) for name in names}
 
 
+@locks_folder("out_dir")  # one run at a time: a second one raises FolderLocked
 def sweep(
     models: dict[float, RobotModel],
     out_dir: Path,
@@ -241,6 +243,9 @@ def sweep(
 
     Returns:
         The diagram's rows (this grid only), sorted.
+
+    Raises:
+        FolderLocked: Another run holds ``out_dir`` (reduced.lock).
     """
     config = config or SimConfig()
     engine = engine or LocalEngine()

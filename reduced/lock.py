@@ -1,0 +1,148 @@
+"""One run at a time per output folder: an exclusive lock on ``DIR/.lock`` for the whole run.
+
+A command that writes a resumable folder (``validate sweep``, ``landscape diagram``) holds
+:func:`folder_lock` while it runs. The lock is an ``fcntl.flock`` on ``DIR/.lock``, taken
+without waiting; the holder writes its pid, host and command line into the file (and empties
+it when done) so that a second run can name it in :class:`~reduced.errors.FolderLocked`.
+
+The kernel drops a ``flock`` when its holder's last descriptor closes, so a run that was
+killed (even by SIGKILL) leaves no lock behind: the next run finds the file unlocked and takes
+it over, whatever pid the file still names. Worker processes forked while the lock is held
+close their copy of the descriptor, so an orphaned worker never keeps a folder locked. The
+same thread may re-enter the lock of a folder it holds (a command locking the folder around a
+library call that locks it too); another thread or process may not.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import functools
+import inspect
+import json
+import os
+import shlex
+import socket
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import ParamSpec, TypeVar
+
+from reduced.errors import FolderLocked, InvalidValue
+
+LOCK = ".lock"  # the lock file's name inside the folder
+
+P = ParamSpec("P")
+R = TypeVar("R")
+
+
+@dataclass
+class _Hold:
+    """A lock this process holds: its descriptor and the thread that took it."""
+
+    fd: int
+    thread: int
+
+
+_HELD: dict[Path, _Hold] = {}  # folder (resolved) → this process's hold on it
+
+
+def _forget_in_child() -> None:
+    """In a forked child: close the inherited lock descriptors (the parent keeps its locks)."""
+    for hold in _HELD.values():
+        os.close(hold.fd)
+    _HELD.clear()
+
+
+os.register_at_fork(after_in_child=_forget_in_child)
+
+
+def _command() -> str:
+    """This process's command line, one line (``python -m pkg`` for a package's __main__)."""
+    argv = list(sys.argv) or [sys.executable]
+    first = Path(argv[0])
+    argv[0] = f"python -m {first.parent.name}" if first.name == "__main__.py" else first.name
+    return " ".join([argv[0], shlex.join(argv[1:])]).strip().replace("\n", " ")
+
+
+def _holder(path: Path) -> tuple[int | None, str, str]:
+    """(pid, host, command) written in a lock file; ``(None, "", "")`` when unreadable."""
+    try:
+        info = json.loads(path.read_text())
+        return int(info["pid"]), str(info["host"]), str(info["command"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None, "", ""
+
+
+@contextmanager
+def folder_lock(folder: Path) -> Iterator[Path]:
+    """Hold the run lock of ``folder`` (created if missing) until the block ends.
+
+    Args:
+        folder: The output folder.
+
+    Yields:
+        The folder.
+
+    Raises:
+        FolderLocked: Another process (or another thread of this one) holds the lock.
+        InvalidValue: The folder or its lock file cannot be created or opened.
+    """
+    folder = Path(folder)
+    key = folder.resolve()
+    hold = _HELD.get(key)
+    if hold is not None and hold.thread == threading.get_ident():
+        yield folder  # re-entered: the outer block releases
+        return
+    path = folder / LOCK
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as err:
+        raise InvalidValue("output folder", str(folder), err.strerror or str(err)) from err
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError as err:
+        os.close(fd)
+        raise FolderLocked(str(folder), *_holder(path)) from err
+    info = {"pid": os.getpid(), "host": socket.gethostname(), "command": _command()}
+    info["started_unix"] = time.time()
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, (json.dumps(info) + "\n").encode(), 0)
+    _HELD[key] = _Hold(fd, threading.get_ident())
+    try:
+        yield folder
+    finally:
+        del _HELD[key]
+        os.ftruncate(fd, 0)  # unlocked: a reader racing the next holder finds no stale name
+        os.close(fd)
+
+
+def locks_folder(parameter: str) -> Callable[[Callable[P, R]], Callable[P, R]]:
+    """Decorator: run the function under :func:`folder_lock` of its argument ``parameter``.
+
+    Args:
+        parameter: Name of the function's parameter that holds the output folder.
+
+    Raises:
+        TypeError: The function has no such parameter (raised when decorating).
+    """
+
+    def decorate(fn: Callable[P, R]) -> Callable[P, R]:
+        signature = inspect.signature(fn)
+        if parameter not in signature.parameters:
+            raise TypeError(f"{fn.__qualname__} has no parameter {parameter!r} to lock")
+
+        @functools.wraps(fn)
+        def locked(*args: P.args, **kwargs: P.kwargs) -> R:
+            bound = signature.bind(*args, **kwargs)
+            bound.apply_defaults()
+            with folder_lock(Path(bound.arguments[parameter])):
+                return fn(*args, **kwargs)
+
+        return locked
+
+    return decorate
