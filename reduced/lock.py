@@ -61,10 +61,14 @@ os.register_at_fork(after_in_child=_forget_in_child)
 
 
 def _command() -> str:
-    """This process's command line, one line (``python -m pkg`` for a package's __main__)."""
+    """This process's command line, one line: the program's name (``python -m pkg`` for a
+    package's __main__, ``python -c`` for a command) and its arguments."""
     argv = list(sys.argv) or [sys.executable]
     first = Path(argv[0])
-    argv[0] = f"python -m {first.parent.name}" if first.name == "__main__.py" else first.name
+    if first.name == "__main__.py":
+        argv[0] = f"python -m {first.parent.name}"
+    else:
+        argv[0] = "python -c" if argv[0] == "-c" else first.name
     return " ".join([argv[0], shlex.join(argv[1:])]).strip().replace("\n", " ")
 
 

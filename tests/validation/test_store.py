@@ -74,3 +74,40 @@ def test_bad_line_inside_the_journal_is_refused(tmp_path: Path) -> None:
     (tmp_path / JOURNAL).write_text("".join(lines))
     with pytest.raises(InvalidValue, match=f"{JOURNAL}:2"):
         read_rows(tmp_path / JOURNAL)
+
+
+def _merged(tmp_path: Path, *runs: list[TrialRow]) -> Path:
+    """A journal holding the runs' rows interleaved, as two runs at once appended them."""
+    lines = []
+    for k, rows in enumerate(runs):
+        journal = Journal(tmp_path / f"run{k}.csv")
+        for row in rows:
+            journal.append(row)
+        lines.append(journal.path.read_text().splitlines(keepends=True))
+    path = tmp_path / JOURNAL
+    rows = zip(*(text[1:] for text in lines), strict=True)
+    path.write_text(lines[0][0] + "".join(line for pair in rows for line in pair))
+    return path
+
+
+def test_trials_stored_twice_are_read_once(tmp_path: Path) -> None:
+    """Each trial stored twice (two runs at once, older version) reads once, its first row,
+    and reopening rewrites the journal with one line per trial."""
+    first = [_row(k) for k in range(3)]
+    second = [_row(k, wall_s=9.0) for k in range(3)]
+    path = _merged(tmp_path, first, second)
+    assert len(path.read_text().splitlines()) == 1 + 6
+    assert read_rows(path) == first
+    assert Journal(path).rows == first
+    assert len(path.read_text().splitlines()) == 1 + 3
+    assert read_rows(path) == first
+
+
+def test_failed_duplicate_never_hides_a_finished_trial(tmp_path: Path) -> None:
+    """A failed-to-run row of a trial stored twice gives way to its finished row, whether it
+    comes before or after it."""
+    failed = {"health": FAILED, "valid": False, "rolls_per_cycle": math.nan, "error": "died"}
+    path = _merged(tmp_path, [_row(0), _row(1, **failed)], [_row(0, **failed), _row(1)])
+    journal = Journal(path)
+    assert journal.rows == [_row(0), _row(1)]
+    assert journal.done == {_row(0).key(), _row(1).key()}
