@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -48,3 +50,29 @@ def cluster() -> Iterator[str]:
     ):
         yield local.scheduler_address
     sys.path.remove(ROOT)
+
+
+HOLD = """
+import sys
+from reduced.lock import folder_lock
+with folder_lock(sys.argv[1]):
+    print("locked", flush=True)
+    sys.stdin.readline()
+"""
+
+
+@pytest.fixture
+def holder(tmp_path: Path) -> Iterator[subprocess.Popen]:
+    """A separate process holding the run lock of ``tmp_path / "out"`` (reduced.lock) until
+    it reads a line on stdin (or is killed)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-c", HOLD, str(tmp_path / "out")],
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONPATH": ROOT},
+    )
+    assert proc.stdout.readline() == "locked\n"
+    yield proc
+    if proc.poll() is None:
+        proc.communicate("\n", timeout=30)

@@ -64,6 +64,21 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv: list[str])
     assert not out.exists()
 
 
+def test_diagram_into_a_folder_in_use_exits_2_and_writes_nothing(holder, tmp_path, capsys) -> None:
+    """A diagram into a folder another process holds exits 2 with one line naming the folder
+    and that process, and writes nothing into it; once free, the same command runs."""
+    out = tmp_path / "out"
+    argv = ["diagram", "--leg", "0", *SMALL, "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:")
+    assert str(out) in err and f"process {holder.pid}" in err
+    assert [p.name for p in out.iterdir()] == [".lock"]
+    holder.communicate("\n", timeout=30)
+    assert main(argv) == 0
+    assert (out / "diagram.csv").exists()
+
+
 def test_leg_sweep_writes_the_design_chart(tmp_path, capsys) -> None:
     """--leg-sweep writes design_chart.csv/.png and reports A* per swept leg."""
     out = tmp_path / "sweep"

@@ -19,13 +19,6 @@ from reduced.errors import FolderLocked, InvalidValue
 from reduced.lock import LOCK, folder_lock, locks_folder
 
 ROOT = str(Path(__file__).resolve().parents[2])  # holds reduced/, for the helper processes
-HOLD = """
-import sys
-from reduced.lock import folder_lock
-with folder_lock(sys.argv[1]):
-    print("locked", flush=True)
-    sys.stdin.readline()
-"""
 TRY = """
 import sys
 from reduced.errors import FolderLocked
@@ -38,27 +31,12 @@ except FolderLocked as err:
 """
 
 
-def _python(code: str, folder: Path, **kwargs: object) -> subprocess.Popen:
-    """A Python process running ``code`` on ``folder`` (this tree first on its path)."""
-    env = {**os.environ, "PYTHONPATH": ROOT}
-    return subprocess.Popen([sys.executable, "-c", code, str(folder)], text=True, env=env, **kwargs)
-
-
-@pytest.fixture
-def holder(tmp_path: Path):
-    """A separate process holding the lock of ``tmp_path / "out"`` until it reads a line."""
-    proc = _python(HOLD, tmp_path / "out", stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-    assert proc.stdout.readline() == "locked\n"
-    yield proc
-    if proc.poll() is None:
-        proc.communicate("\n", timeout=30)
-
-
 def _other_process_tries(folder: Path) -> str:
     """What another process gets on ``folder``: "took it" or the holder's pid."""
-    proc = _python(TRY, folder, stdout=subprocess.PIPE)
-    out, _ = proc.communicate(timeout=60)
-    return out.strip()
+    env = {**os.environ, "PYTHONPATH": ROOT}
+    argv = [sys.executable, "-c", TRY, str(folder)]
+    done = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=60, check=True)
+    return done.stdout.strip()
 
 
 def test_second_process_is_refused_with_the_holders_name(holder, tmp_path: Path) -> None:

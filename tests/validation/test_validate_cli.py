@@ -120,3 +120,34 @@ def test_console_script_help() -> None:
         check=True,
     )
     assert "[rad]" in done.stdout and "centimetres" in done.stdout
+
+
+TINY_SWEEP = ["sweep", "--leg", "0", "--amplitudes", "pi/4", "--xis", "0,1", "--trials", "1"]
+TINY_SWEEP += ["--cycles", "0.5", "--workers", "1", "--quiet"]
+
+
+def test_sweep_into_a_folder_in_use_exits_2_and_writes_nothing(
+    holder: subprocess.Popen, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A sweep into a folder another process holds exits 2 with one line naming the folder
+    and that process, and writes nothing into it."""
+    out = tmp_path / "out"
+    assert main([*TINY_SWEEP, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:")
+    assert str(out) in err and f"process {holder.pid}" in err
+    assert [p.name for p in out.iterdir()] == [".lock"]
+
+
+def test_two_sweeps_at_once_store_each_trial_once(tmp_path: Path) -> None:
+    """Two ``validate sweep`` processes started at once into one folder: one runs (the other
+    exits 2 naming it, or finds the trials done) and the journal holds each trial once."""
+    argv = [sys.executable, "-m", "validation", *TINY_SWEEP, "--out", str(tmp_path)]
+    procs = [subprocess.Popen(argv, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    codes = sorted(proc.wait(timeout=600) for proc in procs)
+    errors = [proc.stderr.read() for proc in procs]
+    assert codes in ([0, 0], [0, 2]), errors
+    lines = (tmp_path / "trials.csv").read_text().splitlines()
+    assert len(lines) == 1 + 2
+    if codes == [0, 2]:
+        assert any(str(tmp_path) in e and "in use by process" in e for e in errors)
