@@ -93,7 +93,7 @@ def folder_lock(folder: Path) -> Iterator[Path]:
 
     Raises:
         FolderLocked: Another process (or another thread of this one) holds the lock.
-        InvalidValue: The folder or its lock file cannot be created or opened.
+        InvalidValue: The folder or its lock file cannot be created, opened or locked.
     """
     folder = Path(folder)
     key = folder.resolve()
@@ -112,8 +112,16 @@ def folder_lock(folder: Path) -> Iterator[Path]:
     except BlockingIOError as err:
         os.close(fd)
         raise FolderLocked(str(folder), *_holder(path)) from err
-    info = {"pid": os.getpid(), "host": socket.gethostname(), "command": _command()}
-    info["started_unix"] = time.time()
+    except OSError as err:  # a file system without locks
+        os.close(fd)
+        reason = f"cannot be locked ({err.strerror or err})"
+        raise InvalidValue("output folder", str(folder), reason) from err
+    info = {
+        "pid": os.getpid(),
+        "host": socket.gethostname(),
+        "command": _command(),
+        "started_unix": time.time(),
+    }
     os.ftruncate(fd, 0)
     os.pwrite(fd, (json.dumps(info) + "\n").encode(), 0)
     _HELD[key] = _Hold(fd, threading.get_ident())
@@ -121,7 +129,7 @@ def folder_lock(folder: Path) -> Iterator[Path]:
         yield folder
     finally:
         del _HELD[key]
-        os.ftruncate(fd, 0)  # unlocked: a reader racing the next holder finds no stale name
+        os.ftruncate(fd, 0)  # before unlocking: a run refused later never reads a stale name
         os.close(fd)
 
 
