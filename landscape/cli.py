@@ -17,6 +17,7 @@ from reduced.cli import (
 if TYPE_CHECKING:
     import numpy as np
 
+    from reduced.engine import Engine
     from reduced.model import RobotModel
 
 
@@ -239,6 +240,7 @@ def _sweep_legs(args: argparse.Namespace) -> list[float]:
 def _cmd_diagram(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from reduced.engine import DaskEngine
     from reduced.errors import InvalidValue
     from reduced.lock import folder_lock
 
@@ -249,8 +251,13 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
         raise InvalidValue("--steps-per-cycle", args.steps_per_cycle, "must be ≥ 4")
     legs = None if args.leg_sweep is None else _sweep_legs(args)
     robots = robots_from_args(args, legs)
-    with folder_lock(Path(args.out)):  # for the whole run: a second one exits 2
-        return _run_diagram(args, amplitudes, xis, legs, robots)
+    engine = None if args.scheduler is None else DaskEngine(args.scheduler)
+    try:
+        with folder_lock(Path(args.out)):  # for the whole run: a second one exits 2
+            return _run_diagram(args, amplitudes, xis, legs, robots, engine)
+    finally:
+        if engine is not None:
+            engine.close()
 
 
 def _run_diagram(
@@ -259,6 +266,7 @@ def _run_diagram(
     xis: np.ndarray,
     legs: list[float] | None,
     robots: list[tuple[float, RobotModel]],
+    engine: Engine | None,
 ) -> int:
     """Predict the diagram (or design chart), write its files and print it (folder locked)."""
     import json
@@ -269,25 +277,19 @@ def _run_diagram(
     from landscape.diagram import design_chart, predict_diagram
     from landscape.diagram_plots import plot_design_chart, plot_heatmap
     from reduced.cli import UsageError
-    from reduced.engine import DaskEngine
     from reduced.protocol import CYCLES
 
     def robot(leg: float) -> RobotModel:
         return robots_from_args(args, [leg])[0][1]
 
     bar = _ProgressBar() if sys.stderr.isatty() else None
-    engine = None if args.scheduler is None else DaskEngine(args.scheduler)
     start = time.perf_counter()
     chart = None
     options = (amplitudes, xis, args.replicas, args.seed)
-    try:
-        if args.leg_sweep is not None:
-            chart, diagram = design_chart(robot, legs, *options, args.steps_per_cycle, bar, engine)
-        else:
-            diagram = predict_diagram(robots, *options, CYCLES, args.steps_per_cycle, bar, engine)
-    finally:
-        if engine is not None:
-            engine.close()
+    if args.leg_sweep is not None:
+        chart, diagram = design_chart(robot, legs, *options, args.steps_per_cycle, bar, engine)
+    else:
+        diagram = predict_diagram(robots, *options, CYCLES, args.steps_per_cycle, bar, engine)
     elapsed = time.perf_counter() - start
     out = Path(args.out)
     files = [out / "diagram.csv"] + [out / f"heatmap_leg{leg:g}cm.png" for leg in diagram.legs_cm]
