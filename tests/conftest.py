@@ -65,14 +65,14 @@ with folder_lock(sys.argv[1]):
 def holder(tmp_path: Path) -> Iterator[subprocess.Popen]:
     """A separate process holding the run lock of ``tmp_path / "out"`` (reduced.lock) until
     it reads a line on stdin (or is killed)."""
-    proc = subprocess.Popen(
+    with subprocess.Popen(
         [sys.executable, "-c", HOLD, str(tmp_path / "out")],
         stdin=subprocess.PIPE,
         stdout=subprocess.PIPE,
         text=True,
         env={**os.environ, "PYTHONPATH": ROOT},
-    )
-    assert proc.stdout.readline() == "locked\n"
-    yield proc
-    if proc.poll() is None:
-        proc.communicate("\n", timeout=30)
+    ) as proc:
+        assert proc.stdout.readline() == "locked\n"
+        yield proc
+        if proc.poll() is None:
+            proc.communicate("\n", timeout=30)

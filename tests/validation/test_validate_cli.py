@@ -144,8 +144,8 @@ def test_two_sweeps_at_once_store_each_trial_once(tmp_path: Path) -> None:
     exits 2 naming it, or finds the trials done) and the journal holds each trial once."""
     argv = [sys.executable, "-m", "validation", *TINY_SWEEP, "--out", str(tmp_path)]
     procs = [subprocess.Popen(argv, stderr=subprocess.PIPE, text=True) for _ in range(2)]
-    codes = sorted(proc.wait(timeout=600) for proc in procs)
-    errors = [proc.stderr.read() for proc in procs]
+    errors = [proc.communicate(timeout=600)[1] for proc in procs]
+    codes = sorted(proc.returncode for proc in procs)
     assert codes in ([0, 0], [0, 2]), errors
     lines = (tmp_path / "trials.csv").read_text().splitlines()
     assert len(lines) == 1 + 2
