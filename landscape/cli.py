@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from reduced.options import (
     angle,
@@ -21,6 +24,11 @@ from reduced.options import (
     robots_from_args,
 )
 from reduced.runner import OneLineParser, run_main
+
+if TYPE_CHECKING:
+    from reduced.engine import Engine
+    from reduced.model import RobotModel
+    from reduced.protocol import Grid, Protocol
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -209,15 +217,10 @@ def _sweep_legs(args: argparse.Namespace) -> list[float]:
 
 
 def _cmd_diagram(args: argparse.Namespace) -> int:
-    import json
-    import time
-
-    from landscape.diagram import design_chart, predict_diagram
-    from landscape.diagram_plots import plot_design_chart, plot_heatmap
-    from reduced.model import RobotModel
+    from reduced.limits import check_amplitudes
+    from reduced.lock import folder_lock
     from reduced.options import engine_from_args
-    from reduced.progress import progress_bar, progress_callback
-    from reduced.runner import output_folder, writing
+    from reduced.runner import output_folder
 
     legs = None if args.leg_sweep is None else _sweep_legs(args)
     out = output_folder(args.out or (DIAGRAM_OUT if legs is None else CHART_OUT))
@@ -227,17 +230,42 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
         return robots_from_args(args, [leg])[0][1]
 
     robots = robots_from_args(args, legs)
+    for _, model in robots:  # before the folder is made or locked
+        check_amplitudes(model, grid.amplitudes, "--amplitudes")
+    with engine_from_args(args) as engine, folder_lock(out):  # one run at a time per folder
+        jobs = None if args.scheduler is None and (args.workers or 1) == 1 else engine
+        return _run_diagram(args, out, grid, protocol, legs, robot, robots, jobs)
+
+
+def _run_diagram(
+    args: argparse.Namespace,
+    out: Path,
+    grid: Grid,
+    protocol: Protocol,
+    legs: list[float] | None,
+    robot: Callable[[float], RobotModel],
+    robots: list[tuple[float, RobotModel]],
+    engine: Engine | None,
+) -> int:
+    """Predict the diagram (or design chart), write its files and print it (folder locked)."""
+    import json
+    import time
+
+    from landscape.diagram import design_chart, predict_diagram
+    from landscape.diagram_plots import plot_design_chart, plot_heatmap
+    from reduced.progress import progress_bar, progress_callback
+    from reduced.runner import writing
+
     start = time.perf_counter()
     chart = None
-    with engine_from_args(args) as engine, progress_bar(1, "predicting", args.quiet) as bar:
-        jobs = None if args.scheduler is None and (args.workers or 1) == 1 else engine
+    with progress_bar(1, "predicting", args.quiet) as bar:
         report = progress_callback(bar)
         if legs is not None:
             chart, diagram = design_chart(
-                robot, legs, grid, protocol, jobs, args.steps_per_cycle, report
+                robot, legs, grid, protocol, engine, args.steps_per_cycle, report
             )
         else:
-            diagram = predict_diagram(robots, grid, protocol, jobs, args.steps_per_cycle, report)
+            diagram = predict_diagram(robots, grid, protocol, engine, args.steps_per_cycle, report)
     elapsed = time.perf_counter() - start
     files = [out / "diagram.csv"] + [out / f"heatmap_leg{leg:g}cm.png" for leg in diagram.legs_cm]
     if chart is not None:

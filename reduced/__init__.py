@@ -1,7 +1,13 @@
 """Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll."""
 
 from reduced.diagram import Diagram
-from reduced.errors import InvalidMorphology, InvalidRobot, InvalidValue, SelfRightError
+from reduced.errors import (
+    FolderLocked,
+    InvalidMorphology,
+    InvalidRobot,
+    InvalidValue,
+    SelfRightError,
+)
 from reduced.gait import DEFAULT_PERIOD, Gait, GaitLike, one_shot, rolling, sequential
 from reduced.model import GRAVITY, RobotModel
 from reduced.morphology import Legs, Morphology, ServoModule
@@ -29,6 +35,7 @@ __all__ = [
     "STANDARD",
     "Cell",
     "Diagram",
+    "FolderLocked",
     "Gait",
     "GaitLike",
     "Grid",

@@ -29,6 +29,7 @@ from validation import commands
 from validation.options import UNITS, image_size, sim_arguments, sim_config, writable
 from validation.render import HEIGHT, WIDTH
 from validation.store import json_safe
+from validation.sweep import check_sweep
 
 
 def _print_json(data: dict) -> None:
@@ -106,6 +107,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     out = output_folder(args.out)
     models = dict(robots_from_args(args))
     grid, protocol = grid_from_args(args), protocol_from_args(args)
+    check_sweep(models, grid, protocol, args.allow_overspeed, "--amplitudes")  # before any file
     with engine_from_args(args) as engine:
         summary = commands.run_sweep(
             models,

@@ -13,6 +13,7 @@ import numpy as np
 
 from reduced.diagram import Diagram
 from reduced.engine import Engine
+from reduced.lock import locks_folder
 from reduced.model import RobotModel
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
 from reduced.units import format_angle
@@ -116,6 +117,7 @@ def print_run(r: dict[str, Any]) -> None:
 
 
 # ---- sweep ----------------------------------------------------------------------------------
+@locks_folder("out")  # the heatmaps too, not only the trials
 def run_sweep(
     models: dict[float, RobotModel],
     out: Path,

@@ -25,6 +25,7 @@ from reduced import protocol
 from reduced.engine import Engine, LocalEngine, Outcome
 from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.limits import check_amplitudes, check_speed, overspeed
+from reduced.lock import locks_folder
 from reduced.model import RobotModel
 from reduced.progress import progress_bar
 from validation import health
@@ -202,6 +203,24 @@ def _versions() -> dict[str, str]:
     return out
 
 
+def check_sweep(
+    models: dict[float, RobotModel],
+    grid: protocol.Grid,
+    proto: protocol.Protocol,
+    allow_overspeed: bool = False,
+    name: str = "amplitudes",
+) -> Gait:
+    """Raise InvalidValue for grid amplitudes beyond a robot's joint limits or, unless allowed,
+    a gait faster than its servos; returns the grid's fastest gait."""
+    fastest = proto.gait(protocol.Cell.two_wave(0.0, max(grid.amplitudes), 0.0))
+    for model in models.values():
+        check_amplitudes(model, grid.amplitudes, name)
+        if not allow_overspeed:
+            check_speed(model, fastest.peak_speed(), proto.period)
+    return fastest
+
+
+@locks_folder("out_dir")  # one run at a time: a second one raises FolderLocked
 def sweep(
     models: dict[float, RobotModel],
     out_dir: Path,
@@ -229,13 +248,12 @@ def sweep(
 
     Returns:
         The diagram's rows (this grid only), sorted.
+
+    Raises:
+        FolderLocked: Another run holds ``out_dir`` (reduced.lock).
     """
     config = config or SimConfig()
-    fastest = proto.gait(protocol.Cell.two_wave(0.0, max(grid.amplitudes), 0.0))
-    for model in models.values():
-        check_amplitudes(model, grid.amplitudes, "amplitudes")
-        if not allow_overspeed:
-            check_speed(model, fastest.peak_speed(), proto.period)
+    fastest = check_sweep(models, grid, proto, allow_overspeed)
     engine = engine or LocalEngine()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
