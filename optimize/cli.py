@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager, suppress
+from collections.abc import Callable
+from contextlib import suppress
 from pathlib import Path
 from typing import Any
+
+from tqdm import tqdm
 
 from optimize.families import FAMILIES
 from optimize.righting import SolverFailure
@@ -26,8 +27,11 @@ from reduced.cli import OneLineParser, UsageError, robot_arguments, robot_from_a
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
-from reduced.protocol import GRID_XIS, TRIALS, p_sr, perturbation, trial_seed
+from reduced.progress import progress_bar
+from reduced.protocol import GRID_XIS
 from reduced.units import parse_float
+
+STAGES = {"scan": "scan", "NLP": "NLP per ξ", "refinement": "refinement rounds (≤)"}
 
 
 def _fraction(text: str) -> float | None:
@@ -50,9 +54,42 @@ class TorqueLimitTooLow(SelfRightError):
     """No gait of the family rights under the torque limit (IPOPT's status in the message)."""
 
 
+class _StageBars:
+    """``progress(stage, done, total)`` of :class:`optimize.search.Searcher` as one tqdm bar
+    per stage (scan, NLP, refinement), each closed when the next begins."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.stage: str | None = None
+        self.bar: tqdm | None = None
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        if stage != self.stage or self.bar is None:
+            self.close()
+            self.stage = stage
+            self.bar = progress_bar(total, STAGES.get(stage, stage), self.quiet, "step")
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        """Close the current bar (if any)."""
+        if self.bar is not None:
+            self.bar.close()
+        self.bar = None
+
+
 def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None) -> Optimum:
-    free = Searcher(model, None, args.period, args.seed)
-    searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed)
+    bars = _StageBars(args.quiet)
+    try:
+        return _search_with(args, model, fraction, bars)
+    finally:
+        bars.close()
+
+
+def _search_with(
+    args: argparse.Namespace, model: RobotModel, fraction: float | None, bars: _StageBars
+) -> Optimum:
+    free = Searcher(model, None, args.period, args.seed, bars)
+    searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed, bars)
     found: list[Optimum] = []
 
     def free_best() -> Optimum:
@@ -122,38 +159,6 @@ def _torque_message(
     )
 
 
-@contextmanager
-def _stdout_to_stderr() -> Iterator[None]:
-    """Send file descriptor 1 to stderr (PyBullet prints its banner there from C)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    os.dup2(2, 1)
-    try:
-        yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
-def _validate(model: RobotModel, opt: Optimum, leg_cm: float, seed: int) -> dict[str, Any]:
-    """PyBullet trials of the optimum (validation/), protocol seeds, as plain data."""
-    try:
-        with _stdout_to_stderr():
-            from validation.sim import Simulator
-    except ImportError as err:
-        raise UsageError(f"--validate needs the validation package ({err})") from err
-    xi = float(optimum_record(opt, model)["xi"])
-    rolls = []
-    with _stdout_to_stderr(), Simulator(model) as sim:
-        for k in range(TRIALS):
-            s = trial_seed(seed, leg_cm, opt.peak_rad, xi, k)
-            trial = sim.trial(opt.gait, perturbation(s))
-            rolls.append(math.nan if trial.count is None else trial.count.rolls_per_cycle)
-    valid = [r for r in rolls if math.isfinite(r)]
-    return {"trials": TRIALS, "rolls_per_cycle": rolls, "P_sr": p_sr(valid) if valid else None}
-
-
 def _print(record: dict[str, Any], out: Path) -> None:
     deg = math.degrees
     print(f"family          {record['family']}   ξ = {record['xi']:.3f}")
@@ -162,10 +167,12 @@ def _print(record: dict[str, Any], out: Path) -> None:
         f"   (NLP {record['nlp_A_rad']:.4f} rad, {record['refine_rounds']} rollout rounds)"
     )
     for name, value in record["parameters"].items():
+        if name in ("xi", "A_rad"):  # ξ is on the family line, the two-wave A is A*
+            continue
         if isinstance(value, list):
             unit = "rad" if name.endswith("_rad") else ""
             print(f"  {name:<22} " + " ".join(f"{v:7.3f}" for v in value) + f" {unit}")
-        elif name != "xi":
+        else:
             print(f"  {name:<22} {value:.4f} rad = {deg(value):.2f}°")
     rp = record["righting_phase_rad"]
     fold = record["nlp_fold_phase_rad"]
@@ -195,9 +202,6 @@ def _print(record: dict[str, Any], out: Path) -> None:
         f"rollout         {verdict}: P_sr = {record['P_sr']:.2f} over "
         f"{len(record['replica_seeds'])} replicas (rolls per cycle {rolls})"
     )
-    if "validation" in record:
-        v = record["validation"]
-        print(f"PyBullet        P_sr = {v['P_sr']}, rolls per cycle {v['rolls_per_cycle']}")
     print(f"written         {out / 'gait.json'}, {out / 'schedule.csv'}, plots in {out}")
 
 
@@ -210,9 +214,6 @@ def _cmd(args: argparse.Namespace) -> int:
     model = robot_from_args(args)
     opt = _search(args, model, fraction)
     record = optimum_record(opt, model)
-    if args.validate:
-        leg_cm = 0.0 if model.morphology is None else 100 * model.morphology.legs.length
-        record["validation"] = _validate(model, opt, leg_cm, args.seed)
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -227,6 +228,11 @@ def _cmd(args: argparse.Namespace) -> int:
     else:
         _print(record, out)
     sys.stdout.flush()
+    if args.validate:
+        print(
+            f"note: --validate is deprecated: run `validate run --gait {out / 'gait.json'}`",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -254,7 +260,8 @@ def get_argument_parser() -> argparse.ArgumentParser:
         "--torque-fraction",
         default=str(TORQUE_FRACTION),
         metavar="F",
-        help="torque limit as a fraction of stall, or 'none' (default 0.2)",
+        help=f"torque limit as a fraction of stall, or 'none' (default {TORQUE_FRACTION:g}: "
+        "the stall torque)",
     )
     parser.add_argument(
         "--period",
@@ -275,11 +282,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--validate",
         action="store_true",
-        help="also run PyBullet trials of the optimum (validation package)",
+        help="deprecated: run `validate run --gait DIR/gait.json` for PyBullet trials",
     )
-    parser.add_argument(
-        "--seed", type=int, default=0, help="base seed of the replicas (rollout and --validate)"
-    )
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the rollout replicas")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
     parser.set_defaults(func=_cmd)
     return parser
 

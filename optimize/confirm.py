@@ -224,10 +224,12 @@ def refine(
     leg_cm: float,
     seed: int = 0,
     torque_limit: np.ndarray | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> None:
     """Run the bracketing refinement of all problems, one batched rollout per round
-    (a gait counts as righting when :attr:`Verdict.qualifies` under ``torque_limit``)."""
-    for _ in range(MAX_ROUNDS):
+    (a gait counts as righting when :attr:`Verdict.qualifies` under ``torque_limit``);
+    ``progress(rounds done, MAX_ROUNDS)`` is called after each round."""
+    for done in range(1, MAX_ROUNDS + 1):
         batch: list[tuple[Problem, float, object, float, float]] = []
         for prob in problems:
             if prob.done:
@@ -250,3 +252,5 @@ def refine(
             prob.tried[a] = (gait, verdict)
         for prob in {id(b[0]): b[0] for b in batch}.values():
             prob.rounds += 1
+        if progress is not None:
+            progress(done, MAX_ROUNDS)

@@ -1,9 +1,11 @@
 """What a real robot can play: the optimum as plain data, a servo schedule and two plots.
 
-- ``gait.json``: the optimum (:func:`optimum_record`), SI units, angles in [rad].
-- ``schedule.csv``: ``time_s`` then one column per servo (the URDF joint names, head to tail)
-  with the commanded angle in degrees, sampled at ``rate`` [Hz] over whole cycles: ready to
-  stream to position-controlled servos.
+- ``gait.json``: the optimum (:func:`optimum_record`), SI units, angles in [rad]; its
+  ``joint_waves`` (:class:`reduced.joint_waves.JointWaves`), ``leg_cm`` and ``robot_sha256``
+  let ``validate run --gait`` play it on the robot it was made for.
+- ``schedule.csv``: ``time_s`` then one column per servo, ``<joint name>_deg`` (the URDF
+  joint names, head to tail), with the commanded angle in degrees, sampled at ``rate`` [Hz]
+  over whole cycles: ready to stream to position-controlled servos.
 - ``joint_angles.png`` (angles over time) and ``barrier.png`` (the inverted → upright barrier
   of :func:`landscape.barrier.gait_barriers` over the gait phase).
 """
@@ -24,6 +26,7 @@ import numpy as np
 
 from landscape.barrier import gait_barriers
 from optimize.search import Optimum
+from reduced.joint_waves import JointWaves
 from reduced.model import RobotModel
 from reduced.protocol import roll_states
 
@@ -68,6 +71,9 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "torque_binds": opt.torque_binds,
         "torque_within_limit_in_rollout": None if limit is None else opt.torque_held,
         "joint_names": list(model.joint_names),
+        "joint_waves": JointWaves.fit(gait, model.roles).to_dict(),
+        "leg_cm": model.leg_cm,
+        "robot_sha256": model.urdf_sha256,
         "seconds": opt.seconds,
     }
 
@@ -78,13 +84,14 @@ def write_gait_json(record: dict[str, Any], path: Path) -> None:
 
 
 def write_schedule(opt: Optimum, model: RobotModel, path: Path, rate: float, cycles: int) -> int:
-    """Write ``schedule.csv`` (time [s], one column per servo [deg]); returns the row count."""
+    """Write ``schedule.csv`` (``time_s``, one ``<joint>_deg`` column per servo); returns the
+    row count."""
     n = round(rate * opt.gait.period * cycles)
     t = np.arange(n + 1) / rate
     q = np.degrees(opt.gait.angles(t, model.roles))
     with path.open("w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["time_s", *model.joint_names])
+        writer.writerow(["time_s", *(f"{name}_deg" for name in model.joint_names)])
         for ti, row in zip(t, q, strict=True):
             writer.writerow([f"{ti:.4f}", *(f"{x:.3f}" for x in row)])
     return len(t)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -46,7 +47,7 @@ SCAN_STRIDE = 2  # beyond its first batch the scan tracks every SCAN_STRIDE-th a
 SCAN_BATCH = 3  # amplitudes per family tracked together (6: 10 % slower over both robots)
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
-TORQUE_FRACTION = 0.2  # default torque limit as a fraction of stall
+TORQUE_FRACTION = 1.0  # default torque limit as a fraction of stall (the servo's stall torque)
 BAND = (math.pi, CAPTURE)  # [rad] the inverted capture band a start must leave
 
 
@@ -125,6 +126,9 @@ class Searcher:
         torque_fraction: Torque limit as a fraction of stall; ``None`` for no limit.
         period: Gait period T [s].
         seed: Base seed of the protocol's replicas (:func:`reduced.protocol.trial_seed`).
+        progress: ``progress(stage, done, total)`` after each scan batch (``"scan"``), NLP
+            of a grid of ξ (``"NLP"``) and refinement round (``"refinement"``, total
+            :data:`optimize.confirm.MAX_ROUNDS`, an upper bound); None for silence.
     """
 
     def __init__(
@@ -133,8 +137,10 @@ class Searcher:
         torque_fraction: float | None = TORQUE_FRACTION,
         period: float = DEFAULT_PERIOD,
         seed: int = 0,
+        progress: Callable[[str, int, int], None] | None = None,
     ) -> None:
         self.model, self.seed, self.leg_cm = model, int(seed), model.leg_cm
+        self.progress = progress
         self.calc = RestCalculus(SymbolicRobot(model))
         torque = None if torque_fraction is None else torque_fraction * model.effort_limit
         self.limits = Limits(
@@ -177,7 +183,7 @@ class Searcher:
                 None,
             )
 
-        for batch in batches:
+        for done, batch in enumerate(batches, 1):
             todo = [i for i, f in enumerate(found) if f is None]
             if not todo:
                 break
@@ -185,6 +191,7 @@ class Searcher:
             for i, exits in zip(todo, tracked, strict=True):
                 leaving[i] = leaving[i] or first(i, exits, held=False)
                 found[i] = first(i, exits)
+            self._report("scan", done, len(batches))
         skipped = {  # untracked amplitudes between the last tracked one and the first leaving
             i: np.arange(max(f[0] - SCAN_STRIDE + 1, len(head)), f[0])
             for i, f in enumerate(found)
@@ -200,6 +207,10 @@ class Searcher:
             start, held = (f, True) if f is not None else (g, g is None)
             out.append(([] if start is None else [(float(amps[start[0]]), *start[1:])], held))
         return out
+
+    def _report(self, stage: str, done: int, total: int) -> None:
+        if self.progress is not None:
+            self.progress(stage, done, total)
 
     def _exits(
         self, families: list[Family], amps: np.ndarray, todo: list[int], rows: list[np.ndarray]
@@ -352,8 +363,9 @@ class Searcher:
             except SolverFailure as err:
                 solved.append(None)
                 failure = err
-                continue
-            solved.append((family, sol, time.perf_counter() - t0))
+            else:
+                solved.append((family, sol, time.perf_counter() - t0))
+            self._report("NLP", len(solved), len(families))
         if all(x is None for x in solved) and solved:
             raise SolverFailure(f"{failure.status} at every ξ", "the two-wave family")
         found = iter(self._confirm([s for s in solved if s is not None]))
@@ -379,7 +391,8 @@ class Searcher:
 
             ceiling = min(self.a_max, peak * speed / make(peak)[0].peak_speed())
             problems.append(Problem(peak, ceiling, make))
-        refine(self.model, problems, self.leg_cm, self.seed, self.limits.torque)
+        rounds = None if self.progress is None else lambda d, t: self._report("refinement", d, t)
+        refine(self.model, problems, self.leg_cm, self.seed, self.limits.torque, rounds)
         shared = time.perf_counter() - t0
         out = []
         for (_, sol, nlp_seconds), prob in zip(solved, problems, strict=True):

@@ -11,6 +11,7 @@ own joint placements and axes; they are checked against Pinocchio in the tests.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -198,6 +199,11 @@ class RobotModel:
     def velocity_limit(self) -> np.ndarray:
         """Joint speed limits [rad/s] (servo no-load speed), head to tail."""
         return np.asarray(self.pin_model.velocityLimit[6:], dtype=float)
+
+    @cached_property
+    def urdf_sha256(self) -> str:
+        """SHA-256 of the robot description (URDF text): which robot a saved result is for."""
+        return hashlib.sha256(self.urdf.encode()).hexdigest()
 
     @property
     def leg_cm(self) -> float:

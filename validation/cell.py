@@ -1,12 +1,14 @@
 """One grid cell's trials, and the sidewinding displacement, through an engine.
 
 Trials run as :class:`validation.sweep.TrialJob` s, exactly as in a sweep, so `validate run`
-gives the same rows as the sweep's for the same cell and seed.
+gives the same rows as the sweep's for the same cell and seed. A saved gait of any family
+(:class:`reduced.joint_waves.JointWaves`) runs as :class:`WavesJob` s seeded as the cell of its
+amplitude and ξ.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +17,7 @@ from reduced import protocol
 from reduced.engine import Engine, LocalEngine
 from reduced.errors import InvalidValue
 from reduced.gait import DEFAULT_PERIOD
+from reduced.joint_waves import JointWaves
 from reduced.model import RobotModel
 from validation.render import GifRecorder
 from validation.sim import SimConfig, Simulator
@@ -115,13 +118,7 @@ def run_cells(
                 config=config,
                 inverted=inverted,
             )
-    rows: dict[tuple, TrialRow] = {}
-    if gif is not None:
-        row = _render(models[min(models)], jobs[0], gif)
-        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
-        jobs = jobs[1:]
-    for row in engine.map_unordered(run_job, jobs):
-        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+    rows = _run(models[min(models)], jobs, engine, gif)
     out = []
     for leg, A_lat, A_vert, xi in keys:
         mine = [rows[(leg, A_lat, xi, k)] for k in range(trials)]
@@ -139,6 +136,82 @@ def run_cell(
     """
     (cell,) = run_cells({leg_cm: model}, [(amplitude, amplitude, xi)], **kwargs)
     return cell
+
+
+@dataclass(frozen=True)
+class WavesJob(TrialJob):
+    """A trial of a saved gait: ``waves`` played at the job's period; the two-wave fields
+    label the row and seed it (A_lat = A_vert = the gait's peak amplitude [rad], ξ)."""
+
+    waves: JointWaves | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.waves, JointWaves):
+            raise InvalidValue("waves", self.waves, "must be a JointWaves gait")
+
+    def gait(self) -> JointWaves:
+        """The saved gait at the job's period."""
+        return replace(self.waves, period=self.period)
+
+
+def run_gait(
+    model: RobotModel,
+    waves: JointWaves,
+    amplitude: float,
+    xi: float,
+    trials: int = protocol.TRIALS,
+    cycles: float = protocol.CYCLES,
+    seed: int = 0,
+    config: SimConfig | None = None,
+    engine: Engine | None = None,
+    gif: Path | None = None,
+) -> CellResult:
+    """Run the protocol's trials of a saved gait, from the inverted start.
+
+    Args:
+        model: The robot the gait was made for.
+        waves: The gait (its own period [s]).
+        amplitude: Its peak amplitude A [rad], with ``xi`` the cell that seeds the trials
+            (trial k: ``trial_seed(seed, model.leg_cm, A, ξ, k)``, as the rollout's replicas).
+        xi: Its spatial frequency ξ.
+        trials: Seeded trials.
+        cycles: Gait cycles per trial.
+        seed: Base seed.
+        config: Simulation settings.
+        engine: Executor of the trials (default: serial).
+        gif: Path of an animated GIF of trial 0 (run in this process).
+    """
+    leg = model.leg_cm
+    cell = cell_jobs(
+        model,
+        leg,
+        amplitude,
+        xi,
+        trials,
+        seed,
+        cycles=cycles,
+        period=waves.period,
+        config=config or SimConfig(),
+    )
+    jobs = [WavesJob(**{f.name: getattr(j, f.name) for f in fields(j)}, waves=waves) for j in cell]
+    rows = _run(model, jobs, engine or LocalEngine(1), gif)
+    mine = [rows[(float(leg), float(amplitude), float(xi), k)] for k in range(trials)]
+    a = float(amplitude)
+    return CellResult(float(leg), a, a, float(xi), mine, cell_p_sr(mine))
+
+
+def _run(
+    model: RobotModel, jobs: list[TrialJob], engine: Engine, gif: Path | None
+) -> dict[tuple, TrialRow]:
+    """Rows of ``jobs`` by (leg, A, ξ, trial); with ``gif`` the first runs here, recorded."""
+    rows: dict[tuple, TrialRow] = {}
+    if gif is not None:
+        row = _render(model, jobs[0], gif)
+        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+        jobs = jobs[1:]
+    for row in engine.map_unordered(run_job, jobs):
+        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+    return rows
 
 
 def _render(model: RobotModel, job: TrialJob, path: Path) -> TrialRow:

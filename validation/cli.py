@@ -19,6 +19,7 @@ from reduced.cli import (
     run_main,
 )
 from reduced.engine import SCHEDULER_HELP, LocalEngine, cpu_count, make_engine
+from reduced.gait import DEFAULT_PERIOD
 from reduced.protocol import GRID_XIS, TRIALS
 from reduced.robot import load_robot
 from reduced.units import parse_angle, parse_float
@@ -40,9 +41,14 @@ def _print_json(data: dict) -> None:
 
 # ---- validate run -------------------------------------------------------------------------
 def _cmd_run(args: argparse.Namespace) -> int:
+    if (args.gait is None) == (args.amplitude is None):
+        raise UsageError("give either --amplitude (a two-wave cell) or --gait (a saved gait)")
+    if args.gait is not None:
+        return _cmd_run_gait(args)
     model = robot_from_args(args)
     amplitude = parse_angle(args.amplitude, "--amplitude")
-    xi = parse_float(args.xi, "--xi")
+    xi = parse_float("0" if args.xi is None else args.xi, "--xi")
+    args.period = str(DEFAULT_PERIOD) if args.period is None else args.period
     cycles, period = cycles_period(args)
     config = sim_config(args)
     gif = None if args.gif is None else writable(args.gif, "--gif")
@@ -66,23 +72,62 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run_gait(args: argparse.Namespace) -> int:
+    if args.xi is not None:
+        raise UsageError("--xi is the gait's own with --gait")
+    record = commands.read_gait(Path(args.gait))
+    if args.leg is None and args.robot is None:  # the reference robot it was made for
+        args.leg = str(record["leg_cm"])
+    model = robot_from_args(args)
+    given = args.period
+    args.period = str(DEFAULT_PERIOD) if given is None else given
+    cycles, period = cycles_period(args)
+    config = sim_config(args)
+    gif = None if args.gif is None else writable(args.gif, "--gif")
+    result = commands.run_gait(
+        model,
+        record,
+        args.trials,
+        cycles,
+        None if given is None else period,
+        args.seed,
+        config,
+        LocalEngine(args.workers),
+        gif,
+    )
+    if args.json:
+        _print_json(result)
+    else:
+        commands.print_run(result)
+    return 0
+
+
 def _add_run(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "run",
-        help="trials of one grid cell",
+        help="trials of one grid cell or of a saved gait",
         description="Run the trials of one "
-        "cell (inverted start, protocol of reduced.protocol) and print rolls per "
-        "cycle and P_sr. " + UNITS,
+        "cell (inverted start, protocol of reduced.protocol), or of the gait optimal-gait "
+        "saved, and print rolls per cycle and P_sr. " + UNITS,
     )
     robot_arguments(p)
     p.add_argument(
         "--amplitude",
-        required=True,
+        default=None,
         metavar="A",
         help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
     )
-    p.add_argument("--xi", default="0", help="spatial frequency ξ (default 0: rolling gait)")
+    p.add_argument("--xi", default=None, help="spatial frequency ξ (default 0: rolling gait)")
+    p.add_argument(
+        "--gait",
+        default=None,
+        metavar="FILE",
+        help="instead of --amplitude: play DIR/gait.json of optimal-gait (any family; or DIR) "
+        "on the robot it was made for (default its leg length), seeded as its rollout "
+        "replicas, at its own period unless --period is given",
+    )
     sim_arguments(p, TRIALS)
+    p.set_defaults(period=None)
     p.add_argument(
         "--workers",
         type=positive_int,

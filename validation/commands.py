@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
 
+from reduced.cli import UsageError
 from reduced.engine import Engine
+from reduced.errors import InvalidValue
+from reduced.joint_waves import JointWaves
 from reduced.model import RobotModel
 from reduced.protocol import SUCCESS_P_SR
 from validation import cell as cells
@@ -63,10 +66,85 @@ def run_cell(
     return out
 
 
+GAIT_FIELDS = ("family", "A_star_rad", "xi", "joint_waves", "leg_cm", "robot_sha256")
+
+
+def read_gait(path: Path) -> dict[str, Any]:
+    """The ``gait.json`` that ``optimal-gait`` wrote (``path`` or ``path/gait.json``), checked
+    for the fields a trial needs (:data:`GAIT_FIELDS`); ``UsageError`` otherwise."""
+    file = path / "gait.json" if path.is_dir() else path
+    try:
+        record = json.loads(file.read_text())
+    except OSError as err:
+        raise UsageError(f"--gait {path}: cannot read {file} ({err.strerror})") from err
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise UsageError(f"--gait {file}: not JSON ({err})") from err
+    missing = [f for f in GAIT_FIELDS if not isinstance(record, dict) or f not in record]
+    if missing:
+        raise UsageError(
+            f"--gait {file} lacks {', '.join(missing)} (not written by this optimal-gait: rerun it)"
+        )
+    if not isinstance(record["leg_cm"], int | float) or not isinstance(record["robot_sha256"], str):
+        raise UsageError(f"--gait {file}: leg_cm must be a number, robot_sha256 a string")
+    record["file"] = str(file)
+    return record
+
+
+def run_gait(
+    model: RobotModel,
+    record: dict[str, Any],
+    trials: int,
+    cycles: float,
+    period: float | None,
+    seed: int,
+    config: SimConfig,
+    engine: Engine,
+    gif: Path | None,
+) -> dict[str, Any]:
+    """Trials of a saved gait (:func:`read_gait`) on ``model``, which must be the robot it was
+    made for; at its own period unless ``period`` [s] is given. The result as plain data, as
+    :func:`run_cell`'s plus ``gait`` (the file) and ``family``."""
+    if model.urdf_sha256 != record["robot_sha256"] or model.leg_cm != record["leg_cm"]:
+        raise UsageError(
+            f"--gait {record['file']} was made for another robot (leg {record['leg_cm']:g} cm, "
+            f"URDF sha256 {str(record['robot_sha256'])[:12]}…), not this one (leg "
+            f"{model.leg_cm:g} cm, {model.urdf_sha256[:12]}…): pass its --leg or --robot"
+        )
+    try:
+        waves = JointWaves.from_dict(record["joint_waves"])
+        amplitude, xi = float(record["A_star_rad"]), float(record["xi"])
+    except (InvalidValue, TypeError, ValueError) as err:
+        raise UsageError(f"--gait {record['file']}: bad gait ({err})") from err
+    if waves.n_joints != model.n_joints:
+        raise UsageError(
+            f"--gait {record['file']}: {waves.n_joints} joints, the robot has {model.n_joints}"
+        )
+    if period is not None:
+        waves = replace(waves, period=period)
+    cell = cells.run_gait(model, waves, amplitude, xi, trials, cycles, seed, config, engine, gif)
+    out = cell.to_dict()
+    out.update(
+        A_rad=amplitude,
+        cycles=cycles,
+        period_s=waves.period,
+        seed=seed,
+        config=asdict(config),
+        gait=record["file"],
+        family=record["family"],
+    )
+    out["valid_trials"] = sum(r["valid"] for r in out["trials"])
+    if gif is not None:
+        out["gif"] = str(gif)
+    return out
+
+
 def print_run(r: dict[str, Any]) -> None:
-    """Readable summary of :func:`run_cell`."""
+    """Readable summary of :func:`run_cell` or :func:`run_gait`."""
+    what = f"A = {_angle(r['A_rad'])}, ξ = {r['xi']:g}"
+    if "gait" in r:
+        what = f"{r['family']} gait {r['gait']} (peak A* = {_angle(r['A_rad'])}, ξ = {r['xi']:g})"
     print(
-        f"leg {r['leg_cm']:g} cm, A = {_angle(r['A_rad'])}, ξ = {r['xi']:g}: "
+        f"leg {r['leg_cm']:g} cm, {what}: "
         f"{len(r['trials'])} trials × {r['cycles']:g} cycles, period {r['period_s']:g} s, "
         f"inverted start"
     )

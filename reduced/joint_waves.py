@@ -1,0 +1,161 @@
+r"""Any periodic gait as per-joint sine waves and harmonics: what a saved gait plays.
+
+Every gait family of :mod:`optimize.families` (and the two-wave :class:`reduced.gait.Gait`) is a
+sum of a few harmonics of the gait phase per joint, with no constant term. With
+:math:`\omega = 2\pi/T`, harmonic k = 1 … K, joint j:
+
+.. math::
+
+    q_j(t) = \sum_{k=1}^{K} a_{kj} \sin(k(\omega t + \varphi_0) + \psi_{kj})
+
+:class:`JointWaves` holds :math:`a_{kj}` [rad] and :math:`\psi_{kj}` [rad]; it is what
+``gait.json`` stores (``joint_waves``) so that the dynamic side can play an optimum of any
+family without importing the optimizer. :meth:`JointWaves.fit` finds the coefficients of a
+gait from its angles at evenly spaced phases (a discrete Fourier transform: exact for a
+trigonometric polynomial of degree below half the samples) and checks the reconstruction.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from reduced.errors import InvalidValue
+from reduced.gait import DEFAULT_PERIOD
+
+FIT_SAMPLES = 64  # phases per cycle of the fit: harmonics up to 31 are exact
+FIT_ATOL = 1e-9  # [rad] largest reconstruction error the fit accepts
+NEGLIGIBLE = 1e-12  # [rad] harmonics with all amplitudes below this are dropped
+
+
+class _PhaseGait(Protocol):
+    period: float
+
+    def angles_at_phase(self, phase: np.ndarray, roles: Sequence[str]) -> np.ndarray: ...
+
+
+@dataclass(frozen=True)
+class JointWaves:
+    """A periodic gait as per-joint harmonics, usable wherever a :class:`reduced.gait.Gait`
+    is played (angles and velocities at times or phases).
+
+    Attributes:
+        amplitudes: a_kj, one row per harmonic k = 1 … K, one column per joint [rad].
+        phases: ψ_kj, same shape [rad].
+        period: Period T [s].
+        phase: Phase offset φ0 [rad] added to the gait phase.
+    """
+
+    amplitudes: tuple[tuple[float, ...], ...]
+    phases: tuple[tuple[float, ...], ...]
+    period: float = DEFAULT_PERIOD  # [s]
+    phase: float = 0.0  # [rad]
+
+    def __post_init__(self) -> None:
+        a = np.asarray(self.amplitudes, dtype=float)
+        p = np.asarray(self.phases, dtype=float)
+        if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
+            raise InvalidValue("amplitudes", self.amplitudes, "must be K ≥ 1 rows of n ≥ 1")
+        if p.shape != a.shape:
+            raise InvalidValue("phases", self.phases, f"must have the shape {a.shape}")
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(p))):
+            raise InvalidValue("amplitudes", self.amplitudes, "must be finite")
+        if not (math.isfinite(self.period) and self.period > 0):
+            raise InvalidValue("period", self.period, "must be > 0 s")
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints n."""
+        return len(self.amplitudes[0])
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency ω = 2π/T [rad/s]."""
+        return 2.0 * math.pi / self.period
+
+    def phase_at(self, t: np.ndarray | float) -> np.ndarray:
+        """Gait phase ωt [rad] at times ``t`` [s] (φ0 not included)."""
+        return self.omega * np.asarray(t, dtype=float)
+
+    def _argument(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """k(φ + φ0) + ψ_kj, shape (len(phase), K, n) [rad]."""
+        if len(roles) != self.n_joints:
+            raise InvalidValue("roles", tuple(roles), f"must name {self.n_joints} joints")
+        phase = np.atleast_1d(np.asarray(phase, dtype=float)) + self.phase
+        k = np.arange(1, len(self.amplitudes) + 1, dtype=float)
+        return k[None, :, None] * phase[:, None, None] + np.asarray(self.phases)[None]
+
+    def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
+        a = np.asarray(self.amplitudes)[None]
+        return (a * np.sin(self._argument(phase, roles))).sum(axis=1)
+
+    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(t), n_joints), at times ``t`` [s]."""
+        return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+    def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        r"""Joint velocities [rad/s], shape (len(phase), n_joints), at gait phases ωt [rad]:
+        :math:`\dot q_j = \omega \sum_k k\, a_{kj} \cos(\cdot)`."""
+        k = np.arange(1, len(self.amplitudes) + 1, dtype=float)
+        ka = (k[:, None] * np.asarray(self.amplitudes))[None]
+        return self.omega * (ka * np.cos(self._argument(phase, roles))).sum(axis=1)
+
+    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
+        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+    @classmethod
+    def fit(cls, gait: _PhaseGait, roles: Sequence[str]) -> JointWaves:
+        """The harmonics of ``gait`` (anything with ``angles_at_phase`` and ``period``),
+        its phase offset included (φ0 of the result is 0).
+
+        Raises:
+            InvalidValue: The gait is not a zero-mean sum of harmonics below
+                FIT_SAMPLES / 2 (reconstruction error above FIT_ATOL).
+        """
+        phases = 2.0 * math.pi * np.arange(FIT_SAMPLES) / FIT_SAMPLES
+        q = np.asarray(gait.angles_at_phase(phases, roles), dtype=float)
+        # q = a sin(kφ + ψ) has the DFT coefficient X_k = M a e^{iψ} / (2i)
+        c = 2j * np.fft.rfft(q, axis=0)[1 : FIT_SAMPLES // 2] / FIT_SAMPLES
+        kept = np.flatnonzero(np.abs(c).max(axis=1) > NEGLIGIBLE)
+        c = c[: kept[-1] + 1] if len(kept) else c[:1]
+        waves = cls(
+            tuple(map(tuple, np.abs(c).tolist())),
+            tuple(map(tuple, np.angle(c).tolist())),
+            float(gait.period),
+        )
+        check = np.linspace(0.0, 2.0 * math.pi, 4 * FIT_SAMPLES + 1)
+        error = float(
+            np.abs(waves.angles_at_phase(check, roles) - gait.angles_at_phase(check, roles)).max()
+        )
+        if error > FIT_ATOL:
+            raise InvalidValue("gait", gait, f"is no sum of harmonics (fit off by {error:.2g} rad)")
+        return waves
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data for JSON: ``amplitudes_rad`` and ``phases_rad`` (K × n), ``period_s``."""
+        return {
+            "amplitudes_rad": [list(row) for row in self.amplitudes],
+            "phases_rad": [list(row) for row in self.phases],
+            "period_s": self.period,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any) -> JointWaves:
+        """The inverse of :meth:`to_dict` (``InvalidValue`` on anything else)."""
+        if not isinstance(data, dict) or not {"amplitudes_rad", "phases_rad"} <= set(data):
+            raise InvalidValue("joint_waves", data, "needs amplitudes_rad and phases_rad")
+        try:
+            a = np.asarray(data["amplitudes_rad"], dtype=float)
+            p = np.asarray(data["phases_rad"], dtype=float)
+            period = float(data.get("period_s", DEFAULT_PERIOD))
+        except (TypeError, ValueError) as err:
+            raise InvalidValue("joint_waves", data, f"not numbers ({err})") from err
+        if a.ndim != 2:
+            raise InvalidValue("joint_waves.amplitudes_rad", data["amplitudes_rad"], "not K × n")
+        return cls(tuple(map(tuple, a.tolist())), tuple(map(tuple, p.tolist())), period)
