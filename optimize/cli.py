@@ -31,8 +31,6 @@ from reduced.progress import progress_bar
 from reduced.protocol import GRID_XIS
 from reduced.units import parse_float
 
-STAGES = {"scan": "scan", "NLP": "NLP per ξ", "refinement": "refinement rounds (≤)"}
-
 
 def _fraction(text: str) -> float | None:
     if text.strip().lower() in ("none", "0"):
@@ -56,7 +54,8 @@ class TorqueLimitTooLow(SelfRightError):
 
 class _StageBars:
     """``progress(stage, done, total)`` of :class:`optimize.search.Searcher` as one tqdm bar
-    per stage (scan, NLP, refinement), each closed when the next begins."""
+    per stage (scan batches, NLPs, refinement rounds out of at most
+    :data:`optimize.confirm.MAX_ROUNDS`), each closed when the next begins."""
 
     def __init__(self, quiet: bool) -> None:
         self.quiet = quiet
@@ -67,7 +66,7 @@ class _StageBars:
         if stage != self.stage or self.bar is None:
             self.close()
             self.stage = stage
-            self.bar = progress_bar(total, STAGES.get(stage, stage), self.quiet, "step")
+            self.bar = progress_bar(total, stage, self.quiet, "step")
         self.bar.update(done - self.bar.n)
 
     def close(self) -> None:

@@ -127,7 +127,7 @@ class Searcher:
         period: Gait period T [s].
         seed: Base seed of the protocol's replicas (:func:`reduced.protocol.trial_seed`).
         progress: ``progress(stage, done, total)`` after each scan batch (``"scan"``), NLP
-            of a grid of ξ (``"NLP"``) and refinement round (``"refinement"``, total
+            (``"NLP"``, one per ξ of a grid) and refinement round (``"refinement"``, total
             :data:`optimize.confirm.MAX_ROUNDS`, an upper bound); None for silence.
     """
 
@@ -299,6 +299,7 @@ class Searcher:
         t0 = time.perf_counter()
         family = Family("two-wave", self.model.roles, float(xi))
         family, sol = self._nlp(family, self._scan([family])[0])
+        self._report("NLP", 1, 1)
         return self._confirm([(family, sol, time.perf_counter() - t0)])[0]
 
     def free_form(self, name: str, base: Optimum) -> Optimum:
@@ -339,6 +340,7 @@ class Searcher:
             if may_fall_back:
                 return fallback
             raise
+        self._report("NLP", 1, 1)
         found = self._confirm([(family, sol, time.perf_counter() - t0)])[0]
         better = found.meets_limits and found.peak_rad <= base.peak_rad
         if better or not may_fall_back:
