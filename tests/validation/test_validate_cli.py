@@ -11,6 +11,8 @@ import pytest
 
 from validation.cli import main
 
+ATOL_ROLLS = 0.05  # the two play the same commands to 1e-15 rad; PyBullet may round apart
+
 
 def test_run_json(capsys: pytest.CaptureFixture[str]) -> None:
     """``validate run --json`` prints P_sr and per-trial rolls, validity and seeds."""
@@ -120,3 +122,71 @@ def test_console_script_help() -> None:
         check=True,
     )
     assert "[rad]" in done.stdout and "centimetres" in done.stdout
+
+
+@pytest.fixture(scope="module")
+def saved_gait(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The gait.json optimal-gait writes for the limbless robot, ξ = 0, no torque limit."""
+    from optimize.cli import main as optimal_gait
+
+    out = tmp_path_factory.mktemp("og")
+    argv = ["--leg", "0", "--xi", "0", "--torque-fraction", "none", "--out", str(out), "--quiet"]
+    assert optimal_gait(argv) == 0
+    return out / "gait.json"
+
+
+def test_run_gait_plays_a_saved_gait_as_its_cell(
+    saved_gait: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``validate run --gait`` plays gait.json with its rollout replicas' seeds; a two-wave
+    gait gives the rows of ``validate run --amplitude A*`` (same seeds, same trials)."""
+    capsys.readouterr()
+    record = json.loads(saved_gait.read_text())
+    tiny = ["--trials", "1", "--cycles", "1", "--json"]
+    assert main(["run", "--gait", str(saved_gait.parent), *tiny]) == 0
+    played = json.loads(capsys.readouterr().out)
+    assert played["family"] == "two-wave" and played["gait"] == str(saved_gait)
+    assert played["period_s"] == record["period_s"]
+    assert played["trials"][0]["seed"] == record["replica_seeds"][0]
+    amplitude = repr(record["A_star_rad"])
+    assert main(["run", "--leg", "0", "--amplitude", amplitude, *tiny]) == 0
+    cell = json.loads(capsys.readouterr().out)
+    assert played["trials"][0]["seed"] == cell["trials"][0]["seed"]
+    assert played["trials"][0]["rolls_per_cycle"] == pytest.approx(
+        cell["trials"][0]["rolls_per_cycle"], abs=ATOL_ROLLS
+    )
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    "case",
+    ["missing", "not-json", "no-joint-waves", "other-leg", "with-amplitude", "bad-waves"],
+)
+def test_bad_gait_file_exits_2_with_one_line(
+    case: str, saved_gait: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A missing, non-JSON or incomplete gait file, a robot other than its own, --gait with
+    --amplitude, or malformed harmonics: exit 2 and one line on stderr."""
+    record = json.loads(saved_gait.read_text())
+    extra: list[str] = []
+    if case == "missing":
+        path = tmp_path / "none.json"
+    elif case == "not-json":
+        path = _write(tmp_path / "g.json", "{")
+    elif case == "no-joint-waves":
+        del record["joint_waves"]
+        path = _write(tmp_path / "g.json", json.dumps(record))
+    elif case == "bad-waves":
+        record["joint_waves"]["amplitudes_rad"] = [[0.1, 0.2]]
+        path = _write(tmp_path / "g.json", json.dumps(record))
+    else:
+        path = saved_gait
+        extra = ["--leg", "11"] if case == "other-leg" else ["--amplitude", "pi/4"]
+    capsys.readouterr()
+    assert main(["run", "--gait", str(path), *extra, "--trials", "1", "--cycles", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error:")
