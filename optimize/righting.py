@@ -55,7 +55,6 @@ SAMPLES = 12  # M: phase intervals per branch; 24 took 1.5 × as long, convergin
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
 FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting point
 PEAK_SAMPLES = 48  # phases at which peak amplitude, joint limits and speed are imposed
-TORQUE_FRACTION = 0.2  # default torque limit: this fraction of stall torque
 STARTS = (math.pi,)  # [rad] start roll of the branch: the inverted state
 MAX_ITER = 30  # successes on the grid (0, 11 cm) took 9–26 iterations; 60 adds 2 (38, 51) for 1.6 s
 IPOPT_OPTIONS = {
