@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager, suppress
+from collections.abc import Callable
+from contextlib import suppress
 from pathlib import Path
 from typing import Any
+
+from tqdm import tqdm
 
 from optimize.families import FAMILIES
 from optimize.righting import SolverFailure
@@ -25,9 +26,10 @@ from optimize.search import TORQUE_FRACTION, Optimum, Searcher
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
-from reduced.options import robot_arguments, robot_from_args
-from reduced.protocol import GRID_XIS, TRIALS, p_sr, perturbation, trial_seed
-from reduced.runner import OneLineParser, UsageError, run_main
+from reduced.options import number, positive, robot_arguments, robot_from_args, typed
+from reduced.progress import progress_bar
+from reduced.protocol import GRID_XIS
+from reduced.runner import OneLineParser, output_folder, run_main, writing
 from reduced.units import parse_float
 
 
@@ -40,20 +42,47 @@ def _fraction(text: str) -> float | None:
     return value
 
 
-def _positive(text: str, name: str) -> float:
-    value = parse_float(text, name)
-    if value <= 0:
-        raise InvalidValue(name, text, "must be > 0")
-    return value
-
-
 class TorqueLimitTooLow(SelfRightError):
     """No gait of the family rights under the torque limit (IPOPT's status in the message)."""
 
 
+class _StageBars:
+    """``progress(stage, done, total)`` of :class:`optimize.search.Searcher` as one tqdm bar
+    per stage (scan batches, NLPs, refinement rounds out of at most
+    :data:`optimize.confirm.MAX_ROUNDS`), each closed when the next begins."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.stage: str | None = None
+        self.bar: tqdm | None = None
+
+    def __call__(self, stage: str, done: int, total: int) -> None:
+        if stage != self.stage or self.bar is None:
+            self.close()
+            self.stage = stage
+            self.bar = progress_bar(total, stage, self.quiet, "step")
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        """Close the current bar (if any)."""
+        if self.bar is not None:
+            self.bar.close()
+        self.bar = None
+
+
 def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None) -> Optimum:
-    free = Searcher(model, None, args.period, args.seed)
-    searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed)
+    bars = _StageBars(args.quiet)
+    try:
+        return _search_with(args, model, fraction, bars)
+    finally:
+        bars.close()
+
+
+def _search_with(
+    args: argparse.Namespace, model: RobotModel, fraction: float | None, bars: _StageBars
+) -> Optimum:
+    free = Searcher(model, None, args.period, args.seed, bars)
+    searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed, bars)
     found: list[Optimum] = []
 
     def free_best() -> Optimum:
@@ -123,38 +152,6 @@ def _torque_message(
     )
 
 
-@contextmanager
-def _stdout_to_stderr() -> Iterator[None]:
-    """Send file descriptor 1 to stderr (PyBullet prints its banner there from C)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    os.dup2(2, 1)
-    try:
-        yield
-    finally:
-        sys.stdout.flush()
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
-def _validate(model: RobotModel, opt: Optimum, leg_cm: float, seed: int) -> dict[str, Any]:
-    """PyBullet trials of the optimum (validation/), protocol seeds, as plain data."""
-    try:
-        with _stdout_to_stderr():
-            from validation.sim import Simulator
-    except ImportError as err:
-        raise UsageError(f"--validate needs the validation package ({err})") from err
-    xi = float(optimum_record(opt, model)["xi"])
-    rolls = []
-    with _stdout_to_stderr(), Simulator(model) as sim:
-        for k in range(TRIALS):
-            s = trial_seed(seed, leg_cm, opt.peak_rad, xi, k)
-            trial = sim.trial(opt.gait, perturbation(s))
-            rolls.append(math.nan if trial.count is None else trial.count.rolls_per_cycle)
-    valid = [r for r in rolls if math.isfinite(r)]
-    return {"trials": TRIALS, "rolls_per_cycle": rolls, "P_sr": p_sr(valid) if valid else None}
-
-
 def _print(record: dict[str, Any], out: Path) -> None:
     deg = math.degrees
     print(f"family          {record['family']}   ξ = {record['xi']:.3f}")
@@ -163,10 +160,12 @@ def _print(record: dict[str, Any], out: Path) -> None:
         f"   (NLP {record['nlp_A_rad']:.4f} rad, {record['refine_rounds']} rollout rounds)"
     )
     for name, value in record["parameters"].items():
+        if name in ("xi", "A_rad"):  # ξ is on the family line, the two-wave A is A*
+            continue
         if isinstance(value, list):
             unit = "rad" if name.endswith("_rad") else ""
             print(f"  {name:<22} " + " ".join(f"{v:7.3f}" for v in value) + f" {unit}")
-        elif name != "xi":
+        else:
             print(f"  {name:<22} {value:.4f} rad = {deg(value):.2f}°")
     rp = record["righting_phase_rad"]
     fold = record["nlp_fold_phase_rad"]
@@ -196,38 +195,29 @@ def _print(record: dict[str, Any], out: Path) -> None:
         f"rollout         {verdict}: P_sr = {record['P_sr']:.2f} over "
         f"{len(record['replica_seeds'])} replicas (rolls per cycle {rolls})"
     )
-    if "validation" in record:
-        v = record["validation"]
-        print(f"PyBullet        P_sr = {v['P_sr']}, rolls per cycle {v['rolls_per_cycle']}")
     print(f"written         {out / 'gait.json'}, {out / 'schedule.csv'}, plots in {out}")
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    fraction = _fraction(args.torque_fraction)
-    args.period = _positive(args.period, "--period")
-    rate = _positive(args.rate, "--rate")
-    if args.xi is not None:
-        args.xi = parse_float(args.xi, "--xi")
     model = robot_from_args(args)
-    opt = _search(args, model, fraction)
+    opt = _search(args, model, args.torque_fraction)
     record = optimum_record(opt, model)
-    if args.validate:
-        leg_cm = 0.0 if model.morphology is None else 100 * model.morphology.legs.length
-        record["validation"] = _validate(model, opt, leg_cm, args.seed)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(args.out)
+    with writing(out):
         write_gait_json(record, out / "gait.json")
-        record["schedule_rows"] = write_schedule(opt, model, out / "schedule.csv", rate, 1)
+        record["schedule_rows"] = write_schedule(opt, model, out / "schedule.csv", args.rate, 1)
         plot_joint_angles(opt, model, out / "joint_angles.png")
         plot_barrier(opt, model, out / "barrier.png")
-    except OSError as err:
-        raise UsageError(f"cannot write to {out}: {err.strerror}") from err
     if args.json:
         print(json.dumps(record))
     else:
         _print(record, out)
     sys.stdout.flush()
+    if args.validate:
+        print(
+            f"note: --validate is deprecated: run `validate run --gait {out / 'gait.json'}`",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -247,24 +237,32 @@ def get_argument_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--xi",
+        type=number("--xi"),
         default=None,
         metavar="X",
         help="spatial frequency ξ (default: the best of the grid 0…1.5)",
     )
     parser.add_argument(
         "--torque-fraction",
-        default=str(TORQUE_FRACTION),
+        type=typed(_fraction, "torque fraction"),
+        default=TORQUE_FRACTION,
         metavar="F",
-        help="torque limit as a fraction of stall, or 'none' (default 0.2)",
+        help=f"torque limit as a fraction of stall, or 'none' (default {TORQUE_FRACTION:g}: "
+        "the stall torque)",
     )
     parser.add_argument(
         "--period",
-        default=str(DEFAULT_PERIOD),
+        type=positive("--period"),
+        default=DEFAULT_PERIOD,
         metavar="S",
         help=f"gait period T in seconds (default {DEFAULT_PERIOD:g})",
     )
     parser.add_argument(
-        "--rate", default="50", metavar="HZ", help="schedule.csv sample rate in Hz (default 50)"
+        "--rate",
+        type=positive("--rate"),
+        default=50.0,
+        metavar="HZ",
+        help="schedule.csv sample rate in Hz (default 50)",
     )
     parser.add_argument(
         "--out",
@@ -276,11 +274,10 @@ def get_argument_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--validate",
         action="store_true",
-        help="also run PyBullet trials of the optimum (validation package)",
+        help="deprecated: run `validate run --gait DIR/gait.json` for PyBullet trials",
     )
-    parser.add_argument(
-        "--seed", type=int, default=0, help="base seed of the replicas (rollout and --validate)"
-    )
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the rollout replicas")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
     parser.set_defaults(func=_cmd)
     return parser
 

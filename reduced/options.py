@@ -32,7 +32,7 @@ SCHEDULER_HELP = (
 )
 
 
-def _typed(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
+def typed(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
     """An argparse type from a parser that raises SelfRightError (its message is kept)."""
 
     def convert(text: str) -> Any:
@@ -47,22 +47,22 @@ def _typed(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
 
 def angle(option: str) -> Callable[[str], float]:
     """An angle [rad]: radians, ``pi/4``-style or ``45deg``."""
-    return _typed(lambda text: parse_angle(text, option), "angle")
+    return typed(lambda text: parse_angle(text, option), "angle")
 
 
 def angle_list(option: str) -> Callable[[str], np.ndarray]:
     """Angles [rad]: ``a,b,c`` or ``START:STOP:STEP``, each in any angle notation."""
-    return _typed(lambda text: parse_angle_list(text, option), "angle list")
+    return typed(lambda text: parse_angle_list(text, option), "angle list")
 
 
 def number(option: str) -> Callable[[str], float]:
     """A finite number."""
-    return _typed(lambda text: parse_float(text, option), "number")
+    return typed(lambda text: parse_float(text, option), "number")
 
 
 def number_list(option: str) -> Callable[[str], np.ndarray]:
     """Numbers: ``a,b,c`` or ``START:STOP:STEP``."""
-    return _typed(lambda text: parse_list(text, option), "list")
+    return typed(lambda text: parse_list(text, option), "list")
 
 
 def positive(option: str) -> Callable[[str], float]:
@@ -74,7 +74,7 @@ def positive(option: str) -> Callable[[str], float]:
             raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be > 0")
         return value
 
-    return _typed(parse, "positive number")
+    return typed(parse, "positive number")
 
 
 def int_within(lo: int, hi: int | None = None) -> Callable[[str], int]:
@@ -104,7 +104,7 @@ def _leg(text: str) -> float:
     return value
 
 
-leg_cm = _typed(_leg, "leg length")
+leg_cm = typed(_leg, "leg length")
 
 
 class _Alias(argparse.Action):
@@ -135,7 +135,7 @@ def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--roles",
-        type=_typed(parse_roles, "roles"),
+        type=typed(parse_roles, "roles"),
         default=None,
         metavar="NAME=ROLE,...",
         help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",

@@ -1,12 +1,14 @@
 """One grid cell's trials, and the sidewinding displacement, through an engine.
 
 Trials run as :class:`validation.sweep.TrialJob` s, exactly as in a sweep, so `validate run`
-gives the same rows as the sweep's for the same cell and seed.
+gives the same rows as the sweep's for the same cell and seed. A saved gait of any family
+(:class:`reduced.joint_waves.JointWaves`) runs as :class:`WavesJob` s seeded as the cell of its
+amplitude and ξ.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -14,12 +16,15 @@ import numpy as np
 from reduced import protocol
 from reduced.engine import Engine, LocalEngine
 from reduced.errors import InvalidValue
-from reduced.limits import check_gait
+from reduced.joint_waves import JointWaves
+from reduced.limits import check_amplitudes, check_gait, check_speed
 from reduced.model import RobotModel
 from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_p_sr
 from validation.sweep import TrialJob, cell_jobs, run_job, trial_row
+
+PEAK_SAMPLES = 720  # phases over a cycle at which a saved gait's peak angle and speed are read
 
 
 @dataclass
@@ -104,13 +109,7 @@ def run_cells(
             check_gait(model, proto.gait(cell), allow_overspeed)
             keys.append(cell)
             jobs += cell_jobs(model, cell, proto, config, inverted)
-    rows: dict[tuple, TrialRow] = {}
-    if gif is not None:
-        row = _render(models[min(models)], jobs[0], gif, gif_size)
-        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
-        jobs = jobs[1:]
-    for row in engine.map_unordered(run_job, jobs):
-        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+    rows = _run(models[min(models)], jobs, engine, gif, gif_size)
     out = []
     for cell in keys:
         mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
@@ -127,6 +126,79 @@ def run_cell(model: RobotModel, cell: protocol.Cell, **kwargs: object) -> CellRe
     waves = [(cell.A_lat, cell.A_vert, cell.xi)]
     (result,) = run_cells({cell.leg_cm: model}, waves, **kwargs)
     return result
+
+
+@dataclass(frozen=True)
+class WavesJob(TrialJob):
+    """A trial of a saved gait: ``waves`` played at the job's period; the two-wave fields
+    label the row and seed it (A_lat = A_vert = the gait's peak amplitude [rad], ξ)."""
+
+    waves: JointWaves | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.waves, JointWaves):
+            raise InvalidValue("waves", self.waves, "must be a JointWaves gait")
+
+    def gait(self) -> JointWaves:
+        """The saved gait at the job's period."""
+        return replace(self.waves, period=self.period)
+
+
+def run_gait(
+    model: RobotModel,
+    waves: JointWaves,
+    cell: protocol.Cell,
+    proto: protocol.Protocol = protocol.STANDARD,
+    engine: Engine | None = None,
+    config: SimConfig | None = None,
+    gif: Path | None = None,
+    gif_size: tuple[int, int] = (WIDTH, HEIGHT),
+    allow_overspeed: bool = False,
+) -> CellResult:
+    """Run the protocol's trials of a saved gait at ``proto.period``, from the inverted start.
+
+    Args:
+        model: The robot the gait was made for.
+        waves: The gait.
+        cell: The two-wave cell that labels and seeds its trials (A = the gait's peak
+            amplitude [rad], its ξ), as the rollout's trials of that gait are seeded.
+        proto: Trials, cycles, seed, perturbation size and period.
+        engine: Executor of the trials (default: serial).
+        config: Simulation settings.
+        gif: Path of an animated GIF of trial 0 (run in this process).
+        gif_size: Width and height of the GIF [px].
+        allow_overspeed: Run it even if faster than the servos' no-load speed.
+    """
+    phase = np.linspace(0.0, 2.0 * np.pi, PEAK_SAMPLES, endpoint=False)
+    check_amplitudes(
+        model, [float(np.abs(waves.angles_at_phase(phase, model.roles)).max())], "gait"
+    )
+    if not allow_overspeed:
+        speed = float(np.abs(waves.velocities_at_phase(phase, model.roles)).max())
+        check_speed(model, speed * waves.period / proto.period, proto.period)
+    base = cell_jobs(model, cell, proto, config or SimConfig())
+    jobs = [WavesJob(**{f.name: getattr(j, f.name) for f in fields(j)}, waves=waves) for j in base]
+    rows = _run(model, jobs, engine or LocalEngine(1), gif, gif_size)
+    mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
+    return CellResult(cell.leg_cm, cell.A_lat, cell.A_vert, cell.xi, mine, cell_p_sr(mine))
+
+
+def _run(
+    model: RobotModel,
+    jobs: list[TrialJob],
+    engine: Engine,
+    gif: Path | None,
+    gif_size: tuple[int, int],
+) -> dict[tuple, TrialRow]:
+    """Rows of ``jobs`` by (leg, A, ξ, trial); with ``gif`` the first runs here, recorded."""
+    rows: dict[tuple, TrialRow] = {}
+    if gif is not None:
+        row = _render(model, jobs[0], gif, gif_size)
+        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+        jobs = jobs[1:]
+    for row in engine.map_unordered(run_job, jobs):
+        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+    return rows
 
 
 def _render(model: RobotModel, job: TrialJob, path: Path, size: tuple[int, int]) -> TrialRow:

@@ -5,8 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from dataclasses import replace
+from pathlib import Path
 
 from reduced.engine import LocalEngine
+from reduced.gait import DEFAULT_PERIOD
 from reduced.options import (
     angle,
     engine_arguments,
@@ -24,7 +27,7 @@ from reduced.options import (
 )
 from reduced.protocol import GRID_XIS, TRIALS, Cell
 from reduced.robot import load_robot
-from reduced.runner import OneLineParser, output_folder, run_main
+from reduced.runner import OneLineParser, UsageError, output_folder, run_main
 from validation import commands
 from validation.options import UNITS, image_size, sim_arguments, sim_config, writable
 from validation.render import HEIGHT, WIDTH
@@ -38,8 +41,12 @@ def _print_json(data: dict) -> None:
 
 # ---- validate run -------------------------------------------------------------------------
 def _cmd_run(args: argparse.Namespace) -> int:
+    if (args.gait is None) == (args.amplitude is None):
+        raise UsageError("give either --amplitude (a two-wave cell) or --gait (a saved gait)")
+    if args.gait is not None:
+        return _cmd_run_gait(args)
     model = robot_from_args(args)
-    cell = Cell.two_wave(model.leg_cm, args.amplitude, args.xi)
+    cell = Cell.two_wave(model.leg_cm, args.amplitude, 0.0 if args.xi is None else args.xi)
     gif = None if args.gif is None else writable(args.gif, "--gif")
     result = commands.run_cell(
         model,
@@ -58,27 +65,64 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run_gait(args: argparse.Namespace) -> int:
+    if args.xi is not None:
+        raise UsageError("--xi is the gait's own with --gait")
+    record = commands.read_gait(Path(args.gait))
+    if args.leg is None and args.robot is None:  # the reference robot it was made for
+        model = load_robot(None, float(record["leg_cm"]) / 100.0)
+    else:
+        model = robot_from_args(args)
+    period = float(record.get("period_s") or DEFAULT_PERIOD) if args.period is None else args.period
+    protocol = replace(protocol_from_args(args), period=period)
+    gif = None if args.gif is None else writable(args.gif, "--gif")
+    result = commands.run_gait(
+        model,
+        record,
+        protocol,
+        sim_config(args),
+        LocalEngine(args.workers),
+        gif,
+        args.gif_size,
+        args.allow_overspeed,
+    )
+    if args.json:
+        _print_json(result)
+    else:
+        commands.print_run(result)
+    return 0
+
+
 def _add_run(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "run",
-        help="trials of one grid cell",
+        help="trials of one grid cell or of a saved gait",
         description="Run the trials of one "
-        "cell (inverted start, protocol of reduced.protocol) and print rolls per "
-        "cycle and P_sr. " + UNITS,
+        "cell (inverted start, protocol of reduced.protocol), or of the gait optimal-gait "
+        "saved, and print rolls per cycle and P_sr. " + UNITS,
     )
     robot_arguments(p)
     p.add_argument(
         "--amplitude",
         type=angle("--amplitude"),
-        required=True,
+        default=None,
         metavar="A",
         help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg; within the joint "
         "limits)",
     )
     p.add_argument(
-        "--xi", type=number("--xi"), default=0.0, help="spatial frequency ξ (default 0: rolling)"
+        "--xi", type=number("--xi"), default=None, help="spatial frequency ξ (default 0: rolling)"
+    )
+    p.add_argument(
+        "--gait",
+        default=None,
+        metavar="FILE",
+        help="instead of --amplitude: play DIR/gait.json of optimal-gait (any family; or DIR) "
+        "on the robot it was made for (default its leg length), seeded as its rollout "
+        "replicas, at its own period unless --period is given",
     )
     sim_arguments(p, TRIALS)
+    p.set_defaults(period=None)
     p.add_argument(
         "--workers",
         type=positive_int,
