@@ -1,11 +1,11 @@
-"""Benchmark: the whole predicted behaviour diagram (legs 0 and 11 cm, 12 × 16 cells, 5 replicas,
-3 cycles) by the quasi-static rollout; prints wall time, cost per cell and per replica, and A*(ξ).
+"""Benchmark: the whole predicted behaviour diagram (legs 0 and 11 cm, 12 × 16 cells, 5 trials,
+3 cycles) by the quasi-static rollout; prints wall time, cost per cell and per trial, and A*(ξ).
 
 Run: ``python benchmarks/diagram.py [--steps-per-cycle M] [--repeat N]``. The machine may be
 shared with other work while it runs: the figures are wall-clock times of this process.
 
-Step convergence, measured by running it at M and 2M and comparing the replicas' roll counts
-(1920 replicas): M = 48 → 96 changes 30, 96 → 192 changes 20 (two limbless cells near the edge
+Step convergence, measured by running it at M and 2M and comparing the trials' roll counts
+(1920 trials): M = 48 → 96 changes 30, 96 → 192 changes 20 (two limbless cells near the edge
 of the rolling region change P_sr; two legged cells with more than two rolls per cycle keep
 P_sr = 1), 192 → 384 changes 5 (one cell: limbless, A = 11π/24, ξ = 1.5, P_sr 1 → 0); hence
 ``landscape.rollout.STEPS_PER_CYCLE`` = 192.
@@ -43,7 +43,7 @@ def main() -> None:
     print(f"cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f} (machine shared)")
     print(
         f"grid: legs {GRID_LEGS_CM} cm × {len(GRID_AMPLITUDES)} A × {len(GRID_XIS)} ξ = "
-        f"{cells * len(robots)} cells, {TRIALS} replicas, {CYCLES} cycles, "
+        f"{cells * len(robots)} cells, {TRIALS} trials, {CYCLES} cycles, "
         f"{args.steps_per_cycle} steps/cycle"
     )
     per_leg = {}
@@ -57,7 +57,7 @@ def main() -> None:
         per_leg[leg] = (best, d)
         print(
             f"leg {leg:g} cm: {best:.2f} s wall ({cpu:.2f} s CPU), {1000 * best / cells:.1f} "
-            f"ms/cell, {1000 * best / cells / TRIALS:.2f} ms/replica"
+            f"ms/cell, {1000 * best / cells / TRIALS:.2f} ms/trial"
         )
     total = sum(t for t, _ in per_leg.values())
     n = cells * len(robots)

@@ -1,9 +1,9 @@
 """Benchmark of the optimal-gait search: A*(ξ) over the grid, free-form gaits, torque.
 
 Prints, for the 0 and 11 cm reference robots: A*(ξ) from the NLP (refined by the protocol's
-replicas in the exact rollout, P_sr ≥ SUCCESS_P_SR) beside the brute-force rollout search on
+trials in the exact rollout, P_sr ≥ SUCCESS_P_SR) beside the brute-force rollout search on
 a π/96 amplitude grid (landscape.diagram.minimal_righting_amplitude, the same 5 seeded
-replicas per cell), the time of all 16 ξ (and of the brute force on the protocol's π/24 grid
+trials per cell), the time of all 16 ξ (and of the brute force on the protocol's π/24 grid
 for scale), then the free-form families started from the best two-wave gait, and the
 quasi-static joint torque at the optimum against the 1/5-of-stall limit.
 
@@ -69,7 +69,7 @@ def bench_leg(leg_m: float) -> None:
     )
     print(
         f"  time: all 16 ξ by NLP + refinement {t_nlp:.1f} s; brute force (48 amplitudes × 5 "
-        f"replicas) {t_ref:.1f} s; protocol grid (12 amplitudes × 5 replicas) {t_grid:.1f} s"
+        f"trials) {t_ref:.1f} s; protocol grid (12 amplitudes × 5 trials) {t_grid:.1f} s"
     )
 
     for name in FREE_FORMS:
@@ -87,7 +87,7 @@ def bench_leg(leg_m: float) -> None:
     print(
         f"  quasi-static torque at the two-wave optimum: NLP branch "
         f"{max((np.abs(t).max() for t in best.nlp.torques), default=math.nan):.3f} N·m, every "
-        f"replica's rest states {best.torque_peak_Nm.max():.3f} N·m; limit 1/5 stall = "
+        f"trial's rest states {best.torque_peak_Nm.max():.3f} N·m; limit 1/5 stall = "
         f"{limit:.3f} N·m (A* under limits over the whole grid: benchmarks/torque.py)"
     )
     t0 = time.perf_counter()

@@ -27,8 +27,8 @@ is still a hull face holding the foot (one pass over the points); otherwise the 
 from that triangle's normal in the new shape (the contact held until some instant of the
 step; the start is that instant's nearest sample). Points inside their own link's hull can
 never touch down and are dropped (:attr:`reduced.model.RobotModel.extreme_points`). In
-:func:`follow` replicas advance independently (one arc per tipping replica per pass), so the
-batch is not held up by the replica with the longest tipping sequence.
+:func:`follow` trials advance independently (one arc per tipping trial per pass), so the
+batch is not held up by the trial with the longest tipping sequence.
 """
 
 from __future__ import annotations
@@ -233,17 +233,17 @@ def follow(
     downs: np.ndarray,
     progress: Callable[[int, int], None] | None,
 ) -> None:
-    """Follow every replica's rest state through its sequence of shapes, in place.
+    """Follow every trial's rest state through its sequence of shapes, in place.
 
-    Replicas advance independently: each loop pass moves every resting replica to its next
+    Trials advance independently: each loop pass moves every resting trial to its next
     shape (keeping its contact when it still holds) and takes one descent arc for every
-    replica that is tipping, so a long tipping sequence of one replica does not hold up the
+    trial that is tipping, so a long tipping sequence of one trial does not hold up the
     others.
 
     Args:
         points: Table of shapes: bounding points relative to the CoM (S, P, 3) [m].
-        rows: Per replica, the table rows of its shapes in order (N, L).
-        d: Down directions (N, 3) [unit] at rest in each replica's first shape; updated.
+        rows: Per trial, the table rows of its shapes in order (N, L).
+        d: Down directions (N, 3) [unit] at rest in each trial's first shape; updated.
         tri: Contact triangles (N, 3) of those rest states (:func:`descend`); updated.
         downs: Filled with the down direction at rest in every shape (N, L, 3) [unit].
         progress: Called as ``progress(done, total)`` after each pass, or ``None``.
@@ -252,7 +252,7 @@ def follow(
         RolloutError: a descent took more than :data:`MAX_EVENTS` touch-downs.
     """
     N, L = rows.shape
-    at = np.zeros(N, dtype=int)  # sample each replica is at
+    at = np.zeros(N, dtype=int)  # sample each trial is at
     tipping = np.zeros(N, dtype=bool)
     arcs = np.zeros(N, dtype=int)
     while True:

@@ -10,7 +10,7 @@ cycles. The result is a :class:`reduced.diagram.Diagram`, the type the simulated
 
 The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid whose cell has
 :math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR` (``None``/NaN when none does).
-The **one-shot** strategy is half a cycle (ωt ∈ [0, π]) of the ξ = 0 rolling gait; a replica
+The **one-shot** strategy is half a cycle (ωt ∈ [0, π]) of the ξ = 0 rolling gait; a trial
 succeeds when it rights at least once in it, and its A* uses the fraction of trials that do.
 """
 

@@ -5,7 +5,7 @@ that face holds the CoM's projection and otherwise tips by the exact steepest de
 CoM height (:mod:`landscape.descent`).
 
 **Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset). One cycle of shapes
-at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves every cycle and replica; a replica starts
+at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves every cycle and trial; a trial starts
 exactly at ψ = φ0, steps through the table points ψ_j in [φ0, φ0 + 2π·cycles) and ends exactly
 at φ0 + 2π·cycles, so its shapes lie exactly on the gait path (only the first and the last
 steps are shorter). Start: the gait's initial shape, up = the inverted orientation γ = π of
@@ -107,12 +107,12 @@ def rollouts(
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Callable[[int, int], None] | None = None,
 ) -> list[list[Rollout]]:
-    """Quasi-static rollouts of many replicas at once (see the module docstring).
+    """Quasi-static rollouts of many trials at once (see the module docstring).
 
     Args:
         model: The robot.
         gaits: One gait per cell; its shapes over one cycle are computed once.
-        perturbations: For each gait, the perturbations of its replicas.
+        perturbations: For each gait, the perturbations of its trials.
         cycles: Gait cycles to run.
         steps_per_cycle: Shapes per cycle M.
         progress: Called as ``progress(done, total)`` after each time step.

@@ -148,7 +148,7 @@ def _torque_message(
     return (
         f"{head}; the best two-wave gait without the limit (A = {opt.peak_rad:.3f} rad, "
         f"ξ = {opt.family.xi:g}) needs {need:.3f} N·m = {need / stall:.2f} × stall on its "
-        f"replicas' rest states: {raise_to}"
+        f"trials' rest states: {raise_to}"
     )
 
 
@@ -182,7 +182,7 @@ def _print(record: dict[str, Any], out: Path) -> None:
         binds = "it sets A*" if record["torque_binds"] else "A* is not torque-bound"
         verdict = f"limit {limit:.3f} N·m: {held}; {binds}"
     print(
-        f"peak torque     {record['torque_peak_Nm']:.3f} N·m (quasi-static, every replica's rest "
+        f"peak torque     {record['torque_peak_Nm']:.3f} N·m (quasi-static, every trial's rest "
         f"states) vs {verdict}"
     )
     print(f"peak speed      {record['peak_speed_rad_s']:.3f} rad/s at T = {record['period_s']:g} s")
@@ -190,10 +190,10 @@ def _print(record: dict[str, Any], out: Path) -> None:
         fam = record["family"]
         print(f"note            no better {fam} gait found: the two-wave optimum it contains")
     verdict = "rights" if record["rights_in_rollout"] else "does NOT right"
-    rolls = " ".join(f"{r:.2f}" for r in record["replica_rolls_per_cycle"])
+    rolls = " ".join(f"{r:.2f}" for r in record["trial_rolls_per_cycle"])
     print(
         f"rollout         {verdict}: P_sr = {record['P_sr']:.2f} over "
-        f"{len(record['replica_seeds'])} replicas (rolls per cycle {rolls})"
+        f"{len(record['trial_seeds'])} trials (rolls per cycle {rolls})"
     )
     print(f"written         {out / 'gait.json'}, {out / 'schedule.csv'}, plots in {out}")
 
@@ -276,7 +276,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="deprecated: run `validate run --gait DIR/gait.json` for PyBullet trials",
     )
-    parser.add_argument("--seed", type=int, default=0, help="base seed of the rollout replicas")
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the rollout trials")
     parser.add_argument("--quiet", action="store_true", help="no progress bars on stderr")
     parser.set_defaults(func=_cmd)
     return parser

@@ -3,14 +3,14 @@ r"""What "rights in the rollout" means, and the rollout refinement of many NLP o
 **Criterion.** A gait rights exactly when its cell of the predicted diagram
 (:mod:`landscape.diagram`) would be in the righting class: the exact quasi-static rollout
 (:func:`landscape.rollout.rollouts`) of the protocol's :data:`reduced.protocol.TRIALS`
-replicas, replica k perturbed by ``perturbation(trial_seed(seed, leg_cm, A, ξ, k))``, for
+trials, trial k perturbed by ``perturbation(trial_seed(seed, leg_cm, A, ξ, k))``, for
 :data:`reduced.protocol.CYCLES` cycles, has
 :math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR`. A is the gait's peak amplitude
 (the two-wave A itself), ξ the family's.
 
 **Refinement.** Near the NLP optimum A_nlp the righting set in A is usually an interval, so
 its lower edge is bracketed and then cut, for all problems (e.g. all ξ of the grid) in one
-batched rollout per round (a round costs about 0.6 s plus 25 ms per gait of 5 replicas on
+batched rollout per round (a round costs about 0.6 s plus 25 ms per gait of 5 trials on
 this 2-core machine, so few wide rounds beat many narrow ones):
 
 - round 0 tries A_nlp + :data:`BRACKET_STEP` × :data:`OFFSETS` (geometric upwards: on the
@@ -35,7 +35,7 @@ the π/48 within which A* must agree with the brute-force search.
 
 **Torque.** Under a joint torque limit, "righting" in the refinement means
 :attr:`Verdict.qualifies`: the gait rights and the torque of every sampled rest state of every
-replica (:func:`optimize.statics.rest_torques`, the exact model's rest states) stays within the
+trial (:func:`optimize.statics.rest_torques`, the exact model's rest states) stays within the
 limit. The NLP's limit holds on its smooth inverted branch only; the rolling that follows can
 need more, and small waves can need more than large ones (a slightly bowed body rests on its
 middle and cantilevers both halves).
@@ -66,16 +66,16 @@ MAX_ROUNDS = 12
 
 @dataclass
 class Verdict:
-    """The protocol's replicas of one gait.
+    """The protocol's trials of one gait.
 
     Attributes:
         amplitude: The amplitude A the seeds were drawn for [rad].
-        seeds: Replica seeds (TRIALS,).
+        seeds: Trial seeds (TRIALS,).
         runs: Their rollouts.
-        p_sr: P_sr of the replicas' rolls per cycle.
+        p_sr: P_sr of the trials' rolls per cycle.
         torque_limit: Joint torque limits (n,) [N·m], or None.
         torque_peak: With a limit and when the gait rights: the largest |τ_j| over the rest
-            states of all replicas (:func:`replica_torques`) [N·m]; else None.
+            states of all trials (:func:`trial_torques`) [N·m]; else None.
     """
 
     amplitude: float
@@ -92,18 +92,18 @@ class Verdict:
 
     @property
     def qualifies(self) -> bool:
-        """Whether it rights and, with a torque limit, holds it along every replica."""
+        """Whether it rights and, with a torque limit, holds it along every trial."""
         if not self.rights or self.torque_limit is None:
             return self.rights
         return bool(np.all(self.torque_peak <= self.torque_limit))
 
     @property
     def rolls_per_cycle(self) -> list[float]:
-        """Signed rolls per cycle of each replica."""
+        """Signed rolls per cycle of each trial."""
         return [r.count.rolls_per_cycle for r in self.runs]
 
     def shown(self) -> Rollout:
-        """The rollout to show: the first replica that rights, else replica 0."""
+        """The rollout to show: the first trial that rights, else trial 0."""
         return next((r for r in self.runs if r.rights()), self.runs[0])
 
 
@@ -116,7 +116,7 @@ def verdicts(
     seed: int = 0,
     torque_limit: np.ndarray | None = None,
 ) -> list[Verdict]:
-    """The protocol's verdict on each gait, all replicas in one :func:`rollouts` batch.
+    """The protocol's verdict on each gait, all trials in one :func:`rollouts` batch.
 
     Args:
         model: The robot.
@@ -135,17 +135,17 @@ def verdicts(
         rolls = [r.count.rolls_per_cycle for r in cell]
         verdict = Verdict(float(a), row, cell, p_sr(rolls), torque_limit)
         if torque_limit is not None and verdict.rights:
-            verdict = replace(verdict, torque_peak=replica_torques(model, gait, row, cell))
+            verdict = replace(verdict, torque_peak=trial_torques(model, gait, row, cell))
         out.append(verdict)
     return out
 
 
-def replica_torques(
+def trial_torques(
     model: RobotModel, gait: GaitLike, seeds: Sequence[int], runs: Sequence[Rollout]
 ) -> np.ndarray:
-    """Largest |τ_j| [N·m] per joint over the rest states of a gait's replicas.
+    """Largest |τ_j| [N·m] per joint over the rest states of a gait's trials.
 
-    Replica k's shapes are the gait's at ψ = ωt + φ0 (its perturbation's phase offset); the
+    Trial k's shapes are the gait's at ψ = ωt + φ0 (its perturbation's phase offset); the
     torques are :func:`optimize.statics.rest_torques` of each sampled rest state.
     """
     Q = np.concatenate(

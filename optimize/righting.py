@@ -33,7 +33,7 @@ until it disappears in a saddle-node fold after rolling at least π/4: the quasi
 must leave the inverted state. Its minimality is local (IPOPT, from the scan's starts). It
 does not say where the body lands after the fold, nor that it keeps rolling once per cycle:
 every optimum is re-checked, and its amplitude moved to the edge of the righting interval,
-with the protocol's replicas in the exact quasi-static rollout (:mod:`optimize.confirm`);
+with the protocol's trials in the exact quasi-static rollout (:mod:`optimize.confirm`);
 only what rights there (P_sr ≥ SUCCESS_P_SR) is called righting.
 """
 

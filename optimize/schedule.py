@@ -34,7 +34,7 @@ BARRIER_PHASES = 48  # gait phases of the barrier plot
 
 
 def righting_phase(opt: Optimum) -> float | None:
-    """Gait phase ωt [rad] at which the shown replica first reaches upright, or None."""
+    """Gait phase ωt [rad] at which the shown trial first reaches upright, or None."""
     states = roll_states(opt.rollout.gamma)
     upright = np.flatnonzero(states % 2 == 0)
     return float(opt.rollout.phase[upright[0]]) if len(upright) else None
@@ -53,6 +53,9 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "xi": float(xi),
         "rights_in_rollout": bool(opt.rights_in_rollout),
         "P_sr": opt.verdict.p_sr,
+        "trial_seeds": [int(x) for x in opt.verdict.seeds],
+        "trial_rolls_per_cycle": opt.verdict.rolls_per_cycle,
+        # the same under their names of 0.1.0, kept one release (CHANGELOG)
         "replica_seeds": [int(x) for x in opt.verdict.seeds],
         "replica_rolls_per_cycle": opt.verdict.rolls_per_cycle,
         "rolls_per_cycle": opt.rollout.count.rolls_per_cycle,

@@ -5,11 +5,11 @@ For the two-wave family at one ξ the search (1) finds starting points with a sm
 ascending batches, keeping the smallest amplitude at which the body leaves the inverted
 capture band (a gait is tracked only until it has left it; see :meth:`Searcher._scan`), (2)
 solves the righting NLP (:func:`optimize.righting.solve_righting`) from it, and (3) moves its
-amplitudes to the lower edge of the righting interval by the protocol's replicas
+amplitudes to the lower edge of the righting interval by the protocol's trials
 (:mod:`optimize.confirm`): "rights in the rollout" means P_sr ≥ SUCCESS_P_SR over the seeded
-replicas, exactly as in the predicted diagram. Over a grid of ξ the NLPs run one after the
+trials, exactly as in the predicted diagram. Over a grid of ξ the NLPs run one after the
 other and all refinements together. Under a torque limit the scan prefers gaits whose smooth
-inverted branch holds it, and the refinement's gaits must hold it along every replica
+inverted branch holds it, and the refinement's gaits must hold it along every trial
 (:attr:`optimize.confirm.Verdict.qualifies`). When IPOPT fails at a ξ, the refinement starts
 from the scan's start instead (under a limit only if that start holds it), or, without a
 limit, from the amplitude limit when no scanned gait leaves the inverted state on the smooth
@@ -31,7 +31,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from landscape.rollout import Rollout
-from optimize.confirm import Problem, Verdict, refine, replica_torques, verdicts
+from optimize.confirm import Problem, Verdict, refine, trial_torques, verdicts
 from optimize.families import Family, FamilyGait
 from optimize.rest import Branch, RestCalculus, track
 from optimize.righting import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
@@ -56,16 +56,16 @@ class Optimum:
 
     Attributes:
         gait: The gait (family and parameters).
-        peak_rad: Its peak joint amplitude [rad] (the reported A*, the A of the replica
+        peak_rad: Its peak joint amplitude [rad] (the reported A*, the A of the trial
             seeds): the two-wave A, the largest amplitude of a single-sinusoid family, the
             densely sampled peak of a harmonic gait.
         nlp_peak_rad: Peak amplitude of the NLP optimum before the rollout refinement [rad].
         fold_phase_rad: Phase at which the NLP's inverted branch folds [rad].
-        rights_in_rollout: Whether the protocol's replicas right (P_sr ≥ SUCCESS_P_SR).
-        rollout: The rollout shown (the first replica that rights, else replica 0).
-        verdict: All replicas of ``gait``: seeds, rollouts, P_sr.
-        torque_peak_Nm: Largest |τ_j| over the rest states of all replicas, per joint [N·m]
-            (:func:`optimize.confirm.replica_torques`).
+        rights_in_rollout: Whether the protocol's trials right (P_sr ≥ SUCCESS_P_SR).
+        rollout: The rollout shown (the first trial that rights, else trial 0).
+        verdict: All trials of ``gait``: seeds, rollouts, P_sr.
+        torque_peak_Nm: Largest |τ_j| over the rest states of all trials, per joint [N·m]
+            (:func:`optimize.confirm.trial_torques`).
         torque_limit_Nm: The torque limit per joint [N·m], or None.
         nlp: The NLP solution.
         refine_rounds: Batched rollout rounds of the refinement.
@@ -97,7 +97,7 @@ class Optimum:
 
     @property
     def torque_held(self) -> bool:
-        """Whether the torque limit (if any) holds along every replica's rollout."""
+        """Whether the torque limit (if any) holds along every trial's rollout."""
         return self.torque_limit_Nm is None or bool(
             np.all(self.torque_peak_Nm <= self.torque_limit_Nm)
         )
@@ -124,7 +124,7 @@ class Searcher:
         model: The robot.
         torque_fraction: Torque limit as a fraction of stall; ``None`` for no limit.
         period: Gait period T [s].
-        seed: Base seed of the protocol's replicas (:func:`reduced.protocol.trial_seed`).
+        seed: Base seed of the protocol's trials (:func:`reduced.protocol.trial_seed`).
         progress: ``progress(stage, done, total)`` after each scan batch (``"scan"``), NLP
             (``"NLP"``, one per ξ of a grid) and refinement round (``"refinement"``, total
             :data:`optimize.confirm.MAX_ROUNDS`, an upper bound); None for silence.
@@ -376,7 +376,7 @@ class Searcher:
 
     def _confirm(self, solved: list[tuple[Family, NlpSolution, float]]) -> list[Optimum]:
         """Refine NLP optima (family, solution, NLP seconds) together by the protocol's
-        replicas (:func:`optimize.confirm.refine`) into optima."""
+        trials (:func:`optimize.confirm.refine`) into optima."""
         t0 = time.perf_counter()
         speed = float(self.limits.speed.min())
         problems = []
@@ -404,7 +404,7 @@ class Searcher:
             run = verdict.shown()
             torques = verdict.torque_peak
             if torques is None:
-                torques = replica_torques(self.model, gait, verdict.seeds, verdict.runs)
+                torques = trial_torques(self.model, gait, verdict.seeds, verdict.runs)
             out.append(
                 Optimum(
                     gait=gait,
@@ -432,7 +432,7 @@ def _bound_below(prob: Problem) -> bool:
 
 
 def _seed_xi(gait: FamilyGait) -> float:
-    """The ξ of a gait's replica seeds: the family's (``separate``: its own parameter)."""
+    """The ξ of a gait's trial seeds: the family's (``separate``: its own parameter)."""
     return float(gait.family.describe(gait.theta).get("xi", gait.family.xi))
 
 

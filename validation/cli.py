@@ -119,7 +119,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         metavar="FILE",
         help="instead of --amplitude: play DIR/gait.json of optimal-gait (any family; or DIR) "
         "on the robot it was made for (default its leg length), seeded as its rollout "
-        "replicas, at its own period unless --period is given",
+        "trials, at its own period unless --period is given",
     )
     sim_arguments(p, TRIALS)
     p.set_defaults(period=None)

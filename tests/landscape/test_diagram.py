@@ -21,7 +21,7 @@ XIS = np.array([0.0, 0.5, 1.0])
 
 @pytest.fixture(scope="module")
 def diagram(limbless, legged) -> Diagram:
-    """A small two-leg diagram with two replicas per cell (a coarser step: plumbing only)."""
+    """A small two-leg diagram with two trials per cell (a coarser step: plumbing only)."""
     robots = [(0.0, limbless), (11.0, legged)]
     return predict_diagram(
         robots, Grid(tuple(AMPLITUDES), tuple(XIS)), Protocol(trials=2, seed=4), steps_per_cycle=96
@@ -29,7 +29,7 @@ def diagram(limbless, legged) -> Diagram:
 
 
 def test_cells_follow_the_protocol(diagram: Diagram) -> None:
-    """Seeds come from trial_seed of each cell, P_sr is p_sr of the replicas' rolls."""
+    """Seeds come from trial_seed of each cell, P_sr is p_sr of the trials' rolls."""
     assert diagram.p_sr.shape == (2, len(AMPLITUDES), len(XIS))
     for (i, j, k), value in np.ndenumerate(diagram.p_sr):
         leg, a, xi = diagram.legs_cm[i], diagram.amplitudes[j], diagram.xis[k]
@@ -56,7 +56,7 @@ def test_a_star_is_the_lowest_righting_amplitude() -> None:
 
 
 def test_csv_is_tidy(diagram: Diagram, tmp_path) -> None:
-    """One row per replica with the contract's header; P_sr repeated on each row of a cell."""
+    """One row per trial with the contract's header; P_sr repeated on each row of a cell."""
     path = tmp_path / "diagram.csv"
     diagram.write_csv(path)
     with path.open() as f:
@@ -82,8 +82,8 @@ def test_minimal_amplitude_does_not_decrease_with_leg_length() -> None:
     assert values[0] < values[-1]
 
 
-def test_replicas_use_the_trial_perturbations(limbless) -> None:
-    """Replica k of a cell is run from perturbation(trial_seed(seed, leg, A, ξ, k))."""
+def test_trials_use_the_protocol_perturbations(limbless) -> None:
+    """Trial k of a cell is run from perturbation(trial_seed(seed, leg, A, ξ, k))."""
     from landscape.rollout import rollouts
     from reduced.gait import Gait
 

@@ -69,7 +69,7 @@ def test_legs_need_a_larger_amplitude(limbless, legged) -> None:
     ],
 )
 def test_rolls_converge_with_the_step(model: str, amplitude: float, xi: float, request) -> None:
-    """The documented step and half of it count the same rolls for a seeded replica."""
+    """The documented step and half of it count the same rolls for a seeded trial."""
     robot = request.getfixturevalue(model)
     perts = [[perturbation(trial_seed(0, 0.0, amplitude, xi, 0))]]
     gait = [Gait.two_wave(amplitude, xi)]

@@ -59,8 +59,9 @@ def test_json_has_the_promised_fields(run: tuple[dict, Path]) -> None:
         assert field in record
     assert record["family"] == "two-wave"
     assert record["rights_in_rollout"] is True
-    assert record["P_sr"] == pytest.approx(p_sr(record["replica_rolls_per_cycle"]))
-    assert len(record["replica_seeds"]) == len(record["replica_rolls_per_cycle"]) == TRIALS
+    assert record["P_sr"] == pytest.approx(p_sr(record["trial_rolls_per_cycle"]))
+    assert len(record["trial_seeds"]) == len(record["trial_rolls_per_cycle"]) == TRIALS
+    assert record["replica_seeds"] == record["trial_seeds"]  # the 0.1.0 name, one release
     assert record["P_sr"] >= SUCCESS_P_SR
     assert record["parameters"]["A_rad"] == pytest.approx(record["A_star_rad"], abs=ATOL_A)
     assert record["A_star_deg"] == pytest.approx(math.degrees(record["A_star_rad"]))
@@ -220,9 +221,9 @@ def test_default_options_return_a_gait_for_11cm_legs(argv: list[str], tmp_path: 
     assert record["A_star_rad"] <= math.pi / 4
 
 
-def test_torque_limit_of_a_fifth_of_stall_is_held_on_every_replica(tmp_path: Path) -> None:
+def test_torque_limit_of_a_fifth_of_stall_is_held_on_every_trial(tmp_path: Path) -> None:
     """Limbless, ξ = 0, limit 1/5 of stall: the optimum rights and the peak torque over its
-    replicas' rest states is within the limit, which sets A* (the free optimum's small wave
+    trials' rest states is within the limit, which sets A* (the free optimum's small wave
     cantilevers the body and needs about twice the limit)."""
     record = _json_run(
         ["--leg", "0", "--xi", "0", "--torque-fraction", "0.2", "--out", str(tmp_path)]

@@ -86,7 +86,7 @@ def test_nlp_solution_satisfies_its_constraints(
 def test_optimum_is_minimal_in_the_rollout(
     legged_optimum: Optimum, searcher_of: Callable[..., Searcher]
 ) -> None:
-    """The predicted diagram's cells (protocol replicas) right at A* and not π/48 below it."""
+    """The predicted diagram's cells (protocol trials) right at A* and not π/48 below it."""
     model = searcher_of(0.11).model
     a = legged_optimum.peak_rad
     diagram = predict_diagram([(11.0, model)], Grid((a - AGREEMENT, a), (0.0,)))
@@ -96,7 +96,7 @@ def test_optimum_is_minimal_in_the_rollout(
 def test_rights_in_rollout_is_the_diagram_cell(
     legged_optimum: Optimum, searcher_of: Callable[..., Searcher]
 ) -> None:
-    """The optimum's replicas are the diagram cell (11 cm, A*, ξ = 0): same seeds, same rolls."""
+    """The optimum's trials are the diagram cell (11 cm, A*, ξ = 0): same seeds, same rolls."""
     model = searcher_of(0.11).model
     diagram = predict_diagram([(11.0, model)], Grid((legged_optimum.peak_rad,), (0.0,)))
     verdict = legged_optimum.verdict

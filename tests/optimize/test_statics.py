@@ -10,7 +10,7 @@ import pytest
 
 from landscape.descent import descend
 from landscape.rollout import rollout
-from optimize.confirm import replica_torques
+from optimize.confirm import trial_torques
 from optimize.search import Searcher
 from optimize.statics import CONTACT_TOL, reaction_shares, rest_torques
 from reduced.gait import Gait
@@ -108,8 +108,8 @@ def test_rest_torques_equal_pybullet_servo_torques(
     assert np.abs(predicted - held.torques).max() < ATOL_PYBULLET
 
 
-def test_replica_torques_use_the_replicas_own_shapes() -> None:
-    """The replica's shapes are the gait's at ωt + φ0: with that offset every sampled rest
+def test_trial_torques_use_the_trials_own_shapes() -> None:
+    """The trial's shapes are the gait's at ωt + φ0: with that offset every sampled rest
     state touches the floor on at least three points (a face), as a rest state must."""
     model = load_robot(None, 0.0)
     gait = Gait(0.0736, 0.0736, 0.0)
@@ -122,14 +122,14 @@ def test_replica_torques_use_the_replicas_own_shapes() -> None:
     along = np.einsum("spi,si->sp", pts, run.up)
     touching = (along <= along.min(axis=1, keepdims=True) + 1e-7).sum(axis=1)
     assert touching.min() >= 3
-    peak = replica_torques(model, gait, [seed], [run])
+    peak = trial_torques(model, gait, [seed], [run])
     np.testing.assert_allclose(peak, np.abs(rest_torques(model, Q, run.up)).max(axis=0))
 
 
 def test_torque_limit_binds_for_small_waves(searcher_of: Callable[..., Searcher]) -> None:
     """Limbless, ξ = 0: a slightly bowed body on its back cantilevers both halves, so under
     1/5 of stall the smallest wave that rights is much larger than without the limit, and it
-    holds the limit on every replica's rest states."""
+    holds the limit on every trial's rest states."""
     free = searcher_of(0.0).two_wave(0.0)
     limited = searcher_of(0.0, 0.2).two_wave(0.0)
     assert free.torque_peak_Nm.max() > limited.torque_limit_Nm.max()

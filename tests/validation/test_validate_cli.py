@@ -182,7 +182,7 @@ def saved_gait(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_run_gait_plays_a_saved_gait_as_its_cell(
     saved_gait: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """``validate run --gait`` plays gait.json with its rollout replicas' seeds; a two-wave
+    """``validate run --gait`` plays gait.json with its rollout trials' seeds; a two-wave
     gait gives the rows of ``validate run --amplitude A*`` (same seeds, same trials)."""
     capsys.readouterr()
     record = json.loads(saved_gait.read_text())
@@ -191,7 +191,7 @@ def test_run_gait_plays_a_saved_gait_as_its_cell(
     played = json.loads(capsys.readouterr().out)
     assert played["family"] == "two-wave" and played["gait"] == str(saved_gait)
     assert played["period_s"] == record["period_s"]
-    assert played["trials"][0]["seed"] == record["replica_seeds"][0]
+    assert played["trials"][0]["seed"] == record["trial_seeds"][0]
     amplitude = repr(record["A_star_rad"])
     assert main(["run", "--leg", "0", "--amplitude", amplitude, *tiny]) == 0
     cell = json.loads(capsys.readouterr().out)
