@@ -31,6 +31,7 @@ import numpy as np
 
 from landscape.descent import RolloutError, descend, follow
 from reduced.gait import GaitLike
+from reduced.limits import check_reach
 from reduced.model import RobotModel
 from reduced.protocol import CYCLES, Perturbation, RollCount, count_rolls
 from reduced.roll import roll_angles, roll_frame, rotation_from_up, unwrap_roll, up_direction
@@ -122,6 +123,8 @@ def rollouts(
     """
     if len(gaits) != len(perturbations):
         raise RolloutError("one list of perturbations per gait is needed")
+    for gait in gaits:
+        check_reach(model, gait)
     if not (cycles > 0 and math.isfinite(cycles)):
         raise RolloutError(f"cycles must be > 0, got {cycles}")
     if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 4:

@@ -30,7 +30,7 @@ from reduced.options import number, positive, robot_arguments, robot_from_args, 
 from reduced.progress import progress_bar
 from reduced.protocol import GRID_XIS
 from reduced.runner import OneLineParser, output_folder, run_main, writing
-from reduced.units import parse_float
+from reduced.units import format_angle, parse_float
 
 
 def _fraction(text: str) -> float | None:
@@ -153,11 +153,10 @@ def _torque_message(
 
 
 def _print(record: dict[str, Any], out: Path) -> None:
-    deg = math.degrees
     print(f"family          {record['family']}   ξ = {record['xi']:.3f}")
     print(
-        f"A* (peak)       {record['A_star_rad']:.4f} rad = {deg(record['A_star_rad']):.2f}°"
-        f"   (NLP {record['nlp_A_rad']:.4f} rad, {record['refine_rounds']} rollout rounds)"
+        f"A* (peak)       {format_angle(record['A_star_rad'])}"
+        f"   (NLP {format_angle(record['nlp_A_rad'])}, {record['refine_rounds']} rollout rounds)"
     )
     for name, value in record["parameters"].items():
         if name in ("xi", "A_rad"):  # ξ is on the family line, the two-wave A is A*
@@ -166,7 +165,7 @@ def _print(record: dict[str, Any], out: Path) -> None:
             unit = "rad" if name.endswith("_rad") else ""
             print(f"  {name:<22} " + " ".join(f"{v:7.3f}" for v in value) + f" {unit}")
         else:
-            print(f"  {name:<22} {value:.4f} rad = {deg(value):.2f}°")
+            print(f"  {name:<22} {format_angle(value)}")
     rp = record["righting_phase_rad"]
     fold = record["nlp_fold_phase_rad"]
     print(

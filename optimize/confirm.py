@@ -2,16 +2,15 @@ r"""What "rights in the rollout" means, and the rollout refinement of many NLP o
 
 **Criterion.** A gait rights exactly when its cell of the predicted diagram
 (:mod:`landscape.diagram`) would be in the righting class: the exact quasi-static rollout
-(:func:`landscape.rollout.rollouts`) of the protocol's :data:`reduced.protocol.TRIALS`
-trials, trial k perturbed by ``perturbation(trial_seed(seed, leg_cm, A, ξ, k))``, for
-:data:`reduced.protocol.CYCLES` cycles, has
+(:func:`landscape.rollout.rollouts`) of the :class:`reduced.protocol.Protocol`'s trials of
+the cell (leg, A, ξ), each perturbed as that cell's dynamic trial is, has
 :math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR`. A is the gait's peak amplitude
 (the two-wave A itself), ξ the family's.
 
 **Refinement.** Near the NLP optimum A_nlp the righting set in A is usually an interval, so
 its lower edge is bracketed and then cut, for all problems (e.g. all ξ of the grid) in one
-batched rollout per round (a round costs about 0.6 s plus 25 ms per gait of 5 trials on
-this 2-core machine, so few wide rounds beat many narrow ones):
+batched rollout per round (a round's fixed cost is large against a gait's, so few wide
+rounds beat many narrow ones):
 
 - round 0 tries A_nlp + :data:`BRACKET_STEP` × :data:`OFFSETS` (geometric upwards: on the
   smooth landscape the NLP can lie far below the exact A* at large ξ) and the ceiling (joint
@@ -26,8 +25,7 @@ this 2-core machine, so few wide rounds beat many narrow ones):
   :data:`TOLERANCE` grid inside it (all of them, or :data:`MAX_SECTIONS` − 1 evenly strided
   ones in a wider bracket) until it is at most one cell wide. Every amplitude tried but the
   ceiling is thus a cell of the brute-force search on that grid, and one cutting round
-  usually suffices: over the 16 ξ of the grid the refinement takes 2 rounds for the limbless
-  robot, 3 for the 11 cm one (π/384 cut into at most 9 parts took 3 for both, ≈ 1 s more).
+  usually suffices.
 
 The result is hi, the smallest righting amplitude found; a problem that never rights keeps
 the tried amplitude nearest A_nlp and is reported as not righting. TOLERANCE is a quarter of
@@ -54,7 +52,7 @@ from landscape.trials import trial_rollouts
 from optimize.statics import rest_torques
 from reduced.gait import GaitLike
 from reduced.model import RobotModel
-from reduced.protocol import SUCCESS_P_SR, Cell, Protocol, p_sr, perturbation
+from reduced.protocol import STANDARD, SUCCESS_P_SR, Cell, Protocol, p_sr, perturbation
 
 BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves
 OFFSETS = (-2, -1, 0, 1, 2, 4, 8, 16, 32)  # round 0: A_nlp + BRACKET_STEP × these
@@ -110,10 +108,8 @@ class Verdict:
 def verdicts(
     model: RobotModel,
     gaits: Sequence[GaitLike],
-    amplitudes: Sequence[float],
-    xis: Sequence[float],
-    leg_cm: float,
-    seed: int = 0,
+    cells: Sequence[Cell],
+    protocol: Protocol = STANDARD,
     torque_limit: np.ndarray | None = None,
 ) -> list[Verdict]:
     """The protocol's verdict on each gait, all trials in one :func:`rollouts` batch.
@@ -121,19 +117,17 @@ def verdicts(
     Args:
         model: The robot.
         gaits: The gaits.
-        amplitudes: Per gait, the amplitude A [rad] of its seeds.
-        xis: Per gait, the ξ of its seeds.
-        leg_cm: Leg length of the seeds [cm].
-        seed: Base seed.
+        cells: Per gait, the diagram cell whose trials it runs (A = the gait's peak
+            amplitude [rad], its ξ): they give the seeds and perturbations.
+        protocol: Trials, cycles, base seed and perturbation size.
         torque_limit: Joint torque limits (n,) [N·m]: the torques of righting gaits are
             checked against them (:attr:`Verdict.qualifies`); None for no limit.
     """
-    cells = [Cell.two_wave(leg_cm, a, x) for a, x in zip(amplitudes, xis, strict=True)]
-    seeds, runs = trial_rollouts(model, gaits, cells, Protocol(seed=seed))
+    seeds, runs = trial_rollouts(model, gaits, cells, protocol)
     out = []
-    for gait, a, row, cell in zip(gaits, amplitudes, seeds, runs, strict=True):
+    for gait, cell_, row, cell in zip(gaits, cells, seeds, runs, strict=True):
         rolls = [r.count.rolls_per_cycle for r in cell]
-        verdict = Verdict(float(a), row, cell, p_sr(rolls), torque_limit)
+        verdict = Verdict(float(cell_.A_lat), row, cell, p_sr(rolls), torque_limit)
         if torque_limit is not None and verdict.rights:
             verdict = replace(verdict, torque_peak=trial_torques(model, gait, row, cell))
         out.append(verdict)
@@ -222,8 +216,7 @@ class Problem:
 def refine(
     model: RobotModel,
     problems: Sequence[Problem],
-    leg_cm: float,
-    seed: int = 0,
+    protocol: Protocol = STANDARD,
     torque_limit: np.ndarray | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> None:
@@ -240,15 +233,8 @@ def refine(
             batch += todo
         if not batch:
             return
-        found = verdicts(
-            model,
-            [b[2] for b in batch],
-            [b[3] for b in batch],
-            [b[4] for b in batch],
-            leg_cm,
-            seed,
-            torque_limit,
-        )
+        cells = [Cell.two_wave(model.leg_cm, b[3], b[4]) for b in batch]
+        found = verdicts(model, [b[2] for b in batch], cells, protocol, torque_limit)
         for (prob, a, gait, _, _), verdict in zip(batch, found, strict=True):
             prob.tried[a] = (gait, verdict)
         for prob in {id(b[0]): b[0] for b in batch}.values():

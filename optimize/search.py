@@ -38,7 +38,7 @@ from optimize.righting import CAPTURE, Limits, NlpSolution, SolverFailure, solve
 from optimize.symbolic import SymbolicRobot
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
-from reduced.protocol import GRID_XIS
+from reduced.protocol import GRID_XIS, Cell, Protocol
 
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
 SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
@@ -392,7 +392,7 @@ class Searcher:
             ceiling = min(self.a_max, peak * speed / make(peak)[0].peak_speed())
             problems.append(Problem(peak, ceiling, make))
         rounds = None if self.progress is None else lambda d, t: self._report("refinement", d, t)
-        refine(self.model, problems, self.model.leg_cm, self.seed, self.limits.torque, rounds)
+        refine(self.model, problems, Protocol(seed=self.seed), self.limits.torque, rounds)
         shared = time.perf_counter() - t0
         out = []
         for (_, sol, nlp_seconds), prob in zip(solved, problems, strict=True):
@@ -440,8 +440,9 @@ def _lone(searcher: Searcher, prob: Problem) -> tuple[FamilyGait, Verdict]:
     """The NLP gait and its verdict when the refinement tried nothing (limits exceeded)."""
     gait, amp, xi = prob.make(prob.start)
     model = searcher.model
+    cell = Cell.two_wave(model.leg_cm, amp, xi)
     (verdict,) = verdicts(
-        model, [gait], [amp], [xi], model.leg_cm, searcher.seed, searcher.limits.torque
+        model, [gait], [cell], Protocol(seed=searcher.seed), searcher.limits.torque
     )
     return gait, verdict
 

@@ -90,3 +90,26 @@ def check_gait(model: RobotModel, gait: object, allow_overspeed: bool = False) -
     check_amplitudes(model, [gait.A_vert], "A_vert", "vertical")
     if not allow_overspeed:
         check_speed(model, gait.peak_speed(), gait.period)
+
+
+REACH_SAMPLES = 720  # phases over one cycle at which any gait's joint angles are checked
+
+
+def check_reach(model: RobotModel, gait: object, name: str = "gait") -> None:
+    """Raise :class:`InvalidValue` when any gait (anything with ``angles_at_phase``) drives a
+    joint beyond its limits at some phase of its cycle (sampled at REACH_SAMPLES phases)."""
+    phase = np.linspace(0.0, 2.0 * math.pi, REACH_SAMPLES, endpoint=False)
+    q = np.asarray(gait.angles_at_phase(phase, model.roles), dtype=float)
+    lower = np.asarray(model.joint_lower, dtype=float) - 1e-12
+    upper = np.asarray(model.joint_upper, dtype=float) + 1e-12
+    bad = (q < lower) | (q > upper) | ~np.isfinite(q)
+    if bad.any():
+        j = int(np.nonzero(bad.any(axis=0))[0][0])
+        peak = float(np.abs(q[:, j]).max())
+        hint = f"; did you mean {peak:g}deg?" if peak > 2 * math.pi else ""
+        raise InvalidValue(
+            name,
+            f"{peak:g} rad at {model.joint_names[j]}",
+            f"is beyond that joint's range [{model.joint_lower[j]:.3f}, "
+            f"{model.joint_upper[j]:.3f}] rad{hint}",
+        )

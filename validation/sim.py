@@ -44,6 +44,7 @@ import numpy as np
 
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import GaitLike
+from reduced.limits import check_reach
 from reduced.model import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, Perturbation
 from validation.state import SimState, Trial, start_pose
@@ -214,6 +215,7 @@ class Simulator:
         """
         if not (math.isfinite(cycles) and cycles > 0):
             raise InvalidValue("cycles", cycles, "must be > 0")
+        check_reach(self.model, gait)
         pert = perturbation or Perturbation.none()
         gait = replace(gait, phase=gait.phase + pert.phase_offset)
         wall0 = time.perf_counter()

@@ -128,6 +128,8 @@ def test_json_flag_prints_the_summary(tmp_path: Path, capsys: pytest.CaptureFixt
         ["--xi", "nan"],
         ["--robot", "missing.urdf"],
         ["--grid", "10"],
+        ["--leg", "11", "--amplitude", "45"],
+        ["--leg", "11", "--amplitude", "3"],
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(
@@ -139,6 +141,13 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_amplitude_beyond_the_joint_limit_names_it(tmp_path: Path, capsys) -> None:
+    """landscape compute --amplitude 45 names the ±120° joint limit and suggests 45deg."""
+    assert main(["compute", "--leg", "11", "--amplitude", "45", "--out", str(tmp_path / "n")]) == 2
+    err = capsys.readouterr().err
+    assert "±2.094 rad" in err and "did you mean 45deg?" in err
 
 
 def test_compute_runs_as_a_subprocess(tmp_path: Path) -> None:

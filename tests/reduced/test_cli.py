@@ -73,6 +73,14 @@ def test_bad_input_exit_2_nothing_written(
     assert not urdf.exists()
 
 
+def test_leg_below_1_cm_gets_a_note(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """--leg 0.11 is 0.11 cm (accepted) with one note on stderr: did you mean 11 cm?"""
+    assert main(["--leg", "0.11", "--urdf", str(tmp_path / "r.urdf"), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == "note: --leg 0.11 cm — did you mean 11 cm?\n"
+    assert json.loads(captured.out)["legs"]["length_m"] == pytest.approx(0.0011)
+
+
 def test_subprocess(tmp_path: Path) -> None:
     """A real ``python -m reduced`` run succeeds, and a bad one exits 2 without a traceback."""
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
@@ -95,6 +103,16 @@ def test_subprocess(tmp_path: Path) -> None:
         check=False,
     )
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    limit = subprocess.run(
+        [sys.executable, "-m", "landscape", "compute", "--leg", "11", "--amplitude", "45"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=env,
+        check=False,
+    )
+    assert limit.returncode == 2 and limit.stderr.count("\n") == 1
+    assert "did you mean 45deg?" in limit.stderr and not (tmp_path / "landscape-out").exists()
 
 
 def test_robots_from_args_defaults_and_labels(tmp_path: Path) -> None:

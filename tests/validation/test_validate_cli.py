@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -73,6 +74,13 @@ def test_sidewind_json(capsys: pytest.CaptureFixture[str]) -> None:
         ["sweep", "--amplitudes", "pi/4,abc"],
         ["sidewind", "--a-lat", "1/0"],
         ["compare", "--predicted", "nowhere", "--simulated", "nowhere"],
+        ["run", "--leg", "11", "--amplitude", "45", "--trials", "1", "--cycles", "1"],
+        ["run", "--leg", "11", "--amplitude", "3", "--trials", "1", "--cycles", "1"],
+        ["run", "--leg", "11", "--amplitude", "pi/4", "--period", "1e-9", "--trials", "1"],
+        ["sweep", "--leg", "0", "--amplitudes", "15,30", "--xis", "0", "--out", "s"],
+        ["sweep", "--leg", "0", "--amplitudes", "pi/4", "--xis", "0", "--period", "0.1"],
+        ["sidewind", "--a-lat", "150deg"],
+        ["run", "--amplitude", "pi/4", "--replicas", "0"],
     ],
 )
 def test_bad_input_exits_2_with_one_line(
@@ -87,6 +95,48 @@ def test_bad_input_exits_2_with_one_line(
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("error:")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        (["--amplitude", "45"], ["±2.094 rad (120.0°)", "did you mean 45deg?"]),
+        (["--amplitude", "3"], ["±2.094 rad (120.0°)"]),
+        (["--amplitude", "pi/4", "--period", "1e-9"], ["rad/s, above their no-load", "5.969"]),
+    ],
+)
+def test_run_names_the_limit_it_exceeds(
+    argv: list[str], needles: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """An amplitude past the joint limit names the limit (and the degree notation when it is
+    above 2π); a gait faster than the servos names both speeds. Exit 2, one line."""
+    assert main(["run", "--leg", "11", *argv, "--trials", "1", "--cycles", "1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    for needle in needles:
+        assert needle in err
+
+
+def test_allow_overspeed_runs_and_marks_the_result(capsys: pytest.CaptureFixture[str]) -> None:
+    """--allow-overspeed runs a gait above the servos' no-load speed, warns once on stderr and
+    marks the JSON result (peak and no-load speed, overspeed true)."""
+    argv = ["run", "--leg", "0", "--amplitude", "pi/4", "--period", "0.5", "--trials", "1"]
+    assert main([*argv, "--cycles", "0.5", "--allow-overspeed", "--json"]) == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert data["overspeed"] is True
+    assert data["peak_speed_rad_s"] == pytest.approx(math.pi / 4 * 2 * math.pi / 0.5)
+    assert data["peak_speed_rad_s"] > data["no_load_speed_rad_s"]
+    assert "warning: peak commanded joint speed" in captured.err
+
+
+def test_run_within_the_limits_is_not_marked(capsys: pytest.CaptureFixture[str]) -> None:
+    """The default period keeps A = π/2 under the no-load speed: overspeed false."""
+    argv = ["run", "--leg", "0", "--amplitude", "pi/2", "--trials", "1", "--cycles", "0.25"]
+    assert main([*argv, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["overspeed"] is False
+    assert data["peak_speed_rad_s"] == pytest.approx(math.pi**2 / 4)
 
 
 def test_sweep_then_compare_with_itself(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
