@@ -19,6 +19,7 @@ from reduced.errors import InvalidValue
 from reduced.joint_waves import JointWaves
 from reduced.limits import check_amplitudes, check_gait, check_speed
 from reduced.model import RobotModel
+from reduced.progress import progress_bar
 from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_p_sr
@@ -80,6 +81,7 @@ def run_cells(
     gif: Path | None = None,
     allow_overspeed: bool = False,
     gif_size: tuple[int, int] = (WIDTH, HEIGHT),
+    quiet: bool = True,
 ) -> list[CellResult]:
     """Run the trials of several cells through one engine.
 
@@ -94,6 +96,7 @@ def run_cells(
         gif: Path of an animated GIF of the first cell's trial 0 (run in this process).
         allow_overspeed: Run gaits faster than the servos' no-load speed instead of raising.
         gif_size: Width and height of the GIF [px].
+        quiet: No progress bar (it is on stderr, and only when that is a terminal).
 
     Returns:
         One result per (robot, cell), robots in ascending leg length, cells in order.
@@ -109,7 +112,7 @@ def run_cells(
             check_gait(model, proto.gait(cell), allow_overspeed)
             keys.append(cell)
             jobs += cell_jobs(model, cell, proto, config, inverted)
-    rows = _run(models[min(models)], jobs, engine, gif, gif_size)
+    rows = _run(models[min(models)], jobs, engine, gif, gif_size, quiet)
     out = []
     for cell in keys:
         mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
@@ -121,7 +124,7 @@ def run_cell(model: RobotModel, cell: protocol.Cell, **kwargs: object) -> CellRe
     """Run the trials of one cell on ``model`` (labelled ``cell.leg_cm``).
 
     ``kwargs`` are those of :func:`run_cells` (proto, engine, config, inverted, gif,
-    allow_overspeed, gif_size).
+    allow_overspeed, gif_size, quiet).
     """
     waves = [(cell.A_lat, cell.A_vert, cell.xi)]
     (result,) = run_cells({cell.leg_cm: model}, waves, **kwargs)
@@ -154,6 +157,7 @@ def run_gait(
     gif: Path | None = None,
     gif_size: tuple[int, int] = (WIDTH, HEIGHT),
     allow_overspeed: bool = False,
+    quiet: bool = True,
 ) -> CellResult:
     """Run the protocol's trials of a saved gait at ``proto.period``, from the inverted start.
 
@@ -168,6 +172,7 @@ def run_gait(
         gif: Path of an animated GIF of trial 0 (run in this process).
         gif_size: Width and height of the GIF [px].
         allow_overspeed: Run it even if faster than the servos' no-load speed.
+        quiet: No progress bar.
     """
     phase = np.linspace(0.0, 2.0 * np.pi, PEAK_SAMPLES, endpoint=False)
     check_amplitudes(
@@ -178,7 +183,7 @@ def run_gait(
         check_speed(model, speed * waves.period / proto.period, proto.period)
     base = cell_jobs(model, cell, proto, config or SimConfig())
     jobs = [WavesJob(**{f.name: getattr(j, f.name) for f in fields(j)}, waves=waves) for j in base]
-    rows = _run(model, jobs, engine or LocalEngine(1), gif, gif_size)
+    rows = _run(model, jobs, engine or LocalEngine(1), gif, gif_size, quiet)
     mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
     return CellResult(cell.leg_cm, cell.A_lat, cell.A_vert, cell.xi, mine, cell_p_sr(mine))
 
@@ -189,15 +194,19 @@ def _run(
     engine: Engine,
     gif: Path | None,
     gif_size: tuple[int, int],
+    quiet: bool,
 ) -> dict[tuple, TrialRow]:
     """Rows of ``jobs`` by (leg, A, ξ, trial); with ``gif`` the first runs here, recorded."""
     rows: dict[tuple, TrialRow] = {}
-    if gif is not None:
-        row = _render(model, jobs[0], gif, gif_size)
-        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
-        jobs = jobs[1:]
-    for row in engine.map_unordered(run_job, jobs):
-        rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+    with progress_bar(len(jobs), "trials", quiet, "trial") as bar:
+        if gif is not None:
+            row = _render(model, jobs[0], gif, gif_size)
+            rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+            jobs = jobs[1:]
+            bar.update()
+        for row in engine.map_unordered(run_job, jobs):
+            rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
+            bar.update()
     return rows
 
 

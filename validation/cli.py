@@ -57,6 +57,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         gif,
         args.allow_overspeed,
         args.gif_size,
+        args.quiet,
     )
     if args.json:
         _print_json(result)
@@ -85,6 +86,7 @@ def _cmd_run_gait(args: argparse.Namespace) -> int:
         gif,
         args.gif_size,
         args.allow_overspeed,
+        args.quiet,
     )
     if args.json:
         _print_json(result)
@@ -143,6 +145,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         metavar="WxH",
         help=f"GIF size in pixels (default {WIDTH}x{HEIGHT})",
     )
+    quiet_argument(p)
     p.set_defaults(func=_cmd_run)
 
 
@@ -241,6 +244,7 @@ def _cmd_sidewind(args: argparse.Namespace) -> int:
         LocalEngine(args.workers),
         plot,
         args.allow_overspeed,
+        args.quiet,
     )
     if args.json:
         _print_json(result)
@@ -288,6 +292,7 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
         help="worker processes (default: CPU count)",
     )
     p.add_argument("--plot", default=None, metavar="PNG", help="save the ξ curve as a PNG")
+    quiet_argument(p)
     p.set_defaults(func=_cmd_sidewind)
 
 

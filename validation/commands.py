@@ -63,6 +63,7 @@ def run_cell(
     gif: Path | None,
     allow_overspeed: bool = False,
     gif_size: tuple[int, int] = (WIDTH, HEIGHT),
+    quiet: bool = True,
 ) -> dict[str, Any]:
     """Trials of one cell; the result as plain data (``gif_size``: width, height [px])."""
     result = cells.run_cell(
@@ -74,6 +75,7 @@ def run_cell(
         gif=gif,
         allow_overspeed=allow_overspeed,
         gif_size=gif_size,
+        quiet=quiet,
     )
     out = result.to_dict()
     out.update(
@@ -125,6 +127,7 @@ def run_gait(
     gif: Path | None,
     gif_size: tuple[int, int] = (WIDTH, HEIGHT),
     allow_overspeed: bool = False,
+    quiet: bool = True,
 ) -> dict[str, Any]:
     """Trials of a saved gait (:func:`read_gait`) on ``model``, which must be the robot it was
     made for, at ``proto.period`` [s]. The result as plain data, as :func:`run_cell`'s plus
@@ -146,7 +149,7 @@ def run_gait(
         )
     cell = Cell.two_wave(model.leg_cm, amplitude, xi)
     result = cells.run_gait(
-        model, waves, cell, proto, engine, config, gif, gif_size, allow_overspeed
+        model, waves, cell, proto, engine, config, gif, gif_size, allow_overspeed, quiet
     )
     out = result.to_dict()
     out.update(
@@ -262,7 +265,7 @@ def print_sweep(s: dict[str, Any]) -> None:
             f"{leg['max_tracking_error_rad']:.3f} rad; heatmap {leg['plot']}"
         )
         bounds = ", ".join(
-            f"ξ={x:g}: " + ("none" if a is None else f"{math.degrees(a):.1f}°")
+            f"ξ={x:g}: {format_angle(a)}"
             for x, a in zip(leg["xi"], leg["boundary_A_rad"], strict=True)
         )
         print(f"  minimal righting A per ξ: {bounds}")
@@ -326,10 +329,13 @@ def run_sidewind(
     engine: Engine,
     plot: Path | None,
     allow_overspeed: bool = False,
+    quiet: bool = True,
 ) -> dict[str, Any]:
     """Lateral displacement per cycle from an upright start, per robot and ξ."""
     waves = [(a_lat, a_vert, float(x)) for x in xis]
-    cells = run_cells(models, waves, proto, engine, config, False, None, allow_overspeed)
+    cells = run_cells(
+        models, waves, proto, engine, config, False, None, allow_overspeed, quiet=quiet
+    )
     curves = [
         {
             "leg_cm": c.leg_cm,
