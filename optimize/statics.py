@@ -17,14 +17,12 @@ axis, of the gravity and the floor's shares acting on the links beyond it (towar
 .. math:: \tau_j = g\,a_j\cdot\Big[\Big(\sum_{k>j} m_k (c_k - o_j)
           - M \sum_{i\ \text{beyond}\ j} f_i\,(p_i - o_j)\Big)\times u\Big]
 
-Held in PyBullet (:func:`validation.statics.hold`), 149 settled shapes of four gaits of the
-reference robots need these torques to a median of 0.004–0.067 N·m per gait, at most
-0.137 N·m (``benchmarks/torque.py``; peaks 0.24–0.61 N·m). The smooth model of the NLP
+``benchmarks/torque.py`` compares these torques with the servo torques PyBullet applies to
+settled shapes held still (:func:`validation.statics.hold`). The smooth model of the NLP
 (:attr:`optimize.symbolic.SymbolicRobot.supported_torques`, shares = the softmax weights of
 h_β) is balanced at the rest states of h_β, where the NLP evaluates it (∇h_β = 0 there is the
-moment condition), but not at the exact rest states of the rollout: there its shares leave the
-CoM off their centroid, and its torques are off PyBullet's by a median of 0.07–0.30 N·m, at
-most 0.83 N·m.
+moment condition), but not at the exact rest states of the rollout, where its shares leave the
+CoM off their centroid; that is why the rollout uses these shares.
 """
 
 from __future__ import annotations

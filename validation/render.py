@@ -14,11 +14,9 @@ gait phase ωt [rad] (ω = 2π/T), the roll γ [rad] and the net rightings so fa
 
 Speed. Frames are sampled every k = round(1 / (FRAME_RATE · Δt)) physics steps (k = 24 at
 240 Hz: :data:`FRAME_RATE` = 10 frames per simulated second, 100 ms each in the GIF, so it
-plays in real time). Boxes are drawn straight into a palette image (no colour quantisation):
-about 6 ms a frame at 640 × 480, drawing and GIF encoding, so a 3-cycle trial's 120 frames add
-0.8 s of CPU time and ``validate run --gif`` costs 1.8–1.9× the same run without it
-(``benchmarks/gif.py``). PyBullet's TinyRenderer took 125 ms a frame at that size with its
-floor mesh (25 ms without), 7 to 20× the run at 10 fps.
+plays in real time). Boxes are drawn straight into a palette image (no colour quantisation),
+which keeps ``validate run --gif`` within 2× the same run without it; ``benchmarks/gif.py``
+measures the ratio.
 """
 
 from __future__ import annotations
