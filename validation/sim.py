@@ -7,7 +7,8 @@ excluded, since adjacent boxes overlap at large bends); pairs that the *commande
 into contact somewhere in its cycle (checked at 96 phases: the curl of the rolling gait closing
 on itself at A ≳ 2π/5, 11 cm legs of modules two apart crossing at large lateral bends) are
 excluded too, for that trial. The quasi-static model assumes the commanded shape is realised;
-with those contacts the joints would jam or the chain be blown apart. Contacts that arise only from deviations from the commanded shape remain.
+with those contacts the joints would jam or the chain be blown apart. Contacts that arise only
+from deviations from the commanded shape remain.
 
 **Friction.** Bullet multiplies the two bodies' coefficients, so the links carry μ = 1 and the
 floor carries the trial's coefficient :attr:`SimConfig.friction` × the perturbation's friction
