@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 from reduced.options import (
     angle,
+    convention_arguments,
     engine_arguments,
     grid_arguments,
     grid_from_args,
@@ -69,6 +70,7 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
         default=0.0,
         help="spatial frequency ξ (default 0: the rolling gait)",
     )
+    convention_arguments(p)
     p.add_argument(
         "--phases",
         type=int_within(1, 4096),
@@ -99,12 +101,13 @@ def _cmd_compute(args: argparse.Namespace) -> int:
     from landscape.compute import compute
     from landscape.outputs import write_outputs
     from reduced.gait import Gait
-    from reduced.options import robot_from_args
+    from reduced.options import conventions_from_args, robot_from_args
     from reduced.runner import output_folder, writing
 
     out = output_folder(args.out)
     model = robot_from_args(args)
-    report = compute(model, Gait.two_wave(args.amplitude, args.xi), args.phases, args.grid)
+    gait = Gait.two_wave(args.amplitude, args.xi, **conventions_from_args(args))
+    report = compute(model, gait, args.phases, args.grid)
     with writing(out):
         paths = write_outputs(report, out)
     info = report.summary()
@@ -290,10 +293,13 @@ def _run_diagram(
         "protocol": protocol.constants(),
         "cells": diagram.cells(),
         "A_star": diagram.a_star(),
-        "files": [str(f) for f in files],
+        "files": [str(f) for f in [*files, out / "meta.json"]],
     }
     if chart is not None:
         result["design_chart"] = chart.records()
+    meta = {k: v for k, v in result.items() if k != "cells"}
+    with writing(out):
+        (out / "meta.json").write_text(json.dumps(meta, indent=2) + "\n")
     if args.json:
         print(json.dumps(result))
     else:

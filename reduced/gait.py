@@ -1,18 +1,30 @@
 r"""The two-wave gait: a lateral and a vertical travelling wave along the body.
 
-For the i-th lateral joint and the i-th vertical joint (i = 1, 2, … counted from the head
-within each role), N the number of lateral joints, :math:`\omega = 2\pi/T`:
+For a lateral joint and a vertical joint with phase index i, N the number of lateral joints,
+:math:`\omega = 2\pi/T`, s the vertical sign:
 
 .. math::
 
     \alpha_\text{lat}(t, i) = A_\text{lat} \sin(\omega t + 2\pi\xi i / N + \varphi_0)
 
-    \alpha_\text{vert}(t, i) = A_\text{vert} \cos(\omega t + 2\pi\xi i / N + \varphi_0)
+    \alpha_\text{vert}(t, i) = s\,A_\text{vert} \cos(\omega t + 2\pi\xi i / N + \varphi_0)
+
+**Conventions** (the seed paper fixes neither; each is a field of :class:`Gait`):
+
+- ``index_from`` = ``head`` (default) | ``tail``: which end joint 1 is. Joints are counted from
+  that end, so a ξ > 0 wave travels towards it: joint i + 1 shows now what joint i will show
+  ξT/N later. With ``head``, a ξ > 0 wave travels from the tail to the head.
+- ``phase_index`` = ``role`` (default) | ``position``: i is the joint's 1-based index within
+  its role (vertical i and lateral i share a phase), or its position along the chain in units
+  of the lateral-joint spacing: joint j of the chain (1-based, from ``index_from``) has
+  i = j/2, so a vertical joint sits half a step from its lateral neighbours.
+- ``vertical_sign`` s = +1 (default) | −1: which way a positive vertical angle bends the body.
+  +1 is a positive rotation about the link's y (lateral, left) axis, which turns the next link
+  ventrally (−z, ventral flexion); −1 flexes it dorsally.
 
 ξ = 0 is the rolling gait (all joints of a role share one angle); half a cycle of it
-(ωt ∈ [0, π]) is the one-shot strategy; ξ > 0 is the sequential strategy: joint i + 1 shows
-now what joint i will show ξT/N later, so the wave travels from the tail to the head, and
-ξ → −ξ reverses its direction of travel (equivalently: time reversed, lateral wave mirrored).
+(ωt ∈ [0, π]) is the one-shot strategy; ξ > 0 is the sequential strategy, and ξ → −ξ reverses
+the wave's direction of travel (equivalently: time reversed, lateral wave mirrored).
 
 Default period :data:`DEFAULT_PERIOD` = 4 s: the fastest joint moves at A·ω, so at the largest
 amplitude of the behaviour diagram (A = π/2) the peak commanded speed is π²/4 ≈ 2.47 rad/s,
@@ -84,6 +96,9 @@ class Gait:
         xi: Spatial frequency ξ [waves per N lateral joints]; 0 = rolling gait.
         period: Period T [s].
         phase: Phase offset φ0 [rad] added to every joint.
+        index_from: ``head`` or ``tail``: the end joint 1 is (see the module docstring).
+        phase_index: ``role`` or ``position``: what a joint's phase index counts.
+        vertical_sign: +1 or −1: the sign of the vertical wave.
     """
 
     A_lat: float
@@ -91,8 +106,12 @@ class Gait:
     xi: float = 0.0
     period: float = DEFAULT_PERIOD  # [s]
     phase: float = 0.0  # [rad]
+    index_from: str = "head"
+    phase_index: str = "role"
+    vertical_sign: int = 1
 
     def __post_init__(self) -> None:
+        check_conventions(self.index_from, self.phase_index, self.vertical_sign)
         for name in ("A_lat", "A_vert", "xi", "period", "phase"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float):
@@ -126,7 +145,8 @@ class Gait:
         """The waves' argument ωt + 2πξi/N + φ0 (len(phase), n_joints) [rad] and which
         joints are lateral."""
         phase = np.atleast_1d(np.asarray(phase, dtype=float))
-        index, is_lat = role_indices(roles)
+        index = phase_indices(roles, self.index_from, self.phase_index)
+        is_lat = np.array([r == "lateral" for r in roles])
         n_lat = int(is_lat.sum())
         if n_lat == 0:
             raise InvalidValue("roles", tuple(roles), "need at least one lateral joint (N ≥ 1)")
@@ -136,7 +156,8 @@ class Gait:
     def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
         arg, is_lat = self._argument(phase, roles)
-        return np.where(is_lat, self.A_lat * np.sin(arg), self.A_vert * np.cos(arg))
+        vert = self.vertical_sign * self.A_vert
+        return np.where(is_lat, self.A_lat * np.sin(arg), vert * np.cos(arg))
 
     def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
@@ -146,15 +167,49 @@ class Gait:
         r"""Joint velocities [rad/s], shape (len(phase), n_joints), at gait phases ωt [rad].
 
         In closed form: :math:`\dot\alpha_\text{lat} = \omega A_\text{lat}\cos(\cdot)`,
-        :math:`\dot\alpha_\text{vert} = -\omega A_\text{vert}\sin(\cdot)`.
+        :math:`\dot\alpha_\text{vert} = -s\,\omega A_\text{vert}\sin(\cdot)`.
         """
         arg, is_lat = self._argument(phase, roles)
-        rate = np.where(is_lat, self.A_lat * np.cos(arg), -self.A_vert * np.sin(arg))
+        vert = self.vertical_sign * self.A_vert
+        rate = np.where(is_lat, self.A_lat * np.cos(arg), -vert * np.sin(arg))
         return self.omega * rate
 
     def peak_speed(self) -> float:
         """Largest commanded joint speed max(A_lat, A_vert)·ω [rad/s]."""
         return max(abs(self.A_lat), abs(self.A_vert)) * self.omega
+
+
+INDEX_FROM = ("head", "tail")
+PHASE_INDEX = ("role", "position")
+VERTICAL_SIGN = (1, -1)
+
+
+def check_conventions(index_from: str, phase_index: str, vertical_sign: int) -> None:
+    """Raise :class:`InvalidValue` for a convention that is not one of the documented ones."""
+    if index_from not in INDEX_FROM:
+        raise InvalidValue("index_from", index_from, f"must be one of {', '.join(INDEX_FROM)}")
+    if phase_index not in PHASE_INDEX:
+        raise InvalidValue("phase_index", phase_index, f"must be one of {', '.join(PHASE_INDEX)}")
+    if isinstance(vertical_sign, bool) or vertical_sign not in VERTICAL_SIGN:
+        raise InvalidValue("vertical_sign", vertical_sign, "must be +1 or -1")
+
+
+def phase_indices(
+    roles: Sequence[str], index_from: str = "head", phase_index: str = "role"
+) -> np.ndarray:
+    """Per joint (model order, head to tail), the phase index i of the wave argument 2πξi/N.
+
+    ``role``: the 1-based index within the joint's role, counted from ``index_from``;
+    ``position``: half the joint's 1-based position along the chain from ``index_from``.
+    """
+    check_conventions(index_from, phase_index, 1)
+    order = list(roles) if index_from == "head" else list(roles)[::-1]
+    if phase_index == "role":
+        index, _ = role_indices(order)
+    else:
+        role_indices(order)  # validates the role names
+        index = np.arange(1, len(order) + 1, dtype=float) / 2.0
+    return index if index_from == "head" else index[::-1].copy()
 
 
 def role_indices(roles: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:

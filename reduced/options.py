@@ -19,6 +19,7 @@ import numpy as np
 
 from reduced.engine import Engine, make_engine
 from reduced.errors import SelfRightError
+from reduced.gait import INDEX_FROM, PHASE_INDEX, VERTICAL_SIGN
 from reduced.model import RobotModel
 from reduced.protocol import CYCLES, GRID_LEGS_CM, Grid, Protocol
 from reduced.robot import load_robot, parse_roles
@@ -75,6 +76,18 @@ def positive(option: str) -> Callable[[str], float]:
         return value
 
     return typed(parse, "positive number")
+
+
+def positive_or_zero(option: str) -> Callable[[str], float]:
+    """A finite number ≥ 0."""
+
+    def parse(text: str) -> float:
+        value = parse_float(text, option)
+        if value < 0:
+            raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be ≥ 0")
+        return value
+
+    return typed(parse, "number ≥ 0")
 
 
 def int_within(lo: int, hi: int | None = None) -> Callable[[str], int]:
@@ -225,7 +238,8 @@ def grid_from_args(args: argparse.Namespace) -> Grid:
 def protocol_arguments(
     parser: argparse.ArgumentParser, trials: int, cycles: bool = True, period: float | None = None
 ) -> None:
-    """``--trials`` (alias ``--replicas``), ``--seed``, and ``--cycles``/``--period`` if asked."""
+    """``--trials`` (alias ``--replicas``), ``--seed``, ``--perturbation-scale``, the gait
+    conventions, and ``--cycles``/``--period`` if asked."""
     parser.add_argument(
         "--trials",
         type=positive_int,
@@ -245,6 +259,15 @@ def protocol_arguments(
     parser.add_argument(
         "--seed", type=int, default=0, help="base seed of the trials' perturbations (default 0)"
     )
+    parser.add_argument(
+        "--perturbation-scale",
+        type=positive_or_zero("--perturbation-scale"),
+        default=1.0,
+        metavar="X",
+        help="multiplier of every perturbation half-width (roll ±5°, pitch ±2°, phase ±15°, "
+        "friction ±10%%; default 1, 0 = the nominal trial)",
+    )
+    convention_arguments(parser)
     if cycles:
         parser.add_argument(
             "--cycles",
@@ -264,10 +287,48 @@ def protocol_arguments(
         )
 
 
+def convention_arguments(parser: argparse.ArgumentParser) -> None:
+    """The gait conventions (``reduced.gait``): ``--index-from``, ``--phase-index``,
+    ``--vertical-sign``."""
+    parser.add_argument(
+        "--index-from",
+        choices=INDEX_FROM,
+        default="head",
+        help="gait convention: the end joint 1 is, so a ξ > 0 wave travels towards it "
+        "(default head)",
+    )
+    parser.add_argument(
+        "--phase-index",
+        choices=PHASE_INDEX,
+        default="role",
+        help="gait convention: a joint's phase index is its index within its role (default) "
+        "or its position along the chain in lateral-joint spacings (joint j at j/2)",
+    )
+    parser.add_argument(
+        "--vertical-sign",
+        type=int_within(-1, 1),
+        choices=VERTICAL_SIGN,
+        default=1,
+        help="gait convention: +1 (default) a positive vertical angle flexes the body "
+        "ventrally, -1 dorsally",
+    )
+
+
+def conventions_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The gait conventions the options select, as :class:`reduced.gait.Gait` keywords."""
+    return {
+        "index_from": args.index_from,
+        "phase_index": args.phase_index,
+        "vertical_sign": args.vertical_sign,
+    }
+
+
 def protocol_from_args(args: argparse.Namespace) -> Protocol:
     """The protocol the options select (fields a command has no option for keep defaults)."""
     fields: dict[str, Any] = {"trials": args.trials, "seed": args.seed}
-    for name in ("cycles", "period"):
+    if getattr(args, "index_from", None) is not None:
+        fields.update(conventions_from_args(args))
+    for name in ("cycles", "period", "perturbation_scale"):
         if getattr(args, name, None) is not None:
             fields[name] = getattr(args, name)
     return Protocol(**fields)

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reduced.errors import InvalidValue
-from reduced.gait import DEFAULT_PERIOD, Gait
+from reduced.gait import DEFAULT_PERIOD, Gait, check_conventions
 
 CYCLES = 3
 TRIALS = 5
@@ -155,6 +155,9 @@ class Protocol:
         seed: Base seed.
         perturbation_scale: Multiplier of every perturbation half-width (≥ 0; 1 = MISSION's).
         period: Gait period T [s] (> 0; the quasi-static side does not depend on it).
+        index_from: Gait convention: the end joint 1 is (``head``/``tail``, reduced.gait).
+        phase_index: Gait convention: a joint's phase index (``role``/``position``).
+        vertical_sign: Gait convention: the sign of the vertical wave (+1/−1).
     """
 
     trials: int = TRIALS
@@ -162,6 +165,9 @@ class Protocol:
     seed: int = 0
     perturbation_scale: float = 1.0
     period: float = DEFAULT_PERIOD  # [s]
+    index_from: str = "head"
+    phase_index: str = "role"
+    vertical_sign: int = 1
 
     def __post_init__(self) -> None:
         if isinstance(self.trials, bool) or int(self.trials) != self.trials or self.trials < 1:
@@ -174,6 +180,8 @@ class Protocol:
             raise InvalidValue("perturbation_scale", self.perturbation_scale, "must be ≥ 0")
         if not (math.isfinite(self.period) and self.period > 0):
             raise InvalidValue("period", self.period, "must be > 0 s")
+        check_conventions(self.index_from, self.phase_index, self.vertical_sign)
+        object.__setattr__(self, "vertical_sign", int(self.vertical_sign))
         object.__setattr__(self, "trials", int(self.trials))
         object.__setattr__(self, "seed", int(self.seed))
 
@@ -188,8 +196,16 @@ class Protocol:
         return [perturbation(s, self.perturbation_scale) for s in self.seeds(cell)]
 
     def gait(self, cell: Cell) -> Gait:
-        """The cell's gait at this protocol's period."""
-        return Gait(cell.A_lat, cell.A_vert, cell.xi, self.period)
+        """The cell's gait at this protocol's period and gait conventions."""
+        return Gait(cell.A_lat, cell.A_vert, cell.xi, self.period, 0.0, **self.conventions())
+
+    def conventions(self) -> dict[str, str | int]:
+        """The gait conventions, as :class:`reduced.gait.Gait` keyword arguments."""
+        return {
+            "index_from": self.index_from,
+            "phase_index": self.phase_index,
+            "vertical_sign": self.vertical_sign,
+        }
 
     def constants(self) -> dict[str, float | int]:
         """This protocol and the shared constants, for the metadata of every file written."""
@@ -199,6 +215,7 @@ class Protocol:
             "seed": self.seed,
             "perturbation_scale": self.perturbation_scale,
             "period_s": self.period,
+            **self.conventions(),
             "SUCCESS_P_SR": SUCCESS_P_SR,
             "ROLL_OFFSET_MAX": ROLL_OFFSET_MAX,
             "PITCH_OFFSET_MAX": PITCH_OFFSET_MAX,

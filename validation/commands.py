@@ -83,6 +83,7 @@ def run_cell(
         cycles=proto.cycles,
         period_s=proto.period,
         seed=proto.seed,
+        protocol=proto.constants(),
         config=asdict(config),
     )
     peak = proto.gait(cell).peak_speed()
@@ -157,6 +158,7 @@ def run_gait(
         cycles=proto.cycles,
         period_s=proto.period,
         seed=proto.seed,
+        protocol=proto.constants(),
         config=asdict(config),
         gait=record["file"],
         family=record["family"],
@@ -355,6 +357,7 @@ def run_sidewind(
         "cycles": proto.cycles,
         "period_s": proto.period,
         "seed": proto.seed,
+        "protocol": proto.constants(),
         "curves": curves,
     }
     peak = max(abs(a_lat), abs(a_vert)) * 2 * math.pi / proto.period

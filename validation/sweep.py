@@ -65,6 +65,9 @@ class TrialJob:
         config: Simulation settings.
         inverted: Inverted (True) or upright start.
         perturbation_scale: Multiplier of the perturbation half-widths.
+        index_from: Gait convention (reduced.gait): the end joint 1 is.
+        phase_index: Gait convention: what a joint's phase index counts.
+        vertical_sign: Gait convention: the sign of the vertical wave.
     """
 
     urdf: str
@@ -81,10 +84,22 @@ class TrialJob:
     config: SimConfig = field(default_factory=SimConfig)
     inverted: bool = True
     perturbation_scale: float = 1.0
+    index_from: str = "head"
+    phase_index: str = "role"
+    vertical_sign: int = 1
 
     def gait(self) -> Gait:
         """The job's gait."""
-        return Gait(self.A_lat, self.A_vert, self.xi, self.period)
+        return Gait(
+            self.A_lat,
+            self.A_vert,
+            self.xi,
+            self.period,
+            0.0,
+            self.index_from,
+            self.phase_index,
+            self.vertical_sign,
+        )
 
     def perturbation(self) -> protocol.Perturbation:
         """The trial's seeded perturbation."""
@@ -183,6 +198,7 @@ def cell_jobs(
             config=config or SimConfig(),
             inverted=inverted,
             perturbation_scale=proto.perturbation_scale,
+            **proto.conventions(),
         )
         for k, seed in enumerate(proto.seeds(cell))
     ]
@@ -267,6 +283,8 @@ def sweep(
     }
     if proto.perturbation_scale != 1.0:
         fingerprint["perturbation_scale"] = proto.perturbation_scale
+    if proto.conventions() != protocol.STANDARD.conventions():  # older folders stay resumable
+        fingerprint["conventions"] = proto.conventions()
     check_meta(out_dir / META, fingerprint)
     journal = Journal(out_dir / JOURNAL)
     jobs = [
