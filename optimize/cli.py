@@ -26,7 +26,15 @@ from optimize.search import TORQUE_FRACTION, Optimum, Searcher
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model import RobotModel
-from reduced.options import number, positive, robot_arguments, robot_from_args, typed
+from reduced.options import (
+    convention_arguments,
+    conventions_from_args,
+    number,
+    positive,
+    robot_arguments,
+    robot_from_args,
+    typed,
+)
 from reduced.progress import progress_bar
 from reduced.protocol import GRID_XIS
 from reduced.runner import OneLineParser, output_folder, run_main, writing
@@ -81,8 +89,13 @@ def _search(args: argparse.Namespace, model: RobotModel, fraction: float | None)
 def _search_with(
     args: argparse.Namespace, model: RobotModel, fraction: float | None, bars: _StageBars
 ) -> Optimum:
-    free = Searcher(model, None, args.period, args.seed, bars)
-    searcher = free if fraction is None else Searcher(model, fraction, args.period, args.seed, bars)
+    conventions = conventions_from_args(args)
+    free = Searcher(model, None, args.period, args.seed, bars, conventions)
+    searcher = (
+        free
+        if fraction is None
+        else Searcher(model, fraction, args.period, args.seed, bars, conventions)
+    )
     found: list[Optimum] = []
 
     def free_best() -> Optimum:
@@ -241,6 +254,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         metavar="X",
         help="spatial frequency ξ (default: the best of the grid 0…1.5)",
     )
+    convention_arguments(parser)
     parser.add_argument(
         "--torque-fraction",
         type=typed(_fraction, "torque fraction"),

@@ -23,7 +23,7 @@ import casadi as ca
 import numpy as np
 
 from reduced.errors import InvalidValue
-from reduced.gait import DEFAULT_PERIOD, role_indices
+from reduced.gait import DEFAULT_PERIOD, check_conventions, phase_indices, role_indices
 
 FAMILIES = ("two-wave", "separate", "per-joint", "harmonic")
 XI_RANGE = (-1.5, 1.5)  # bounds on a free ξ
@@ -37,15 +37,22 @@ class Family:
         name: One of :data:`FAMILIES`.
         roles: Joint roles head to tail.
         xi: The fixed ξ of ``two-wave`` (and the start of ``separate``'s free ξ).
+        index_from: Gait convention of the travelling-wave families (reduced.gait).
+        phase_index: Gait convention: what a joint's phase index counts.
+        vertical_sign: Gait convention: the sign of the vertical wave.
     """
 
     name: str
     roles: tuple[str, ...]
     xi: float = 0.0
+    index_from: str = "head"
+    phase_index: str = "role"
+    vertical_sign: int = 1
 
     def __post_init__(self) -> None:
         if self.name not in FAMILIES:
             raise InvalidValue("family", self.name, f"must be one of {', '.join(FAMILIES)}")
+        check_conventions(self.index_from, self.phase_index, self.vertical_sign)
 
     @property
     def n_joints(self) -> int:
@@ -53,12 +60,14 @@ class Family:
         return len(self.roles)
 
     def _offsets(self, xi: ca.SX | float) -> tuple[list, np.ndarray]:
-        index, is_lat = role_indices(self.roles)
+        _, is_lat = role_indices(self.roles)
+        index = phase_indices(self.roles, self.index_from, self.phase_index)
         n_lat = int(is_lat.sum())
         if n_lat == 0:
             raise InvalidValue("roles", self.roles, "need at least one lateral joint (N ≥ 1)")
+        vertical = self.vertical_sign * math.pi / 2  # s·cos(x) = sin(x + s·π/2)
         psi = [
-            2.0 * math.pi * xi * i / n_lat + (0.0 if lat else math.pi / 2)
+            2.0 * math.pi * xi * i / n_lat + (0.0 if lat else vertical)
             for i, lat in zip(index, is_lat, strict=True)
         ]
         return psi, is_lat

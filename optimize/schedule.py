@@ -48,6 +48,11 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
     limit = opt.torque_limit_Nm
     return {
         "family": fam.name,
+        "conventions": {
+            "index_from": fam.index_from,
+            "phase_index": fam.phase_index,
+            "vertical_sign": fam.vertical_sign,
+        },
         "A_star_rad": opt.peak_rad,
         "A_star_deg": math.degrees(opt.peak_rad),
         "xi": float(xi),

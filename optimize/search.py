@@ -128,6 +128,8 @@ class Searcher:
         progress: ``progress(stage, done, total)`` after each scan batch (``"scan"``), NLP
             (``"NLP"``, one per ξ of a grid) and refinement round (``"refinement"``, total
             :data:`optimize.confirm.MAX_ROUNDS`, an upper bound); None for silence.
+        conventions: Gait conventions of the families (``index_from``, ``phase_index``,
+            ``vertical_sign``; reduced.gait), default the documented defaults.
     """
 
     def __init__(
@@ -137,8 +139,10 @@ class Searcher:
         period: float = DEFAULT_PERIOD,
         seed: int = 0,
         progress: Callable[[str, int, int], None] | None = None,
+        conventions: dict[str, str | int] | None = None,
     ) -> None:
         self.model, self.seed = model, int(seed)
+        self.conventions = dict(conventions or {})
         self.progress = progress
         self.calc = RestCalculus(SymbolicRobot(model))
         torque = None if torque_fraction is None else torque_fraction * model.effort_limit
@@ -294,7 +298,7 @@ class Searcher:
     def two_wave(self, xi: float) -> Optimum:
         """A*(ξ): the minimal righting two-wave amplitude at ``xi``, confirmed by rollout."""
         t0 = time.perf_counter()
-        family = Family("two-wave", self.model.roles, float(xi))
+        family = Family("two-wave", self.model.roles, float(xi), **self.conventions)
         family, sol = self._nlp(family, self._scan([family])[0])
         self._report("NLP", 1, 1)
         return self._confirm([(family, sol, time.perf_counter() - t0)])[0]
@@ -307,7 +311,7 @@ class Searcher:
         """
         t0 = time.perf_counter()
         xi = base.family.xi
-        family = Family(name, self.model.roles, xi)
+        family = Family(name, self.model.roles, xi, **self.conventions)
         embedded = family.from_two_wave(base.peak_rad, xi)
         fallback = replace(base, gait=FamilyGait(family, tuple(embedded), base.gait.period))
         fallback.fallback = True
@@ -351,7 +355,9 @@ class Searcher:
         The scans run together, the NLPs one ξ after the other, the refinements together.
         """
         t0 = time.perf_counter()
-        families = [Family("two-wave", self.model.roles, float(xi)) for xi in xis]
+        families = [
+            Family("two-wave", self.model.roles, float(xi), **self.conventions) for xi in xis
+        ]
         scans = self._scan(families)
         scan_share = (time.perf_counter() - t0) / max(len(families), 1)
         solved = []

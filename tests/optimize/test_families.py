@@ -34,6 +34,26 @@ def test_family_contains_the_two_wave_gait(name: str, amplitude: float, xi: floa
 
 
 @pytest.mark.parametrize("name", FAMILIES)
+@pytest.mark.parametrize(
+    "conventions",
+    [
+        {"index_from": "tail"},
+        {"phase_index": "position"},
+        {"vertical_sign": -1},
+        {"index_from": "tail", "phase_index": "position", "vertical_sign": -1},
+    ],
+)
+def test_family_follows_the_gait_conventions(name: str, conventions: dict) -> None:
+    """Under any gait convention, each family's embedding of (A, ξ) gives reduced.gait's
+    two-wave joint angles under the same convention."""
+    amplitude, xi = 0.4, 0.7
+    family = Family(name, ROLES, xi, **conventions)
+    gait = FamilyGait(family, tuple(family.from_two_wave(amplitude, xi)))
+    expected = Gait.two_wave(amplitude, xi, **conventions).angles_at_phase(PHASES, ROLES)
+    np.testing.assert_allclose(gait.angles_at_phase(PHASES, ROLES), expected, atol=ATOL_ANGLE)
+
+
+@pytest.mark.parametrize("name", FAMILIES)
 def test_velocities_equal_central_differences(name: str) -> None:
     """ω ∂q/∂φ of a gait with every parameter nonzero equals the central difference in time."""
     h, atol_fd = 1e-6, 1e-8  # [s], [rad/s]
