@@ -4,12 +4,22 @@ Quasi-statically (slow gait, heavy damping, no slip) the body keeps its contact 
 that face holds the CoM's projection and otherwise tips by the exact steepest descent of its
 CoM height (:mod:`landscape.descent`).
 
-**Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset). One cycle of shapes
-at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves every cycle and trial; a trial starts
-exactly at ψ = φ0, steps through the table points ψ_j in [φ0, φ0 + 2π·cycles) and ends exactly
-at φ0 + 2π·cycles, so its shapes lie exactly on the gait path (only the first and the last
-steps are shorter). Start: the gait's initial shape, up = the inverted orientation γ = π of
-that shape's roll frame tilted by the perturbation's roll and pitch offsets, descended to rest.
+**Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset); the run covers
+ωt ∈ [ω t_s, ω t_s + 2π·cycles], ω t_s = ``start_phase`` (0 by default), so it starts at
+ψ0 = start_phase + φ0. One cycle of shapes at ψ_j = 2πj/M (M = ``steps_per_cycle``) serves
+every cycle and trial; a trial starts exactly at ψ0, steps through the table points ψ_j in
+[ψ0, ψ0 + 2π·cycles) and ends exactly at ψ0 + 2π·cycles, so its shapes lie exactly on the gait
+path (only the first and the last steps are shorter).
+
+**Start** (reduced.protocol). ``settled``: the gait's starting shape q(ψ0), up = the inverted
+orientation γ = π of that shape's roll frame tilted by the perturbation's roll and pitch
+offsets, descended to rest. ``straight``: the same from the straight body q = 0, whose rest
+state is then followed through the ramp of shapes s·q(ψ0), s = i/n (i = 0 … n), before the
+gait: n is the smallest number of shapes whose joint step max_j |q_j(ψ0)|/n is no larger than
+the gait's own largest joint step between neighbouring table shapes (so the ramp is sampled as
+finely as the gait; n = 0 when q(ψ0) = 0, and the start is then the settled one). The ramp's
+samples come first (:attr:`Rollout.ramp`, times t < 0 spread over the servos' ramp time
+max_j |q_j(ψ0)| / v_max,j) and the roll count starts with them, as on the dynamic side.
 
 **Step.** :data:`STEPS_PER_CYCLE` = 192 shapes per cycle (1.9° of gait phase per step):
 doubling it changes the predicted diagram only in a few cells at the edges of the righting
@@ -33,7 +43,7 @@ from landscape.descent import RolloutError, descend, follow
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import RobotModel
-from reduced.protocol import CYCLES, Perturbation, RollCount, count_rolls
+from reduced.protocol import CYCLES, Perturbation, RollCount, check_start, count_rolls
 from reduced.roll import roll_angles, roll_frame, rotation_from_up, unwrap_roll, up_direction
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
@@ -45,11 +55,14 @@ class Rollout:
     """One quasi-static rollout.
 
     Attributes:
-        t: Sample times (T,) [s].
-        phase: Gait phase ωt (T,) [rad] (the perturbation's offset φ0 not included).
+        t: Sample times (T,) [s], 0 at the gait's start (the ramp of a straight start before).
+        phase: Gait phase ωt (T,) [rad] (the perturbation's offset φ0 not included; the start
+            phase during a ramp).
         gamma: Unwrapped body roll (T,) [rad] by :mod:`reduced.roll`.
         up: World up expressed in the head frame (T, 3) [unit].
         count: The rolls counted from γ by :func:`reduced.protocol.count_rolls`.
+        ramp: Leading samples that are a straight start's ramp (shapes s·q(ψ0), not the
+            gait's at ``phase``); 0 for a settled start.
     """
 
     t: np.ndarray
@@ -57,6 +70,7 @@ class Rollout:
     gamma: np.ndarray
     up: np.ndarray
     count: RollCount
+    ramp: int = 0
 
     def rights(self) -> bool:
         """Whether the body rolled once per cycle (:meth:`RollCount.succeeded`)."""
@@ -107,6 +121,8 @@ def rollouts(
     cycles: float = CYCLES,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Callable[[int, int], None] | None = None,
+    start: str = "settled",
+    start_phase: float = 0.0,
 ) -> list[list[Rollout]]:
     """Quasi-static rollouts of many trials at once (see the module docstring).
 
@@ -117,6 +133,8 @@ def rollouts(
         cycles: Gait cycles to run.
         steps_per_cycle: Shapes per cycle M.
         progress: Called as ``progress(done, total)`` after each time step.
+        start: Start state, ``settled`` or ``straight`` (reduced.protocol.STARTS).
+        start_phase: Gait phase ωt at which the run begins [rad].
 
     Returns:
         For each gait, one :class:`Rollout` per perturbation.
@@ -129,38 +147,45 @@ def rollouts(
         raise RolloutError(f"cycles must be > 0, got {cycles}")
     if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 4:
         raise RolloutError(f"steps_per_cycle must be an integer ≥ 4, got {steps_per_cycle}")
+    check_start(start, start_phase)
     M = int(steps_per_cycle)
     step = 2.0 * math.pi / M
     cell = np.array([c for c, reps in enumerate(perturbations) for _ in reps], dtype=int)
     reps = [p for ps in perturbations for p in ps]
     if not reps:
         return [[] for _ in gaits]
-    off = np.array([p.phase_offset for p in reps])
+    off = np.array([p.phase_offset for p in reps]) + start_phase  # ψ0 of each trial [rad]
     span = 2.0 * math.pi * cycles
     j0 = np.ceil(off / step - 1e-9).astype(int)
     n_in = np.ceil((off + span) / step - 1e-9).astype(int) - j0
-    length = int(n_in.max()) + 2  # start, table points, end
     grid = step * np.arange(M)
     Q = [g.angles_at_phase(grid, model.roles) for g in gaits]
     ends_q = [
         gaits[c].angles_at_phase([o, o + span], model.roles) for c, o in zip(cell, off, strict=True)
     ]
-    table = _Table.build(model, np.concatenate(Q + ends_q), model.extreme_points)
-
     N, base = len(reps), len(gaits) * M
-    k = np.arange(length)
-    rows = cell[:, None] * M + (j0[:, None] + k[None, :] - 1) % M
-    rows[:, 0] = base + 2 * np.arange(N)
-    rows[k[None, :] > n_in[:, None]] = (base + 2 * np.arange(N) + 1).repeat(length - 1 - n_in)
-    phase = np.clip(step * (j0[:, None] + k[None, :] - 1) - off[:, None], 0.0, span)
-    phase[:, 0] = 0.0
+    n_ramp, ramp_q = _ramps(Q, cell, [e[0] for e in ends_q], start == "straight")
+    table = _Table.build(model, np.concatenate(Q + ends_q + ramp_q), model.extreme_points)
 
-    start = rows[:, 0]
-    frame = roll_frame(table.rotations[start], table.ends[start, 0], table.ends[start, 1])
+    length = int((n_ramp + n_in).max()) + 2  # ramp, start, table points, end
+    k = np.arange(length)
+    kk = k[None, :] - n_ramp[:, None]  # sample index from the gait's start
+    first = base + 2 * N + np.cumsum(n_ramp) - n_ramp  # each trial's ramp rows
+    rows = cell[:, None] * M + (j0[:, None] + kk - 1) % M
+    rows = np.where(kk == 0, (base + 2 * np.arange(N))[:, None], rows)
+    rows = np.where(kk > n_in[:, None], (base + 2 * np.arange(N) + 1)[:, None], rows)
+    rows = np.where(kk < 0, first[:, None] + k[None, :], rows)
+    phase = np.clip(step * (j0[:, None] + kk - 1) - off[:, None], 0.0, span)
+    phase = np.where(kk <= 0, 0.0, phase) + start_phase
+
+    start_rows = rows[:, 0]
+    frame = roll_frame(
+        table.rotations[start_rows], table.ends[start_rows, 0], table.ends[start_rows, 1]
+    )
     roll0 = np.array([math.pi + p.roll_offset for p in reps])
     up0 = up_direction(roll0, np.array([p.pitch_offset for p in reps]), frame)
     downs = np.empty((N, length, 3))
-    d, tri = descend(table.points[start], -up0)
+    d, tri = descend(table.points[start_rows], -up0)
     downs[:, 0] = d
     follow(table.points, rows, d, tri, downs, progress)
     flat = rows.reshape(-1)
@@ -172,15 +197,41 @@ def rollouts(
     ).reshape(N, length)
     gamma = unwrap_roll(gamma.T).T
 
+    vmax = np.asarray(model.velocity_limit, dtype=float)
     out: list[list[Rollout]] = [[] for _ in gaits]
     for r in range(N):
-        T = n_in[r] + 2
+        nr = int(n_ramp[r])
+        T = nr + n_in[r] + 2
         g = gamma[r, :T]
         omega = gaits[cell[r]].omega
         ph = phase[r, :T].copy()
-        ph[-1] = span
-        out[cell[r]].append(Rollout(ph / omega, ph, g, -downs[r, :T], count_rolls(g, cycles)))
+        ph[-1] = span + start_phase
+        t = (ph - start_phase) / omega
+        if nr:
+            t_ramp = float(np.max(np.abs(ends_q[r][0]) / vmax))  # [s] at the servos' speed
+            t[:nr] = -t_ramp * (1.0 - np.arange(nr) / nr)
+        out[cell[r]].append(Rollout(t, ph, g, -downs[r, :T], count_rolls(g, cycles), nr))
     return out
+
+
+def _ramps(
+    Q: Sequence[np.ndarray], cell: np.ndarray, q_start: Sequence[np.ndarray], straight: bool
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Per trial, the number n of ramp shapes before its starting shape ``q_start`` [rad], and
+    the table rows of the ramps: each trial's s·q_start, s = i/n, i = 0 … n − 1, trial after
+    trial (see the module docstring; none unless ``straight``)."""
+    n = np.zeros(len(cell), dtype=int)
+    if not straight:
+        return n, []
+    # the gait's largest joint step between neighbouring table shapes (the cycle closed) [rad]
+    gait_step = [float(np.abs(np.diff(q, axis=0, append=q[:1])).max()) for q in Q]
+    shapes = []
+    for r, (c, q0) in enumerate(zip(cell, q_start, strict=True)):
+        reach = float(np.abs(q0).max())
+        if reach > 0.0:
+            n[r] = max(1, math.ceil(reach / gait_step[c] - 1e-9))
+            shapes.append(q0[None, :] * (np.arange(n[r]) / n[r])[:, None])
+    return n, shapes
 
 
 def rollout(
@@ -189,15 +240,20 @@ def rollout(
     cycles: float = CYCLES,
     perturbation: Perturbation | None = None,
     steps_per_cycle: int = STEPS_PER_CYCLE,
+    start: str = "settled",
+    start_phase: float = 0.0,
 ) -> Rollout:
     """The quasi-static rollout of one trial (see the module docstring).
 
     Args:
         model: The robot.
         gait: The gait (its own phase φ0 included).
-        cycles: Gait cycles to run (ωt ∈ [0, 2π·cycles]).
+        cycles: Gait cycles to run (ωt ∈ [start_phase, start_phase + 2π·cycles]).
         perturbation: Initial roll/pitch offsets and gait phase offset; ``None`` = nominal.
         steps_per_cycle: Shapes per cycle M.
+        start: Start state, ``settled`` or ``straight``.
+        start_phase: Gait phase ωt at which the run begins [rad].
     """
     pert = Perturbation.none() if perturbation is None else perturbation
-    return rollouts(model, [gait], [[pert]], cycles, steps_per_cycle)[0][0]
+    runs = rollouts(model, [gait], [[pert]], cycles, steps_per_cycle, None, start, start_phase)
+    return runs[0][0]

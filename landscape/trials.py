@@ -44,7 +44,16 @@ def trial_rollouts(
     perts = [protocol.perturbations(cell) for cell in cells]
     if not gaits:
         return seeds, []
-    runs = rollouts(model, list(gaits), perts, protocol.cycles, steps_per_cycle, progress)
+    runs = rollouts(
+        model,
+        list(gaits),
+        perts,
+        protocol.cycles,
+        steps_per_cycle,
+        progress,
+        protocol.start,
+        protocol.start_phase,
+    )
     return seeds, runs
 
 

@@ -21,7 +21,7 @@ from reduced.engine import Engine, make_engine
 from reduced.errors import SelfRightError
 from reduced.gait import INDEX_FROM, PHASE_INDEX, VERTICAL_SIGN
 from reduced.model import RobotModel
-from reduced.protocol import CYCLES, GRID_LEGS_CM, Grid, Protocol
+from reduced.protocol import CYCLES, GRID_LEGS_CM, STARTS, Grid, Protocol
 from reduced.robot import load_robot, parse_roles
 from reduced.runner import UsageError
 from reduced.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
@@ -239,7 +239,8 @@ def protocol_arguments(
     parser: argparse.ArgumentParser, trials: int, cycles: bool = True, period: float | None = None
 ) -> None:
     """``--trials`` (alias ``--replicas``), ``--seed``, ``--perturbation-scale``, the gait
-    conventions, and ``--cycles``/``--period`` if asked."""
+    conventions, the start state (``--start``, ``--start-phase``), and ``--cycles``/``--period``
+    if asked."""
     parser.add_argument(
         "--trials",
         type=positive_int,
@@ -268,6 +269,7 @@ def protocol_arguments(
         "friction ±10%%; default 1, 0 = the nominal trial)",
     )
     convention_arguments(parser)
+    start_arguments(parser)
     if cycles:
         parser.add_argument(
             "--cycles",
@@ -314,6 +316,27 @@ def convention_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def start_arguments(parser: argparse.ArgumentParser) -> None:
+    """The start state (``reduced.protocol``): ``--start`` and ``--start-phase``."""
+    parser.add_argument(
+        "--start",
+        choices=STARTS,
+        default="settled",
+        help="start state: settled (default) = at rest inverted in the gait's starting posture; "
+        "straight = at rest inverted with the straight body, then every joint moves linearly "
+        "to that posture at the servos' no-load speed before the gait runs (a roll during that "
+        "ramp counts)",
+    )
+    parser.add_argument(
+        "--start-phase",
+        type=angle("--start-phase"),
+        default=0.0,
+        metavar="ANGLE",
+        help="gait phase ωt at which the run begins, any angle notation (default 0: the run "
+        "covers ωt ∈ [0, 2π·cycles])",
+    )
+
+
 def conventions_from_args(args: argparse.Namespace) -> dict[str, Any]:
     """The gait conventions the options select, as :class:`reduced.gait.Gait` keywords."""
     return {
@@ -328,7 +351,7 @@ def protocol_from_args(args: argparse.Namespace) -> Protocol:
     fields: dict[str, Any] = {"trials": args.trials, "seed": args.seed}
     if getattr(args, "index_from", None) is not None:
         fields.update(conventions_from_args(args))
-    for name in ("cycles", "period", "perturbation_scale"):
+    for name in ("cycles", "period", "perturbation_scale", "start", "start_phase"):
         if getattr(args, name, None) is not None:
             fields[name] = getattr(args, name)
     return Protocol(**fields)

@@ -6,6 +6,17 @@ comparable cell for cell.
 **Protocol.** Start inverted at rest in the gait's initial shape, run the gait for
 :data:`CYCLES` cycles (ωt ∈ [0, 6π]), :data:`TRIALS` trials per grid point.
 
+**Start state** (:attr:`Protocol.start`, one of :data:`STARTS`). ``settled`` (the default):
+the body settles inverted in the gait's starting posture q(ψ0). ``straight``: it lies
+inverted with the straight body (q = 0), settles, and then moves every joint linearly to
+q(ψ0) at the servos' no-load speed (the slowest joint sets the ramp time
+max_j |q_j(ψ0)| / v_max,j), as a robot switched on lying flat would; the gait then runs from
+ψ0. The roll count starts at the beginning of that ramp, so a roll during the ramp counts:
+the count's first state is then always the inverted one the trial was put down in, and a
+ramp that tips the body over is part of what the hardware would see. ψ0 =
+:attr:`Protocol.start_phase` + φ0 is the gait phase at which the run begins (the run covers
+ωt ∈ [start_phase, start_phase + 2π·cycles]).
+
 **Perturbations.** Trial ``k`` of a cell draws, from a generator seeded by
 :func:`trial_seed` (the base seed and the cell's parameters), independent uniform values:
 
@@ -55,6 +66,7 @@ PITCH_OFFSET_MAX = math.radians(2.0)  # [rad]
 PHASE_OFFSET_MAX = math.pi / 12  # [rad]
 FRICTION_SPREAD = 0.1  # relative
 CAPTURE = math.pi / 4  # [rad] hysteresis band of the roll state
+STARTS = ("settled", "straight")  # start states of a trial (see the module docstring)
 
 
 @dataclass(frozen=True)
@@ -114,6 +126,19 @@ def perturbation(seed: int, scale: float = 1.0) -> Perturbation:
     )
 
 
+def check_start(start: str, start_phase: float) -> None:
+    """Raise :class:`InvalidValue` for a start state not in :data:`STARTS` or a start phase
+    [rad] that is not a finite number."""
+    if start not in STARTS:
+        raise InvalidValue("start", start, f"must be one of {', '.join(STARTS)}")
+    if (
+        isinstance(start_phase, bool)
+        or not isinstance(start_phase, int | float)
+        or not math.isfinite(start_phase)
+    ):
+        raise InvalidValue("start_phase", start_phase, "must be a finite angle [rad]")
+
+
 @dataclass(frozen=True)
 class Cell:
     """One cell of the behaviour diagram: a robot (by its leg label) and a two-wave gait.
@@ -158,6 +183,9 @@ class Protocol:
         index_from: Gait convention: the end joint 1 is (``head``/``tail``, reduced.gait).
         phase_index: Gait convention: a joint's phase index (``role``/``position``).
         vertical_sign: Gait convention: the sign of the vertical wave (+1/−1).
+        start: Start state, ``settled`` (at rest in the gait's starting posture) or
+            ``straight`` (at rest straight, then a ramp to it at the servos' speed).
+        start_phase: Gait phase ωt at which the run begins [rad] (finite).
     """
 
     trials: int = TRIALS
@@ -168,6 +196,8 @@ class Protocol:
     index_from: str = "head"
     phase_index: str = "role"
     vertical_sign: int = 1
+    start: str = "settled"
+    start_phase: float = 0.0  # [rad]
 
     def __post_init__(self) -> None:
         if isinstance(self.trials, bool) or int(self.trials) != self.trials or self.trials < 1:
@@ -181,6 +211,8 @@ class Protocol:
         if not (math.isfinite(self.period) and self.period > 0):
             raise InvalidValue("period", self.period, "must be > 0 s")
         check_conventions(self.index_from, self.phase_index, self.vertical_sign)
+        check_start(self.start, self.start_phase)
+        object.__setattr__(self, "start_phase", float(self.start_phase))
         object.__setattr__(self, "vertical_sign", int(self.vertical_sign))
         object.__setattr__(self, "trials", int(self.trials))
         object.__setattr__(self, "seed", int(self.seed))
@@ -216,6 +248,8 @@ class Protocol:
             "perturbation_scale": self.perturbation_scale,
             "period_s": self.period,
             **self.conventions(),
+            "start": self.start,
+            "start_phase": self.start_phase,
             "SUCCESS_P_SR": SUCCESS_P_SR,
             "ROLL_OFFSET_MAX": ROLL_OFFSET_MAX,
             "PITCH_OFFSET_MAX": PITCH_OFFSET_MAX,

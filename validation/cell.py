@@ -214,6 +214,14 @@ def _render(model: RobotModel, job: TrialJob, path: Path, size: tuple[int, int])
     """Run ``job`` in this process with a GIF recorder, save the GIF, return its row."""
     with Simulator(model, job.config) as sim:
         recorder = GifRecorder(job.config.timestep, job.period, *size, cycles=job.cycles)
-        trial = sim.trial(job.gait(), job.perturbation(), job.cycles, job.inverted, recorder)
+        trial = sim.trial(
+            job.gait(),
+            job.perturbation(),
+            job.cycles,
+            job.inverted,
+            recorder,
+            job.start,
+            job.start_phase,
+        )
         recorder.save(path)
     return trial_row(job, trial)

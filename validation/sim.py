@@ -23,13 +23,19 @@ reports the tracking error :math:`\max_t \max_j |q_{\text{cmd},j}(t) - q_j(t)|`;
 :data:`validation.health.TRACKING_ERROR_MAX` the joints did not follow the gait and the trial
 is invalid (health state ``tracking``).
 
-**Protocol** (reduced.protocol). The joints start at the gait's angles at t = 0 (with the
-trial's phase offset), the body is placed with roll γ = π (inverted; 0 for an upright start)
-plus the perturbation's roll and pitch offsets, in the frame of reduced.roll.roll_frame, its
-lowest point :attr:`SimConfig.drop_height` above the floor, head → tail along world +x. It then
-settles with the gait held at t = 0 until at rest, and the gait runs for ``cycles`` cycles.
-γ(t) is sampled every :attr:`SimConfig.sample_every` steps from the URDF link frames and
-counted by reduced.protocol.count_rolls.
+**Protocol** (reduced.protocol). The gait runs from the phase ωt = ``start_phase`` (plus the
+trial's phase offset φ0); its starting posture is q0 = q(start_phase + φ0). The body is placed
+with roll γ = π (inverted; 0 for an upright start) plus the perturbation's roll and pitch
+offsets, in the frame of reduced.roll.roll_frame, its lowest point
+:attr:`SimConfig.drop_height` above the floor, head → tail along world +x, with its joints at
+q0 (start ``settled``) or straight, q = 0 (start ``straight``). It then settles with the
+joints held until at rest. From the straight start every joint then moves linearly to q0 at
+the servos' no-load speed — the slowest joint sets the ramp time max_j |q0_j| / v_max,j,
+rounded up to a whole physics step — commanded as positions with the ramp velocity as
+feed-forward, same gains. The gait then runs for ``cycles`` cycles. γ(t) is sampled every
+:attr:`SimConfig.sample_every` steps from the URDF link frames (during the ramp too, at
+t < 0) and counted by reduced.protocol.count_rolls from the first sample, so a roll during the
+ramp counts.
 """
 
 from __future__ import annotations
@@ -46,7 +52,7 @@ from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import GRAVITY, RobotModel
-from reduced.protocol import CYCLES, Perturbation
+from reduced.protocol import CYCLES, Perturbation, check_start
 from validation.state import SimState, Trial, start_pose
 
 
@@ -199,8 +205,10 @@ class Simulator:
         cycles: float = CYCLES,
         inverted: bool = True,
         observer: object | None = None,
+        start: str = "settled",
+        start_phase: float = 0.0,
     ) -> Trial:
-        """Run one trial: place, settle, then ``cycles`` gait cycles.
+        """Run one trial: place, settle, (ramp,) then ``cycles`` gait cycles.
 
         Args:
             gait: The gait (its phase offset is added to the perturbation's).
@@ -209,25 +217,31 @@ class Simulator:
             inverted: Start dorsal down (γ = π) or, if ``False``, upright (γ = 0).
             observer: Object with ``every`` (steps) and ``__call__(sim, t)``, called during
                 the gait (e.g. a GIF recorder).
+            start: ``settled`` (at rest in the starting posture) or ``straight`` (at rest
+                straight, then the ramp to it; see the module docstring).
+            start_phase: Gait phase ωt at which the gait begins [rad].
 
         Returns:
-            The :class:`~validation.state.Trial` with γ(t), rolls, CoM path and health.
+            The :class:`~validation.state.Trial` with γ(t) (ramp samples at t < 0), rolls
+            counted from the first sample, CoM path and health.
         """
         if not (math.isfinite(cycles) and cycles > 0):
             raise InvalidValue("cycles", cycles, "must be > 0")
+        check_start(start, start_phase)
         check_reach(self.model, gait)
         pert = perturbation or Perturbation.none()
-        gait = replace(gait, phase=gait.phase + pert.phase_offset)
+        gait = replace(gait, phase=gait.phase + pert.phase_offset + start_phase)
         wall0 = time.perf_counter()
         cfg, p, cid, model = self.config, self.p, self.client, self.model
         self.reset(cfg.friction * pert.friction_scale)
         roles = model.roles
         q0 = gait.angles(0.0, roles)[0]
+        q_rest = q0 if start == "settled" else np.zeros_like(q0)
         rotation, position = start_pose(
-            model, q0, math.pi if inverted else 0.0, pert, cfg.drop_height
+            model, q_rest, math.pi if inverted else 0.0, pert, cfg.drop_height
         )
-        self.state.place(rotation, position, q0)
-        self.state.exclude_overlaps(gait, q0)
+        self.state.place(rotation, position, q_rest)
+        self.state.exclude_overlaps(gait, q_rest)
         joints = list(range(model.n_joints))
         forces = model.effort_limit.tolist()
         kps = [cfg.position_gain] * model.n_joints
@@ -237,8 +251,8 @@ class Simulator:
         step = p.stepSimulation
         mode = p.POSITION_CONTROL
         body = self.body
-        q0_list = q0.tolist()
-        # settle: the gait held at t = 0 until every link frame is at rest
+        q_rest_list = q_rest.tolist()
+        # settle: the joints held at the rest posture until every link frame is at rest
         settle_steps, max_settle = 0, math.ceil(cfg.settle_max / cfg.timestep)
         while settle_steps < max_settle:
             for _ in range(cfg.sample_every):
@@ -246,7 +260,7 @@ class Simulator:
                     body,
                     joints,
                     mode,
-                    targetPositions=q0_list,
+                    targetPositions=q_rest_list,
                     targetVelocities=zeros,
                     forces=forces,
                     positionGains=kps,
@@ -257,14 +271,35 @@ class Simulator:
             settle_steps += cfg.sample_every
             if self.state.speed() < cfg.settle_speed and settle_steps * cfg.timestep > 0.1:
                 break
+        every = cfg.sample_every
+        record = self.state.recorder()
+        # ramp (straight start): q0·k/n at a constant velocity ≤ the no-load speed
+        n_ramp = ramp_steps(q0, model.velocity_limit, cfg.timestep) if start == "straight" else 0
+        if n_ramp:
+            record(-n_ramp * cfg.timestep, q_rest)
+            velocity = (q0 / (n_ramp * cfg.timestep)).tolist()
+            for k in range(1, n_ramp + 1):
+                target = q0 * (k / n_ramp)
+                motor(
+                    body,
+                    joints,
+                    mode,
+                    targetPositions=target.tolist(),
+                    targetVelocities=velocity,
+                    forces=forces,
+                    positionGains=kps,
+                    velocityGains=kds,
+                    physicsClientId=cid,
+                )
+                step(physicsClientId=cid)
+                if k % every == 0 and k < n_ramp:
+                    record((k - n_ramp) * cfg.timestep, target)
         # gait: commands precomputed, one motor call and one step per physics step
         n_steps = round(cycles * gait.period / cfg.timestep)
         t_cmd = cfg.timestep * np.arange(1, n_steps + 1)
         Q = gait.angles(t_cmd, roles)
         V = gait.velocities(t_cmd, roles)
         Q_list, V_list = Q.tolist(), V.tolist()
-        every = cfg.sample_every
-        record = self.state.recorder()
         record(0.0, q0)
         obs_every = getattr(observer, "every", 0)
         for k in range(n_steps):
@@ -288,6 +323,14 @@ class Simulator:
             record,
             cycles,
             settle_steps * cfg.timestep,
-            n_steps + settle_steps,
+            n_steps + settle_steps + n_ramp,
             time.perf_counter() - wall0,
         )
+
+
+def ramp_steps(q0: np.ndarray, velocity_limit: np.ndarray, timestep: float) -> int:
+    """Physics steps of the straight start's ramp q = 0 → ``q0`` [rad]: the slowest joint's
+    time max_j |q0_j| / v_max,j [s] (``velocity_limit`` [rad/s]) in whole steps of
+    ``timestep`` [s], rounded up (0 when q0 = 0)."""
+    t_ramp = float(np.max(np.abs(q0) / np.asarray(velocity_limit, dtype=float)))
+    return math.ceil(t_ramp / timestep - 1e-9)

@@ -69,7 +69,8 @@ def start_pose(
 
 @dataclass
 class Trial:
-    """Result of one dynamic trial (samples taken during the gait, t = 0 at its start).
+    """Result of one dynamic trial (samples taken during the gait, t = 0 at its start, and
+    during a straight start's ramp, at t < 0).
 
     Attributes:
         t: Sample times [s], shape (S,).
@@ -77,14 +78,15 @@ class Trial:
         com: CoM path in the world [m], shape (S, 3).
         count: Rolls counted by reduced.protocol.count_rolls (``None`` if invalid).
         health: The health verdict (physics and tracking); an invalid trial never counts.
-        lateral_bl_per_cycle: CoM displacement (start to end of the gait) across the body
+        lateral_bl_per_cycle: CoM displacement (start to end of the gait, the ramp of a
+            straight start excluded) across the body
             axis per cycle [body lengths]: along world ẑ × the mean horizontal head → tail
             direction over the run (a curved, undulating body's instantaneous axis swings).
         displacement_bl_per_cycle: Horizontal CoM displacement per cycle [body lengths].
         tracking_error: Largest |commanded − actual| joint angle during the gait [rad]
             (validation.health.tracking_error; above TRACKING_ERROR_MAX the trial is invalid).
         settle_time: Time spent settling before the gait [s].
-        steps: Physics steps simulated (settling and gait).
+        steps: Physics steps simulated (settling, ramp and gait).
         wall_time: Wall-clock time of the trial [s].
     """
 
@@ -211,8 +213,9 @@ class SimState:
             gamma, _ = roll_series(R, o[:, 0], o[:, -1])
             count = count_rolls(gamma, cycles)
         length = model.body_length * cycles
-        normal = _lateral_direction(o[:, -1] - o[:, 0])
-        move = com[-1] - com[0]
+        g0 = int(np.searchsorted(a["t"], 0.0))  # the gait's first sample (after any ramp)
+        normal = _lateral_direction(o[g0:, -1] - o[g0:, 0])
+        move = com[-1] - com[g0]
         return Trial(
             t=a["t"],
             gamma=gamma,

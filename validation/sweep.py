@@ -68,6 +68,8 @@ class TrialJob:
         index_from: Gait convention (reduced.gait): the end joint 1 is.
         phase_index: Gait convention: what a joint's phase index counts.
         vertical_sign: Gait convention: the sign of the vertical wave.
+        start: Start state (reduced.protocol.STARTS): ``settled`` or ``straight``.
+        start_phase: Gait phase ωt at which the gait begins [rad].
     """
 
     urdf: str
@@ -87,6 +89,8 @@ class TrialJob:
     index_from: str = "head"
     phase_index: str = "role"
     vertical_sign: int = 1
+    start: str = "settled"
+    start_phase: float = 0.0  # [rad]
 
     def gait(self) -> Gait:
         """The job's gait."""
@@ -124,7 +128,14 @@ def _simulator(job: TrialJob) -> Simulator:
 def run_job(job: TrialJob) -> TrialRow:
     """Run one trial and return its stored row (deterministic in ``job``)."""
     sim = _simulator(job)
-    trial = sim.trial(job.gait(), job.perturbation(), job.cycles, job.inverted)
+    trial = sim.trial(
+        job.gait(),
+        job.perturbation(),
+        job.cycles,
+        job.inverted,
+        start=job.start,
+        start_phase=job.start_phase,
+    )
     return trial_row(job, trial)
 
 
@@ -198,6 +209,8 @@ def cell_jobs(
             config=config or SimConfig(),
             inverted=inverted,
             perturbation_scale=proto.perturbation_scale,
+            start=proto.start,
+            start_phase=proto.start_phase,
             **proto.conventions(),
         )
         for k, seed in enumerate(proto.seeds(cell))
@@ -285,6 +298,10 @@ def sweep(
         fingerprint["perturbation_scale"] = proto.perturbation_scale
     if proto.conventions() != protocol.STANDARD.conventions():  # older folders stay resumable
         fingerprint["conventions"] = proto.conventions()
+    if proto.start != protocol.STANDARD.start:
+        fingerprint["start"] = proto.start
+    if proto.start_phase != protocol.STANDARD.start_phase:
+        fingerprint["start_phase"] = proto.start_phase
     check_meta(out_dir / META, fingerprint)
     journal = Journal(out_dir / JOURNAL)
     jobs = [
