@@ -55,6 +55,9 @@ def test_diagram_prints_a_star(tmp_path, capsys) -> None:
         ["--workers", "0"],
         ["--leg", "0", "--leg-sweep", "0:11:11"],
         ["--robot", "missing.urdf", "--leg", "3"],
+        ["--start", "upright"],
+        ["--start-phase", "quarter"],
+        ["--start-phase", "1/0"],
     ],
 )
 def test_bad_input_exits_2_and_writes_nothing(tmp_path, capsys, argv: list[str]) -> None:
@@ -161,3 +164,12 @@ def test_subprocess_json(tmp_path) -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["A_star"]["0"]["1"] is None
+
+
+def test_start_options_reach_the_protocol(tmp_path, capsys) -> None:
+    """--start and --start-phase (any angle notation) are the protocol's, in the JSON."""
+    argv = ["diagram", "--leg", "11", *SMALL, "--out", str(tmp_path), "--json"]
+    assert main([*argv, "--start", "straight", "--start-phase", "90deg"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["protocol"]["start"] == "straight"
+    assert data["protocol"]["start_phase"] == pytest.approx(math.pi / 2)

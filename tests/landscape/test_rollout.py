@@ -189,3 +189,75 @@ def test_bad_arguments_raise(limbless, kwargs: dict) -> None:
     with pytest.raises(RolloutError) as err:
         rollout(limbless, Gait.two_wave(0.3), **kwargs)
     assert isinstance(err.value, SelfRightError)
+
+
+# Recorded with the code before the start state existed (commit 7d06b88): the defaults must
+# keep giving exactly these rollouts.
+RECORDED_ROLLOUTS = [
+    # (leg [cm], A [rad], ξ, seed of the perturbation, final γ [rad], samples)
+    (11.0, math.pi / 4, 0.0, 7, -20.722966764363914, 578),
+    (0.0, math.pi / 6, 0.5, 7, -16.40350985425225, 578),
+    (11.0, math.pi / 3, 1.0, 7, 2.9906128676917185, 578),
+]
+ATOL_RECORDED = 1e-12  # [rad] the same computation: rounding only
+ATOL_SHIFT = 1e-9  # [rad] the same shapes on the same rest branch
+
+
+@pytest.mark.parametrize(("leg", "amplitude", "xi", "seed", "final", "samples"), RECORDED_ROLLOUTS)
+def test_default_start_gives_the_recorded_rollouts(
+    limbless, legged, leg: float, amplitude: float, xi: float, seed: int, final: float, samples: int
+) -> None:
+    """The default start (settled, ωt = 0) rolls out exactly as before the option existed."""
+    model = legged if leg else limbless
+    run = rollout(model, Gait.two_wave(amplitude, xi), CYCLES, perturbation(seed))
+    assert len(run.gamma) == samples
+    assert run.gamma[-1] == pytest.approx(final, abs=ATOL_RECORDED)
+    assert run.ramp == 0
+
+
+@pytest.mark.parametrize("pert", [Perturbation.none(), *PERTURBED])
+def test_straight_start_at_zero_amplitude_is_the_settled_start(legged, pert) -> None:
+    """At A = 0 the starting posture is straight: the straight start is the settled one."""
+    gait = Gait.two_wave(0.0, 0.0)
+    settled = rollout(legged, gait, 1.0, pert)
+    straight = rollout(legged, gait, 1.0, pert, start="straight")
+    assert straight.ramp == 0
+    np.testing.assert_array_equal(straight.gamma, settled.gamma)
+    np.testing.assert_array_equal(straight.t, settled.t)
+
+
+@pytest.mark.parametrize("start_phase", [0.0, math.pi / 2])
+def test_straight_start_ramps_from_the_straight_body(legged, start_phase: float) -> None:
+    """The straight start's ramp comes first, at t < 0 from −max|q0|/v_max to the gait start,
+    sampled no coarser than the gait's own joint step, at the start phase."""
+    gait = Gait.two_wave(math.pi / 4, 0.0)
+    run = rollout(legged, gait, 0.5, start="straight", start_phase=start_phase)
+    q0 = gait.angles_at_phase(start_phase, legged.roles)[0]
+    gait_step = np.abs(
+        np.diff(gait.angles_at_phase(np.arange(193) * 2 * math.pi / 192, legged.roles), axis=0)
+    ).max()
+    assert run.ramp == math.ceil(np.abs(q0).max() / gait_step - 1e-9)
+    assert run.t[0] == pytest.approx(-np.max(np.abs(q0) / legged.velocity_limit))
+    assert np.all(run.t[: run.ramp] < 0) and run.t[run.ramp] == 0.0
+    np.testing.assert_array_equal(run.phase[: run.ramp + 1], start_phase)
+    assert run.count.start_state % 2 == 1  # counted from the inverted straight body
+
+
+def test_start_phase_shifts_the_gait_phase_of_the_rollout(limbless) -> None:
+    """start_phase = π/2 runs ωt over [π/2, π/2 + 2π·cycles], in time from t = 0: its γ is the
+    rollout of the gait advanced by π/2, and once both runs roll periodically γ at a gait
+    phase is the same (mod 2π) whichever phase the run began at, T/4 earlier in time."""
+    gait = Gait.two_wave(math.pi / 3, 0.0)
+    base = rollout(limbless, gait, 3.0)
+    shifted = rollout(limbless, gait, 3.0, start_phase=math.pi / 2)
+    advanced = rollout(limbless, replace(gait, phase=math.pi / 2), 3.0)
+    np.testing.assert_allclose(shifted.gamma, advanced.gamma, atol=ATOL_SHIFT)
+    assert shifted.phase[0] == math.pi / 2 and shifted.phase[-1] == math.pi / 2 + 6 * math.pi
+    assert shifted.t[0] == 0.0 and shifted.t[-1] == pytest.approx(3 * gait.period)
+    assert base.count.rightings == shifted.count.rightings != 0
+    last = (base.phase >= 4 * math.pi) & (base.phase < 6 * math.pi)
+    at = np.searchsorted(shifted.phase, base.phase[last])
+    np.testing.assert_allclose(shifted.phase[at], base.phase[last], atol=ATOL_SHIFT)
+    np.testing.assert_allclose(shifted.t[at], base.t[last] - gait.period / 4, atol=ATOL_SHIFT)
+    turn = np.angle(np.exp(1j * (shifted.gamma[at] - base.gamma[last])))
+    np.testing.assert_allclose(turn, 0.0, atol=ATOL_SHIFT)

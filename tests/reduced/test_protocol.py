@@ -7,12 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from reduced.errors import InvalidValue
 from reduced.protocol import (
     CAPTURE,
     CYCLES,
     PHASE_OFFSET_MAX,
     PITCH_OFFSET_MAX,
     ROLL_OFFSET_MAX,
+    STANDARD,
+    Protocol,
     count_rolls,
     p_sr,
     perturbation,
@@ -136,3 +139,28 @@ def test_success_needs_one_righting_per_cycle_or_part_cycle(
     """A half-cycle (one-shot) run succeeds with one righting; three cycles need three."""
     gamma = np.linspace(math.pi, end, 200)
     assert count_rolls(gamma, cycles=cycles).succeeded() is expected
+
+
+def test_start_defaults_are_the_settled_start_at_phase_zero() -> None:
+    """The standard protocol starts settled at ωt = 0, and the metadata says so."""
+    assert (STANDARD.start, STANDARD.start_phase) == ("settled", 0.0)
+    constants = Protocol(start="straight", start_phase=math.pi / 2).constants()
+    assert constants["start"] == "straight"
+    assert constants["start_phase"] == math.pi / 2
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"start": "upright"},
+        {"start": ""},
+        {"start_phase": math.nan},
+        {"start_phase": math.inf},
+        {"start_phase": "pi/2"},
+        {"start_phase": True},
+    ],
+)
+def test_bad_start_is_refused(fields: dict) -> None:
+    """A start state outside settled|straight, or a non-finite start phase, is InvalidValue."""
+    with pytest.raises(InvalidValue, match="start"):
+        Protocol(**fields)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from reduced import protocol
+from reduced.errors import SelfRightError
 from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.morphology import Morphology
@@ -229,3 +230,72 @@ def test_commanded_self_contacts_are_excluded(
     q0 = gait.angles(0.0, model.roles)[0]
     assert (limbless_sim.state.exclude_overlaps(gait, q0) > 0) == expect_pairs
     np.testing.assert_allclose(limbless_sim.state.joint_angles(), q0, atol=ATOL_FRAME)
+
+
+# Recorded with the code before the start state existed (commit 7d06b88), limbless robot,
+# perturbation seed 3, one cycle: the default start must keep giving these trials.
+RECORDED_TRIALS = [
+    # (A [rad], ξ, net rightings, final γ [rad], physics steps)
+    (math.pi / 3, 0.0, -1, -8.569623194360332, 1036),
+    (math.pi / 4, 0.5, -1, -3.8691052241395987, 1232),
+]
+ATOL_RECORDED = 1e-9  # [rad] the same simulation: rounding only
+RAMP_LAG_MAX = 0.3  # [rad] lag of a joint driven at its no-load speed when the ramp ends
+# (measured 0.25 rad on the vertical joints at A = π/4; the tracking bound is 1 rad)
+
+
+class _FirstJoints:
+    """Observer keeping the joint angles at the first gait step (one step after the ramp)."""
+
+    every = 1
+
+    def __init__(self) -> None:
+        self.q: np.ndarray | None = None
+
+    def __call__(self, sim: Simulator, t: float) -> None:
+        if self.q is None:
+            self.q = sim.state.joint_angles()
+
+
+@pytest.mark.parametrize(("amplitude", "xi", "rightings", "final", "steps"), RECORDED_TRIALS)
+def test_default_start_gives_the_recorded_trials(
+    limbless_sim: Simulator, amplitude: float, xi: float, rightings: int, final: float, steps: int
+) -> None:
+    """The default start (settled, ωt = 0) simulates exactly as before the option existed."""
+    trial = limbless_sim.trial(Gait.two_wave(amplitude, xi), protocol.perturbation(3), 1.0)
+    assert trial.count.rightings == rightings
+    assert trial.gamma[-1] == pytest.approx(final, abs=ATOL_RECORDED)
+    assert trial.steps == steps and trial.t[0] == 0.0
+
+
+def test_straight_start_at_zero_amplitude_is_the_settled_trial(legged_sim: Simulator) -> None:
+    """At A = 0 there is nothing to ramp: the straight start is the settled one."""
+    gait, pert = Gait.two_wave(0.0, 0.0), protocol.perturbation(5)
+    settled = legged_sim.trial(gait, pert, 0.5)
+    straight = legged_sim.trial(gait, pert, 0.5, start="straight")
+    np.testing.assert_array_equal(straight.gamma, settled.gamma)
+    assert straight.steps == settled.steps
+
+
+@pytest.mark.parametrize("start_phase", [0.0, math.pi / 2])
+def test_straight_ramp_takes_the_servo_time_and_reaches_the_start_posture(
+    legged_sim: Simulator, start_phase: float
+) -> None:
+    """The ramp lasts max|q0|/v_max (rounded up to a physics step), is sampled at t < 0, and
+    ends with the joints at q(start_phase) within the lag of a servo at full speed."""
+    gait, seen = Gait.two_wave(math.pi / 4, 0.0), _FirstJoints()
+    trial = legged_sim.trial(
+        gait, None, 0.05, observer=seen, start="straight", start_phase=start_phase
+    )
+    q0 = gait.angles_at_phase(start_phase, legged_sim.model.roles)[0]
+    t_ramp = float(np.max(np.abs(q0) / legged_sim.model.velocity_limit))
+    dt = legged_sim.config.timestep
+    assert t_ramp <= -trial.t[0] < t_ramp + dt
+    assert np.abs(seen.q - q0).max() < RAMP_LAG_MAX
+    assert trial.valid and trial.count.start_state % 2 == 1
+
+
+def test_bad_start_is_refused(limbless_sim: Simulator) -> None:
+    """A start state that is not settled|straight raises before anything runs."""
+    with pytest.raises(SelfRightError, match="start"):
+        limbless_sim.trial(Gait.two_wave(0.1), start="upright")

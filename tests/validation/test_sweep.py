@@ -156,3 +156,22 @@ def test_parallel_sweep_equals_serial(
     sweep(models, tmp_path / "serial", grid, proto, engine=LocalEngine(1))
     sweep(models, tmp_path / "pooled", grid, proto, engine=LocalEngine(2))
     assert _table(tmp_path / "serial" / DIAGRAM) == _table(tmp_path / "pooled" / DIAGRAM)
+
+
+def test_start_enters_the_fingerprint_only_when_not_default(
+    limbless: RobotModel, reference: Path, tmp_path: Path
+) -> None:
+    """A default-start folder's fingerprint has no start keys (old folders stay resumable);
+    a straight start is recorded, and resuming the default folder with it is refused."""
+    meta = json.loads((reference / META).read_text())
+    assert "start" not in meta["fingerprint"] and "start_phase" not in meta["fingerprint"]
+    assert meta["protocol"]["start"] == "settled"
+    grid = Grid((math.pi / 4,), (0.0,))
+    straight = Protocol(trials=1, cycles=0.1, start="straight", start_phase=math.pi / 2)
+    sweep({0.0: limbless}, tmp_path, grid, straight, engine=LocalEngine(1))
+    meta = json.loads((tmp_path / META).read_text())
+    assert meta["fingerprint"]["start"] == "straight"
+    assert meta["fingerprint"]["start_phase"] == math.pi / 2
+    resumed = Protocol(trials=1, cycles=CYCLES, start="straight")
+    with pytest.raises(InvalidValue, match="start"):
+        sweep({0.0: limbless}, reference, Grid(tuple(AMPLITUDES), tuple(XIS)), resumed)

@@ -62,6 +62,15 @@ def test_sidewind_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert data["A_vert_rad"] == pytest.approx(3.141592653589793 / 9)
 
 
+def test_sidewind_straight_start_lies_straight_upright(capsys: pytest.CaptureFixture[str]) -> None:
+    """The straight start applies to sidewinding's upright start too: it runs, and says so."""
+    argv = ["sidewind", "--leg", "11", "--cycles", "0.25", "--trials", "1", "--workers", "1"]
+    assert main([*argv, "--start", "straight", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["protocol"]["start"] == "straight"
+    assert data["curves"][0]["valid_trials"] == 1
+
+
 @pytest.mark.parametrize(
     "argv",
     [
@@ -81,6 +90,9 @@ def test_sidewind_json(capsys: pytest.CaptureFixture[str]) -> None:
         ["sweep", "--leg", "0", "--amplitudes", "pi/4", "--xis", "0", "--period", "0.1"],
         ["sidewind", "--a-lat", "150deg"],
         ["run", "--amplitude", "pi/4", "--replicas", "0"],
+        ["run", "--amplitude", "pi/4", "--start", "upright"],
+        ["sweep", "--start-phase", "abc"],
+        ["sidewind", "--start", "lying"],
     ],
 )
 def test_bad_input_exits_2_with_one_line(
