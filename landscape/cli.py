@@ -42,6 +42,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     _add_compute(sub)
     _add_diagram(sub)
+    _add_sensitivity(sub)
     return parser
 
 
@@ -332,6 +333,153 @@ def _print_diagram(result: dict, elapsed: float) -> None:
             f"{_angle_text(row['A_star_one_shot'])}, best ξ {best}"
         )
     print("wrote " + ", ".join(result["files"]))
+
+
+# ---- landscape sensitivity ----------------------------------------------------------------------
+SENSITIVITY_OUT = "sensitivity-out"
+PARAM_HELP = (
+    "parameter and its values, repeatable: a morphology TOML key (legs.length [m], legs.tilt "
+    "[rad, any angle notation], legs.mount [0 ventral … 1 dorsal edge], legs.modules as "
+    "all|0-8|0+2+4, module.width [m], module.mass [kg], tail_mass, …) or a protocol field "
+    "(perturbation_scale, cycles, trials, seed, index_from, phase_index, vertical_sign); values "
+    "a,b,c or START:STOP:STEP"
+)
+
+
+def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
+    from landscape.rollout import STEPS_PER_CYCLE
+    from reduced.options import typed
+    from reduced.params import parse_param
+    from reduced.protocol import TRIALS
+
+    p = sub.add_parser(
+        "sensitivity",
+        help="how the predicted diagram's boundary moves with each parameter",
+        description="Quasi-static sensitivity of the predicted behaviour diagram: for each "
+        "--param value and leg length, A*(ξ) [rad], the largest ξ at which any amplitude "
+        "rights, the number of fractional cells (0 < P_sr < 1) and the boundary shift against "
+        "the baseline (the robot and protocol unchanged) in grid steps of A per ξ and of ξ. "
+        "Writes DIR/sensitivity.csv (one row per param, value, leg, ξ), DIR/sensitivity.json, "
+        "one A*(ξ) overlay per parameter (overlay_<param>.png) and tornado.png. Legs in "
+        "centimetres; legs.* parameters are skipped on the limbless robot.",
+    )
+    robots_arguments(p)
+    p.add_argument(
+        "--param",
+        type=typed(parse_param, "parameter"),
+        action="append",
+        required=True,
+        metavar="NAME=V1,V2,…",
+        help=PARAM_HELP,
+    )
+    protocol_arguments(p, TRIALS)
+    grid_arguments(p)
+    p.add_argument(
+        "--steps-per-cycle",
+        type=int_within(4),
+        default=STEPS_PER_CYCLE,
+        metavar="M",
+        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
+    )
+    p.add_argument(
+        "--out",
+        default=SENSITIVITY_OUT,
+        metavar="DIR",
+        help=f"output directory (default ./{SENSITIVITY_OUT})",
+    )
+    engine_arguments(p, default_workers=None)
+    quiet_argument(p)
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=_cmd_sensitivity)
+
+
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    import json
+    import time
+
+    from landscape.sensitivity import plan, predict_sensitivity
+    from reduced.lock import folder_lock
+    from reduced.options import engine_from_args
+    from reduced.progress import progress_bar, progress_callback
+    from reduced.runner import output_folder, writing
+    from reduced.sensitivity import SENSITIVITY_CSV, SENSITIVITY_JSON
+    from reduced.sensitivity_plots import plot_study
+
+    out = output_folder(args.out)
+    grid, protocol = grid_from_args(args), protocol_from_args(args)
+    robots = robots_from_args(args)
+    plan(args.param, robots, grid, protocol)  # every value checked before the folder is made
+    start = time.perf_counter()
+    with engine_from_args(args) as engine, folder_lock(out):
+        with progress_bar(1, "sensitivity", args.quiet, "cell") as bar:
+            study = predict_sensitivity(
+                args.param,
+                robots,
+                grid,
+                protocol,
+                engine,
+                args.steps_per_cycle,
+                progress_callback(bar),
+            )
+        elapsed = time.perf_counter() - start
+        files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
+        extra = {
+            "side": "predicted",
+            "robot": "reference" if args.robot is None else str(args.robot),
+            "protocol": protocol.constants(),
+            "steps_per_cycle": args.steps_per_cycle,
+            "elapsed_s": elapsed,
+        }
+        with writing(out):
+            study.write_csv(files[0])
+            files += plot_study(study, out, "predicted")
+            extra["files"] = [str(f) for f in files]
+            study.write_json(files[1], extra)
+    result = {**extra, **study.to_dict()}
+    if args.json:
+        print(json.dumps(result))
+    else:
+        _print_sensitivity(result)
+    return 0
+
+
+def _print_sensitivity(result: dict) -> None:
+    """The study as a readable table: per value and leg, the boundary against the baseline."""
+    from reduced.units import format_angle
+
+    print(f"{result['side']} sensitivity, {result['elapsed_s']:.1f} s; baseline:")
+    for b in result["baseline"]:
+        print(
+            f"  leg {b['leg_cm']:g} cm: largest righting ξ {_or_none(b['max_righting_xi'])}, "
+            f"{b['fractional_cells']} fractional cells, A*(ξ = 0) "
+            f"{format_angle(next(iter(b['A_star'].values())))}"
+        )
+    print(
+        "shift of A*(ξ) per ξ in grid steps of A (· = no A* on one side), of the largest "
+        "righting ξ in grid steps of ξ:"
+    )
+    for r in result["results"]:
+        shifts = " ".join("·" if s is None else f"{s:+d}" for s in r["shift_A_steps"].values())
+        print(
+            f"  {r['param']} = {_or_none(r['value'])}, leg {r['leg_cm']:g} cm: ξ-shift "
+            f"{_or_none(r['shift_xi_steps'])}, {r['fractional_cells']} fractional, A-shift {shifts}"
+        )
+    for s in result["skipped"]:
+        print(f"  skipped {s['param']} on leg {s['leg_cm']:g} cm: {s['reason']}")
+    print(
+        "mean |A shift| per parameter [grid steps]: "
+        + "; ".join(
+            f"{name} " + ", ".join(f"leg {leg}: {_or_none(v, '.2f')}" for leg, v in per.items())
+            for name, per in result["tornado_mean_abs_shift_A_steps"].items()
+        )
+    )
+    print("wrote " + ", ".join(result["files"]))
+
+
+def _or_none(value: object, fmt: str = "g") -> str:
+    if value is None:
+        return "none"
+    return format(value, fmt) if isinstance(value, int | float) else str(value)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -13,8 +13,10 @@ describe:
   *vertical* (axis = body y, they pitch the body in its vertical plane) and 2, 4, 6, 8 are
   *lateral* (axis = body z, they yaw it in the ground plane).
 - Each link listed in ``legs.modules`` (default: every servo module) carries a left/right pair
-  of acrylic bars on its ventral (bottom) edge, pointing sideways, ``legs.length`` long, tilted
-  ``legs.tilt`` below horizontal.
+  of acrylic bars on its side faces, pointing sideways, ``legs.length`` long, tilted
+  ``legs.tilt`` below horizontal. ``legs.mount`` says where on the side face the bars sit:
+  0 flush with the ventral (bottom) edge (the default), 0.5 at mid-height, 1 flush with the
+  dorsal (top) edge.
 """
 
 from __future__ import annotations
@@ -91,6 +93,9 @@ class Legs:
         density: Bar material density [kg/m^3] (acrylic).
         tilt: Angle of the bar below horizontal [rad], within ±π/2; positive tips point down.
         modules: Indices of the links that carry legs; ``None`` means every servo module.
+        mount: Height of the bar's root on the module's side face, as a fraction of the room
+            the bar has there (module height − bar thickness) above the ventral face: 0 =
+            flush with the ventral edge, 0.5 = mid-height, 1 = flush with the dorsal edge.
     """
 
     length: float = 0.0  # [m]
@@ -99,9 +104,15 @@ class Legs:
     density: float = ACRYLIC_DENSITY  # [kg/m^3]
     tilt: float = 0.0  # [rad]
     modules: tuple[int, ...] | None = None
+    mount: float = 0.0  # fraction of the side face, ventral (0) → dorsal (1)
 
     def __post_init__(self) -> None:
         _check_number("legs.length", self.length, zero_ok=True)
+        _check_number("legs.mount", self.mount, zero_ok=True)
+        if self.mount > 1:
+            raise InvalidMorphology(
+                "legs.mount", self.mount, "must be within 0 (ventral edge) … 1 (dorsal edge)"
+            )
         for name in ("width", "thickness", "density"):
             _check_number(f"legs.{name}", getattr(self, name))
         _check_number("legs.tilt", self.tilt, positive=False)

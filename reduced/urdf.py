@@ -80,7 +80,8 @@ def link_boxes(morph: Morphology, k: int) -> list[Box]:
     ]
     if k in morph.leg_links:
         legs = morph.legs
-        z_mount = -mod.height / 2 + legs.thickness / 2  # flush with the ventral face
+        # the bar's root: flush with the ventral face at mount 0, the dorsal face at mount 1
+        z_mount = -mod.height / 2 + legs.thickness / 2 + legs.mount * (mod.height - legs.thickness)
         for side, sign in (("left", 1.0), ("right", -1.0)):
             roll = -sign * legs.tilt  # tips go down for a positive tilt
             half = rpy_matrix((roll, 0.0, 0.0)) @ np.array([0.0, sign * legs.length / 2, 0.0])

@@ -247,6 +247,7 @@ def sweep(
     on_row: Callable[[TrialRow, int, int], None] | None = None,
     quiet: bool = True,
     allow_overspeed: bool = False,
+    cells: dict[float, list[protocol.Cell]] | None = None,
 ) -> list[TrialRow]:
     """Run (or resume) the simulated behaviour diagram and write its files in ``out_dir``.
 
@@ -261,6 +262,8 @@ def sweep(
         quiet: No progress bar (the bar is on stderr, only when it is a terminal).
         allow_overspeed: Run gaits whose peak commanded speed exceeds the servos' no-load
             speed (marked in ``meta.json``) instead of raising.
+        cells: Only these cells per leg length [cm] (each on the grid) instead of the whole
+            grid: a resumable subset (the diagram then holds those cells only).
 
     Returns:
         The diagram's rows (this grid only), sorted.
@@ -290,7 +293,7 @@ def sweep(
     jobs = [
         job
         for leg, model in sorted(models.items())
-        for cell in grid.cells(leg)
+        for cell in (grid.cells(leg) if cells is None else cells.get(leg, []))
         for job in cell_jobs(model, cell, proto, config)
     ]
     wanted = {trial_key(j.leg_cm, j.A_lat, j.xi, j.trial, j.seed) for j in jobs}
