@@ -402,7 +402,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     from reduced.options import engine_from_args
     from reduced.progress import progress_bar, progress_callback
     from reduced.runner import output_folder, writing
-    from reduced.sensitivity import SENSITIVITY_CSV, SENSITIVITY_JSON
+    from reduced.sensitivity import SENSITIVITY_CSV, SENSITIVITY_JSON, report_lines
     from reduced.sensitivity_plots import plot_study
 
     out = output_folder(args.out)
@@ -439,47 +439,8 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result))
     else:
-        _print_sensitivity(result)
+        print("\n".join(report_lines(result)))
     return 0
-
-
-def _print_sensitivity(result: dict) -> None:
-    """The study as a readable table: per value and leg, the boundary against the baseline."""
-    from reduced.units import format_angle
-
-    print(f"{result['side']} sensitivity, {result['elapsed_s']:.1f} s; baseline:")
-    for b in result["baseline"]:
-        print(
-            f"  leg {b['leg_cm']:g} cm: largest righting ξ {_or_none(b['max_righting_xi'])}, "
-            f"{b['fractional_cells']} fractional cells, A*(ξ = 0) "
-            f"{format_angle(next(iter(b['A_star'].values())))}"
-        )
-    print(
-        "shift of A*(ξ) per ξ in grid steps of A (· = no A* on one side), of the largest "
-        "righting ξ in grid steps of ξ:"
-    )
-    for r in result["results"]:
-        shifts = " ".join("·" if s is None else f"{s:+d}" for s in r["shift_A_steps"].values())
-        print(
-            f"  {r['param']} = {_or_none(r['value'])}, leg {r['leg_cm']:g} cm: ξ-shift "
-            f"{_or_none(r['shift_xi_steps'])}, {r['fractional_cells']} fractional, A-shift {shifts}"
-        )
-    for s in result["skipped"]:
-        print(f"  skipped {s['param']} on leg {s['leg_cm']:g} cm: {s['reason']}")
-    print(
-        "mean |A shift| per parameter [grid steps]: "
-        + "; ".join(
-            f"{name} " + ", ".join(f"leg {leg}: {_or_none(v, '.2f')}" for leg, v in per.items())
-            for name, per in result["tornado_mean_abs_shift_A_steps"].items()
-        )
-    )
-    print("wrote " + ", ".join(result["files"]))
-
-
-def _or_none(value: object, fmt: str = "g") -> str:
-    if value is None:
-        return "none"
-    return format(value, fmt) if isinstance(value, int | float) else str(value)
 
 
 def main(argv: list[str] | None = None) -> int:

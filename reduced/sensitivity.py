@@ -321,3 +321,47 @@ def references(params: list[Param], bases: list[Variant]) -> dict[str, Value]:
 def _has_legs(base: Variant) -> bool:
     morph = base.model.morphology
     return morph is not None and morph.legs.length > 0
+
+
+def report_lines(result: dict[str, Any]) -> list[str]:
+    """A study's result (:meth:`Sensitivity.to_dict` plus ``side``, ``elapsed_s``, ``files``)
+    as the lines a person reads: per value and leg, the boundary against the baseline."""
+    from reduced.units import format_angle
+
+    lines = [f"{result['side']} sensitivity, {result['elapsed_s']:.1f} s; baseline:"]
+    for b in result["baseline"]:
+        first = next(iter(b["A_star"].items()))
+        lines.append(
+            f"  leg {b['leg_cm']:g} cm: largest righting ξ {_text(b['max_righting_xi'])}, "
+            f"{b['fractional_cells']} fractional cells, A*(ξ = {first[0]}) {format_angle(first[1])}"
+        )
+    lines.append(
+        "shift of A*(ξ) per ξ in grid steps of A (· = no A* on one side), and of the largest "
+        "righting ξ in grid steps of ξ:"
+    )
+    for r in result["results"]:
+        shifts = " ".join("·" if s is None else f"{s:+d}" for s in r["shift_A_steps"].values())
+        lines.append(
+            f"  {r['param']} = {_text(r['value'])}, leg {r['leg_cm']:g} cm: ξ-shift "
+            f"{_text(r['shift_xi_steps'])}, {r['fractional_cells']} fractional, A-shift {shifts}"
+        )
+    for s in result["skipped"]:
+        lines.append(f"  skipped {s['param']} on leg {s['leg_cm']:g} cm: {s['reason']}")
+    tornado = result["tornado_mean_abs_shift_A_steps"]
+    lines.append(
+        "mean |A shift| per parameter [grid steps]: "
+        + "; ".join(
+            f"{name} " + ", ".join(f"leg {leg} cm {_text(v, '.2f')}" for leg, v in per.items())
+            for name, per in tornado.items()
+        )
+    )
+    lines.append("wrote " + ", ".join(result["files"]))
+    return lines
+
+
+def _text(value: object, fmt: str = "g") -> str:
+    if value is None:
+        return "none"
+    if isinstance(value, list):
+        return "+".join(str(v) for v in value)
+    return format(value, fmt) if isinstance(value, int | float) else str(value)
