@@ -170,3 +170,37 @@ def test_leg_tips_below_horizontal_with_tilt() -> None:
     tip_drop = 0.1 * math.sin(math.radians(20.0))
     assert pts[:, 2].min() == pytest.approx(bottom - tip_drop, abs=2e-3)
     assert pts[:, 1].max() == pytest.approx(-pts[:, 1].min(), abs=1e-12)
+
+
+MOUNT_ATOL = 1e-12  # [m]
+# SHA-256 of the 11 cm reference robot's URDF before legs.mount existed (commit 7d06b88)
+REFERENCE_11CM_URDF_SHA256 = "3825cebad1badb9df27472c6fbf551e45a7e592c7fa9c20c1b189c37816f2e9e"
+
+
+@pytest.mark.parametrize("mount", [0.0, 0.5, 1.0])
+def test_legs_mount_places_the_bars_from_the_ventral_to_the_dorsal_edge(mount: float) -> None:
+    """mount 0 is flush with the ventral face, 1 with the dorsal face, 0.5 centred."""
+    morph = Morphology(legs=Legs(length=0.11, mount=mount))
+    h, t = morph.module.height, morph.legs.thickness
+    legs = [b for b in link_boxes(morph, 0) if b.name.startswith("leg")]
+    expected = {0.0: -h / 2 + t / 2, 0.5: 0.0, 1.0: h / 2 - t / 2}[mount]
+    assert [b.xyz[2] for b in legs] == pytest.approx([expected] * 2, abs=MOUNT_ATOL)
+
+
+def test_default_mount_leaves_the_urdf_byte_identical() -> None:
+    """The reference legged robot's URDF is the one written before the mount field existed."""
+    import hashlib
+
+    from reduced.urdf import write_urdf
+
+    text = write_urdf(Morphology.reference(11))
+    assert hashlib.sha256(text.encode()).hexdigest() == REFERENCE_11CM_URDF_SHA256
+
+
+@pytest.mark.parametrize("mount", [-0.1, 1.5, float("nan")])
+def test_mount_outside_the_side_face_is_rejected(mount: float) -> None:
+    """A mount below the ventral or above the dorsal edge raises naming legs.mount."""
+    from reduced.errors import InvalidMorphology
+
+    with pytest.raises(InvalidMorphology, match=r"legs\.mount"):
+        Legs(length=0.11, mount=mount)
