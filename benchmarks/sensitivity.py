@@ -44,18 +44,20 @@ def main() -> None:
     robots = [(leg, RobotModel.from_morphology(Morphology.reference(leg))) for leg in GRID_LEGS_CM]
     bases, todo, skipped = variants(params, robots, STANDARD)
     print(f"cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f} (machine shared)")
-    start = time.perf_counter()
+    start, before = time.perf_counter(), os.times()
     with LocalEngine(args.workers) as engine:
         study = predict_sensitivity(params, robots, engine=engine)
-    wall = time.perf_counter() - start
+    wall, after = time.perf_counter() - start, os.times()
+    cpu = sum(after[:4]) - sum(before[:4])  # this process and its (finished) workers
     distinct = len({v.key() for v in [*bases, *todo]})
     print(
         f"{len(params)} parameters × 4 values × legs {GRID_LEGS_CM} cm: {len(todo)} variants "
         f"({len(skipped)} parameter-leg pairs skipped), {distinct} distinct one-leg diagrams"
     )
     print(
-        f"wall {wall:.1f} s with {args.workers} workers ({wall / distinct:.2f} s per diagram); "
-        f"goal ≤ {GOAL_S:g} s: {'met' if wall <= GOAL_S else 'not met'}"
+        f"wall {wall:.1f} s with {args.workers} workers ({wall / distinct:.2f} s per diagram), "
+        f"CPU {cpu:.1f} s; goal ≤ {GOAL_S:g} s: {'met' if wall <= GOAL_S else 'not met'}; "
+        f"load average now {os.getloadavg()[0]:.2f}"
     )
     for name, per in study.tornado().items():
         print(f"  {name}: mean |A shift| " + ", ".join(f"leg {k} cm {v}" for k, v in per.items()))
