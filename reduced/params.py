@@ -257,3 +257,10 @@ def format_value(value: Value) -> str:
     if isinstance(value, float):
         return f"{value:g}" if math.isfinite(value) else str(value)
     return str(value)
+
+
+def label(name: str, value: Value) -> str:
+    """A value as plots and printed tables show it: angles also in degrees."""
+    if name in ANGLE_FIELDS and isinstance(value, float):
+        return f"{value:.4g} rad ({math.degrees(value):.3g}°)"
+    return format_value(value)

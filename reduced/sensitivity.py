@@ -31,7 +31,7 @@ import numpy as np
 
 from reduced.diagram import Diagram
 from reduced.model import RobotModel
-from reduced.params import Param, Value, apply, format_value, reference_value
+from reduced.params import ANGLE_FIELDS, Param, Value, apply, format_value, label, reference_value
 from reduced.protocol import SUCCESS_P_SR, Grid, Protocol
 
 SENSITIVITY_CSV = "sensitivity.csv"
@@ -341,8 +341,9 @@ def report_lines(result: dict[str, Any]) -> list[str]:
     )
     for r in result["results"]:
         shifts = " ".join("·" if s is None else f"{s:+d}" for s in r["shift_A_steps"].values())
+        value = _text(r["value"], name=r["param"])
         lines.append(
-            f"  {r['param']} = {_text(r['value'])}, leg {r['leg_cm']:g} cm: ξ-shift "
+            f"  {r['param']} = {value}, leg {r['leg_cm']:g} cm: ξ-shift "
             f"{_text(r['shift_xi_steps'])}, {r['fractional_cells']} fractional, A-shift {shifts}"
         )
     for s in result["skipped"]:
@@ -359,9 +360,11 @@ def report_lines(result: dict[str, Any]) -> list[str]:
     return lines
 
 
-def _text(value: object, fmt: str = "g") -> str:
+def _text(value: object, fmt: str = "g", name: str = "") -> str:
     if value is None:
         return "none"
+    if name in ANGLE_FIELDS and isinstance(value, float):
+        return label(name, value)
     if isinstance(value, list):
         return "+".join(str(v) for v in value)
     return format(value, fmt) if isinstance(value, int | float) else str(value)

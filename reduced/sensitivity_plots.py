@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from reduced.heatmap import A_STEP, XI_STEP
-from reduced.params import format_value
+from reduced.params import label as value_label
 from reduced.sensitivity import Sensitivity
 
 STYLES = ("-", "--", "-.", ":")
@@ -57,7 +57,7 @@ def plot_overlay(study: Sensitivity, param: str, path: str | Path, side: str) ->
         mine = [r for r in study.results() if r["param"] == param and r["leg_cm"] == leg]
         for n, r in enumerate(mine):
             deg, xis = _curve(r["A_star"])
-            label = format_value(_value(r["value"]))
+            label = value_label(param, _value(r["value"]))
             ax.plot(
                 deg,
                 xis,
@@ -88,7 +88,7 @@ def plot_overlay(study: Sensitivity, param: str, path: str | Path, side: str) ->
 
 
 def _value(json_value: object) -> object:
-    """A JSON parameter value back to what :func:`format_value` takes."""
+    """A JSON parameter value back to what :func:`reduced.params.label` takes."""
     if json_value == "all":
         return None
     return tuple(json_value) if isinstance(json_value, list) else json_value
