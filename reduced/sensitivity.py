@@ -10,8 +10,9 @@ and is summarised against the **baseline** (the same robot and protocol, nothing
 - the largest ξ at which some amplitude rights (None when none does);
 - the number of fractional cells (0 < P_sr < 1);
 - the **boundary shift** per ξ: index of A*(ξ) of the value − index of A*(ξ) of the baseline,
-  in grid steps of A (None where either has no A*); and the shift of the largest righting ξ,
-  in grid steps of ξ.
+  in grid steps of A (None where either has no A*; the ξ where exactly one has an A* are
+  counted apart, ``unmatched_xis``); and the shift of the largest righting ξ, in grid steps
+  of ξ.
 
 The tornado figure is the mean |shift in A| per parameter over its values, ξ and (separately)
 leg lengths. A value whose robot and protocol equal the baseline's is the baseline (its
@@ -168,6 +169,15 @@ def xi_shift(diagram: Diagram, baseline: Diagram) -> int | None:
     return None if k is None or k0 is None else k - k0
 
 
+def unmatched_xis(diagram: Diagram, baseline: Diagram) -> int:
+    """The number of ξ at which exactly one of the two has an A* (one rights, the other not):
+    a change the boundary shift cannot measure in steps."""
+    return sum(
+        (b is None) != (b0 is None)
+        for b, b0 in zip(diagram.boundary(0), baseline.boundary(0), strict=True)
+    )
+
+
 def json_value(value: Value) -> object:
     """A parameter value as JSON shows it (link sets as lists, every module as ``all``)."""
     if value is None:
@@ -223,6 +233,7 @@ class Sensitivity:
             out["shift_xi_steps"] = xi_shift(d, base)
             shifts = [abs(s) for s in boundary_shift(d, base) if s is not None]
             out["mean_abs_shift_A_steps"] = float(np.mean(shifts)) if shifts else None
+            out["unmatched_xis"] = unmatched_xis(d, base)
         return out
 
     def results(self) -> list[dict[str, Any]]:

@@ -53,7 +53,17 @@ def plot_overlay(study: Sensitivity, param: str, path: str | Path, side: str) ->
     width = math.degrees(A_STEP)
     for ax, leg in zip(axes[0], legs, strict=False):
         deg, xis = _curve(study.baselines()[list(study.baseline).index(leg)]["A_star"])
-        ax.plot(deg, xis, color="0.75", lw=7, solid_capstyle="round", label="baseline", zorder=1)
+        ax.plot(
+            deg,
+            xis,
+            color="0.75",
+            lw=7,
+            marker="o",
+            ms=13,
+            solid_capstyle="round",
+            label="baseline",
+            zorder=1,
+        )
         mine = [r for r in study.results() if r["param"] == param and r["leg_cm"] == leg]
         for n, r in enumerate(mine):
             deg, xis = _curve(r["A_star"])

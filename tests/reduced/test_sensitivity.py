@@ -20,6 +20,7 @@ from reduced.sensitivity import (
     fractional_cells,
     max_righting_xi,
     on_grid,
+    unmatched_xis,
     variants,
     xi_shift,
 )
@@ -50,6 +51,7 @@ def test_shifts_count_grid_steps_and_none_where_a_side_has_no_boundary() -> None
     assert boundary_shift(MOVED, BASE) == [1, 1, None]
     assert xi_shift(MOVED, BASE) == 1
     assert boundary_shift(BASE, BASE) == [0, 0, None] and xi_shift(BASE, BASE) == 0
+    assert unmatched_xis(MOVED, BASE) == 1 and unmatched_xis(BASE, BASE) == 0
 
 
 def test_tornado_is_the_mean_absolute_shift_per_parameter_and_leg() -> None:
