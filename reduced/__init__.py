@@ -25,7 +25,7 @@ from reduced.protocol import (
     trial_seed,
 )
 from reduced.robot import load_robot
-from reduced.roll import roll_angles, roll_frame, roll_series, unwrap_roll
+from reduced.roll import first_turned, link_rolls, roll_angles, roll_frame, roll_series, unwrap_roll
 from reduced.urdf import write_urdf
 
 __all__ = [
@@ -51,6 +51,8 @@ __all__ = [
     "SelfRightError",
     "ServoModule",
     "count_rolls",
+    "first_turned",
+    "link_rolls",
     "load_robot",
     "one_shot",
     "p_sr",

@@ -7,8 +7,9 @@ and z_k the dorsal (z) axis of link k in the world:
 .. math:: \gamma = \operatorname{atan2}\Big(\sum_k z_k\cdot e_2,\ \sum_k z_k\cdot e_1\Big)
 
 γ = 0 is upright (dorsal up), γ = π inverted; γ grows for a right-handed roll about a (head →
-tail). The per-link roll uses the same frame with one z_k. A per-link Euler roll would flip by
-π whenever a link pitches past 90°, which curled postures do; this measure does not.
+tail). The per-link roll γ_k (:func:`link_rolls`) uses the same frame with one z_k. A per-link
+Euler roll would flip by π whenever a link pitches past 90°, which curled postures do; this
+measure does not.
 
 Degenerate cases. When a is within :data:`VERTICAL_TOLERANCE` of vertical (|e₁| before
 normalising below sin 1°) or the summed dorsal axes have no component across a, γ is undefined
@@ -95,6 +96,37 @@ def roll_series(
     """
     body, links = roll_angles(rotations, head, tail)
     return unwrap_roll(body), unwrap_roll(links)
+
+
+def link_rolls(rotations: np.ndarray, head: np.ndarray, tail: np.ndarray) -> np.ndarray:
+    """Per-link roll γ_k(t) [rad], shape (T, K): each link's dorsal axis z_k about the body
+    axis a in the frame e₁, e₂ of the body roll, unwrapped link by link over the series.
+
+    Args:
+        rotations: Link rotations world ← link over time, shape (T, K, 3, 3).
+        head: Head link origins [m], shape (T, 3).
+        tail: Tail link origins [m], shape (T, 3).
+    """
+    return roll_series(rotations, head, tail)[1]
+
+
+def first_turned(links: np.ndarray, angle: float = math.pi / 2) -> tuple[int, int] | None:
+    """The first link whose roll has moved ``angle`` [rad] from its start, and when.
+
+    Args:
+        links: Unwrapped per-link roll (T, K) [rad] (:func:`link_rolls`).
+        angle: Turn |γ_k(t) − γ_k(0)| that counts as having turned [rad].
+
+    Returns:
+        (link index, sample index) of the earliest such sample (the link with the largest
+        turn there on a tie), or None when no link turns that far.
+    """
+    turn = np.abs(np.asarray(links, dtype=float) - np.asarray(links, dtype=float)[0])
+    past = turn >= angle
+    if not past.any():
+        return None
+    sample = int(np.argmax(past.any(axis=1)))
+    return int(np.argmax(np.where(past[sample], turn[sample], -np.inf))), sample
 
 
 def roll_frame(

@@ -11,6 +11,8 @@ from scipy.spatial.transform import Rotation
 from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.roll import (
+    first_turned,
+    link_rolls,
     roll_angles,
     roll_frame,
     roll_series,
@@ -108,3 +110,40 @@ def test_rotation_from_up_antipodal() -> None:
     rot = rotation_from_up(np.array([0.0, 0.0, -1.0]))
     np.testing.assert_allclose(rot @ [0, 0, -1], [0, 0, 1], atol=1e-15)
     assert np.linalg.det(rot) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("curled", [False, True])
+def test_link_rolls_of_a_rigid_roll(legged: RobotModel, curled: bool) -> None:
+    """Rolled rigidly, every link turns by the body roll; straight, every γ_k equals γ."""
+    q = _curled(legged) if curled else np.zeros(9)
+    R, p = legged.link_placements(q)
+    base = np.stack(roll_frame(R, p[0], p[-1]))
+    rolls = np.linspace(math.pi, 3.2 * math.pi, 200)
+    worlds = [_world(legged, q, Rotation.from_rotvec([g, 0, 0]).as_matrix() @ base) for g in rolls]
+    rots = np.array([w[0] for w in worlds])
+    heads, tails = np.array([w[1][0] for w in worlds]), np.array([w[1][-1] for w in worlds])
+    gamma, _ = roll_series(rots, heads, tails)
+    links = link_rolls(rots, heads, tails)
+    turned = np.broadcast_to((gamma - gamma[0])[:, None], links.shape)
+    np.testing.assert_allclose(links - links[0], turned, atol=ATOL)
+    if not curled:
+        np.testing.assert_allclose(links, np.broadcast_to(gamma[:, None], links.shape), atol=ATOL)
+
+
+def test_link_rolls_head_tail_mirror(legged: RobotModel) -> None:
+    """Read tail to head (axis reversed), link k's roll is minus that of link K−1−k."""
+    tilt = Rotation.from_rotvec([2.5, 0.3, -0.2]).as_matrix()
+    Rw, pw = _world(legged, _curled(legged), tilt)
+    forward = link_rolls(Rw[None], pw[None, 0], pw[None, -1])[0]
+    backward = link_rolls(Rw[None, ::-1], pw[None, -1], pw[None, 0])[0]
+    np.testing.assert_allclose(backward, -forward[::-1], atol=ATOL)
+
+
+def test_first_turned_link_and_sample() -> None:
+    """The first link past the angle is found with its sample; none past it gives None."""
+    t = np.linspace(0.0, 1.0, 11)
+    links = np.pi + np.stack([1.0 * t, 3.0 * t, 2.0 * t], axis=1)  # link 1 turns fastest
+    assert first_turned(links) == (1, 6)  # 3t ≥ π/2 first at t = 0.6
+    assert first_turned(links, angle=2.5) == (1, 9)
+    assert first_turned(links, angle=3.5) is None
+    assert first_turned(np.pi - links) == (1, 6)  # either direction of turn
