@@ -58,20 +58,24 @@ def robots(legs: np.ndarray) -> dict[float, RobotModel]:
     return {float(leg): RobotModel.from_morphology(ref.with_leg_length(leg / 100)) for leg in legs}
 
 
+def near_boundary(pred: Diagram, i: int) -> set[tuple[int, int]]:
+    """(amplitude index, ξ index) within one grid step in A of leg ``i``'s predicted A*(ξ)."""
+    nA = len(pred.amplitudes)
+    return {
+        (j, k)
+        for k, b in enumerate(pred.boundary(i))
+        if b is not None
+        for j in (b - 1, b, b + 1)
+        if 0 <= j < nA
+    }
+
+
 def boundary_cells(pred: Diagram, sim: Diagram) -> dict[float, list[tuple[int, int]]]:
     """Per leg, the (amplitude index, ξ index) of the boundary cells (module docstring)."""
     out = {}
     for i, leg in enumerate(pred.legs_cm):
-        nA = len(pred.amplitudes)
-        near = {
-            (j, k)
-            for k, b in enumerate(pred.boundary(i))
-            if b is not None
-            for j in (b - 1, b, b + 1)
-            if 0 <= j < nA
-        }
         differ = (pred.p_sr[i] >= SUCCESS_P_SR) != (sim.p_sr[i] >= SUCCESS_P_SR)
-        out[float(leg)] = sorted(near | {tuple(c) for c in np.argwhere(differ)})
+        out[float(leg)] = sorted(near_boundary(pred, i) | {tuple(c) for c in np.argwhere(differ)})
     return out
 
 
@@ -282,18 +286,21 @@ def main() -> None:
     runs = simulate(args.cache, models, FULL_GRID, cells, protos, args.workers)
     names = [condition(p) + f"_n{p.trials}" for p in protos]
     print(f"boundary cells: {', '.join(f'{leg:g} cm {len(c)}' for leg, c in cells.items())}")
-    print("same-class agreement with the prediction (boundary cells)")
-    print("leg [cm]  " + "  ".join(f"T={T:>4g} s" for T in PERIODS))
+    print("same-class agreement with the prediction: all boundary cells | the ±1-step ones")
+    print("leg [cm]  " + "  ".join(f"   T={T:>4g} s  " for T in PERIODS))
     for leg, mine in cells.items():
         i = pred.index(leg)
-        fracs = []
+        near = near_boundary(pred, i)
+        line = []
         for name in names:
-            same = [
-                (pred.p_sr[i, j, k] >= SUCCESS_P_SR) == (p_sr_of(runs[name], (leg, j, k)) >= 0.5)
+            same = {
+                (j, k): (pred.p_sr[i, j, k] >= SUCCESS_P_SR)
+                == (p_sr_of(runs[name], (leg, j, k)) >= SUCCESS_P_SR)
                 for j, k in mine
-            ]
-            fracs.append(f"{np.mean(same):8.2f}  ")
-        print(f"{leg:8g}  " + "".join(fracs))
+            }
+            close = [v for c, v in same.items() if c in near]
+            line.append(f"{np.mean(list(same.values())):5.2f} | {np.mean(close):4.2f}   ")
+        print(f"{leg:8g}  " + "".join(line) + f"(cells {len(mine)} | {len(near)})")
     given = {
         (leg, j, k): sim.p_sr[pred.index(leg), j, k] for leg, mine in cells.items() for j, k in mine
     }

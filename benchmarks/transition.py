@@ -34,7 +34,8 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 import numpy as np  # noqa: E402
 
 from landscape.diagram import predict_diagram  # noqa: E402
-from reduced.protocol import FULL_GRID, STANDARD, Protocol  # noqa: E402
+from landscape.rollout import rollouts  # noqa: E402
+from reduced.protocol import FULL_GRID, STANDARD, Cell, Protocol, p_sr  # noqa: E402
 
 _spec = importlib.util.spec_from_file_location(
     "quasistatic_limit", Path(__file__).with_name("quasistatic_limit.py")
@@ -56,6 +57,74 @@ def predicted(cache: Path, models: dict, proto: Protocol) -> tuple[np.ndarray, n
     data = np.load(path)
     rolls = data["rolls"]
     return data["p_sr"], np.ptp(rolls, axis=-1) > 0
+
+
+def split_perturbations(
+    cache: Path, models: dict, cells: dict[float, list[tuple[int, int]]], scale: float
+) -> dict[str, dict[float, np.ndarray]]:
+    """Quasi-static P_sr and mixed flags of the boundary cells (5 trials) with only the
+    start-orientation (roll, pitch) or only the gait-phase part of the ×scale perturbations
+    (cached in ``CACHE/pred/split_scale<scale>.npz``)."""
+    path = cache / "pred" / f"split_scale{scale:g}.npz"
+    if not path.exists():
+        proto = replace(STANDARD, perturbation_scale=scale)
+        out = {}
+        for part in ("orientation", "phase"):
+            for leg, mine in cells.items():
+                mine_cells = [
+                    Cell.two_wave(leg, FULL_GRID.amplitudes[j], FULL_GRID.xis[k]) for j, k in mine
+                ]
+                perts = [
+                    [
+                        replace(p, phase_offset=0.0)
+                        if part == "orientation"
+                        else replace(p, roll_offset=0.0, pitch_offset=0.0)
+                        for p in proto.perturbations(c)
+                    ]
+                    for c in mine_cells
+                ]
+                gaits = [proto.gait(c) for c in mine_cells]
+                runs = rollouts(models[leg], gaits, perts, proto.cycles)
+                rolls = np.array([[r.count.rolls_per_cycle for r in cell] for cell in runs])
+                out[f"{part}_{leg:g}"] = rolls
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(path, **out)
+    data = np.load(path)
+    return {
+        part: {leg: data[f"{part}_{leg:g}"] for leg in cells} for part in ("orientation", "phase")
+    }
+
+
+def sim_split_perturbations(
+    cache: Path, model: object, leg: float, mine: list[tuple[int, int]], scale: float
+) -> dict[str, np.ndarray]:
+    """PyBullet rolls per cycle (C, 5) of the boundary cells of one leg with only one part of
+    the ×scale perturbations: orientation (roll, pitch), phase, friction (run serially here;
+    cached in ``CACHE/sim/split_leg<leg>_scale<scale>.npz``)."""
+    from validation.sim import Simulator
+
+    path = cache / "sim" / f"split_leg{leg:g}_scale{scale:g}.npz"
+    if not path.exists():
+        proto = replace(STANDARD, perturbation_scale=scale)
+        keep = {
+            "orientation": lambda p: replace(p, phase_offset=0.0, friction_scale=1.0),
+            "phase": lambda p: replace(p, roll_offset=0.0, pitch_offset=0.0, friction_scale=1.0),
+            "friction": lambda p: replace(p, roll_offset=0.0, pitch_offset=0.0, phase_offset=0.0),
+        }
+        out = {}
+        with Simulator(model) as sim:
+            for part, only in keep.items():
+                rolls = []
+                for j, k in mine:
+                    cell = Cell.two_wave(leg, FULL_GRID.amplitudes[j], FULL_GRID.xis[k])
+                    gait = proto.gait(cell)
+                    trials = [
+                        sim.trial(gait, only(p), proto.cycles) for p in proto.perturbations(cell)
+                    ]
+                    rolls.append([t.rolls_per_cycle for t in trials])
+                out[part] = np.array(rolls)
+        np.savez(path, **out)
+    return dict(np.load(path))
 
 
 def offsets(frac: np.ndarray, boundary: list[int | None]) -> Counter:
@@ -115,6 +184,27 @@ def main() -> None:
                 f"  PyBullet     ×{proto.perturbation_scale:g} {proto.trials:2d} trials: boundary "
                 f"cells {frac.sum():2d} [{(frac & mixed).sum():2d}] {_fmt(offsets(frac, boundary))}"
             )
+
+    print("quasi-static, boundary cells, 5 trials, one part of the perturbation only:")
+    print("fractional [mixed] cells")
+    for scale in SCALES:
+        parts = split_perturbations(args.cache, models, cells, scale)
+        line = []
+        for part, by_leg in parts.items():
+            for leg, rolls in by_leg.items():
+                frac = sum(0 < p_sr(r) < 1 for r in rolls)
+                mixed = sum(np.ptp(r) > 0 for r in rolls)
+                line.append(f"{part} {leg:g} cm {frac:2d} [{mixed:2d}]")
+        print(f"  ×{scale:g}: " + ", ".join(line))
+
+    leg = max(cells)
+    print(f"PyBullet, {leg:g} cm boundary cells, 5 trials, ×4, one part only: fractional [mixed]")
+    parts = sim_split_perturbations(args.cache, models[leg], leg, cells[leg], 4.0)
+    counts = [
+        f"{part} {sum(0 < p_sr(r) < 1 for r in rolls):2d} [{sum(np.ptp(r) > 0 for r in rolls):2d}]"
+        for part, rolls in parts.items()
+    ]
+    print("  " + ", ".join(counts))
 
 
 if __name__ == "__main__":
