@@ -5,8 +5,8 @@ The cells studied are the *boundary cells*: per leg and ξ, the cells within one
 of the predicted A*(ξ), plus every cell where the predicted diagram and the simulated one at
 T = 4 s disagree (both read from the diagram.csv files given on the command line; copies of
 a full ``landscape diagram`` and ``validate sweep``). Those cells are simulated at T = 2, 8
-and 16 s (5 trials, MISSION's perturbations) and at T = 4 s again (which must reproduce the
-given simulated diagram); agreement = fraction of the cells in the same class
+and 16 s (5 trials, MISSION's perturbations) while T = 4 s uses the given sweep's trials of
+those cells (copied into the cache); agreement = fraction of the cells in the same class
 (P_sr ≥ SUCCESS_P_SR) as the prediction, per T and leg.
 
 Trials are journaled under ``CACHE/sim/<condition>/trials.csv`` (validation.store.Journal),
@@ -279,7 +279,7 @@ def parser(doc: str) -> argparse.ArgumentParser:
 def main() -> None:
     """Print agreement per period and leg, and the cells that still disagree at the longest."""
     args = parser(__doc__).parse_args()
-    pred, sim, cells = load(args)
+    pred, _, cells = load(args)
     models = robots(pred.legs_cm)
     adopt(args.cache, trials_csv(args.simulated), cells)
     protos = [replace(STANDARD, period=T) for T in PERIODS]
@@ -301,12 +301,7 @@ def main() -> None:
             close = [v for c, v in same.items() if c in near]
             line.append(f"{np.mean(list(same.values())):5.2f} | {np.mean(close):4.2f}   ")
         print(f"{leg:8g}  " + "".join(line) + f"(cells {len(mine)} | {len(near)})")
-    given = {
-        (leg, j, k): sim.p_sr[pred.index(leg), j, k] for leg, mine in cells.items() for j, k in mine
-    }
-    t4 = runs[names[PERIODS.index(4.0)]]
-    same_t4 = sum(math.isclose(p_sr_of(t4, key), v) for key, v in given.items())
-    print(f"T = 4 s rerun reproduces the given simulated P_sr in {same_t4}/{len(given)} cells")
+    print("(T = 4 s: the given sweep's trials of these cells, copied into the cache)")
     print("cell-by-cell P_sr (pred | T = 2, 4, 8, 16 s); * = class differs from prediction")
     for leg, mine in cells.items():
         i = pred.index(leg)
