@@ -166,7 +166,6 @@ CHART_OUT = "design-chart-out"
 
 
 def _add_diagram(sub: argparse._SubParsersAction) -> None:
-    from landscape.rollout import STEPS_PER_CYCLE
     from reduced.protocol import TRIALS
 
     p = sub.add_parser(
@@ -189,13 +188,7 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
     )
     protocol_arguments(p, TRIALS)
     grid_arguments(p)
-    p.add_argument(
-        "--steps-per-cycle",
-        type=int_within(4),
-        default=STEPS_PER_CYCLE,
-        metavar="M",
-        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
-    )
+    _steps_argument(p)
     p.add_argument(
         "--out",
         default=None,
@@ -206,6 +199,19 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
     quiet_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=_cmd_diagram)
+
+
+def _steps_argument(parser: argparse.ArgumentParser) -> None:
+    """``--steps-per-cycle``: the rollout's shapes per gait cycle."""
+    from landscape.rollout import STEPS_PER_CYCLE
+
+    parser.add_argument(
+        "--steps-per-cycle",
+        type=int_within(4),
+        default=STEPS_PER_CYCLE,
+        metavar="M",
+        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
+    )
 
 
 def _sweep_legs(args: argparse.Namespace) -> list[float]:
@@ -347,7 +353,6 @@ PARAM_HELP = (
 
 
 def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
-    from landscape.rollout import STEPS_PER_CYCLE
     from reduced.options import typed
     from reduced.params import parse_param
     from reduced.protocol import TRIALS
@@ -374,13 +379,7 @@ def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
     )
     protocol_arguments(p, TRIALS)
     grid_arguments(p)
-    p.add_argument(
-        "--steps-per-cycle",
-        type=int_within(4),
-        default=STEPS_PER_CYCLE,
-        metavar="M",
-        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
-    )
+    _steps_argument(p)
     p.add_argument(
         "--out",
         default=SENSITIVITY_OUT,

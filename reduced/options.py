@@ -66,28 +66,27 @@ def number_list(option: str) -> Callable[[str], np.ndarray]:
     return typed(lambda text: parse_list(text, option), "list")
 
 
-def positive(option: str) -> Callable[[str], float]:
-    """A finite number > 0."""
+def _non_negative(option: str, zero_allowed: bool) -> Callable[[str], float]:
+    """A finite number > 0 (≥ 0 when ``zero_allowed``)."""
+    bound = "≥ 0" if zero_allowed else "> 0"
 
     def parse(text: str) -> float:
         value = parse_float(text, option)
-        if value <= 0:
-            raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be > 0")
+        if value < 0 or (value == 0 and not zero_allowed):
+            raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be {bound}")
         return value
 
-    return typed(parse, "positive number")
+    return typed(parse, f"number {bound}")
+
+
+def positive(option: str) -> Callable[[str], float]:
+    """A finite number > 0."""
+    return _non_negative(option, zero_allowed=False)
 
 
 def positive_or_zero(option: str) -> Callable[[str], float]:
     """A finite number ≥ 0."""
-
-    def parse(text: str) -> float:
-        value = parse_float(text, option)
-        if value < 0:
-            raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be ≥ 0")
-        return value
-
-    return typed(parse, "number ≥ 0")
+    return _non_negative(option, zero_allowed=True)
 
 
 def int_within(lo: int, hi: int | None = None) -> Callable[[str], int]:
