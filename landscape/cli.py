@@ -401,8 +401,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     from reduced.options import engine_from_args
     from reduced.progress import progress_bar, progress_callback
     from reduced.runner import output_folder, writing
-    from reduced.sensitivity import SENSITIVITY_CSV, SENSITIVITY_JSON, report_lines
-    from reduced.sensitivity_plots import plot_study
+    from reduced.sensitivity import report_lines, write_outputs
 
     out = output_folder(args.out)
     grid, protocol = grid_from_args(args), protocol_from_args(args)
@@ -420,21 +419,15 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
                 args.steps_per_cycle,
                 progress_callback(bar),
             )
-        elapsed = time.perf_counter() - start
-        files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
         extra = {
             "side": "predicted",
             "robot": "reference" if args.robot is None else str(args.robot),
             "protocol": protocol.constants(),
             "steps_per_cycle": args.steps_per_cycle,
-            "elapsed_s": elapsed,
+            "elapsed_s": time.perf_counter() - start,
         }
         with writing(out):
-            study.write_csv(files[0])
-            files += plot_study(study, out, "predicted")
-            extra["files"] = [str(f) for f in files]
-            study.write_json(files[1], extra)
-    result = {**extra, **study.to_dict()}
+            result = write_outputs(study, out, extra)
     if args.json:
         print(json.dumps(result))
     else:

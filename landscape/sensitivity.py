@@ -43,10 +43,6 @@ def plan(
     protocol: Protocol = STANDARD,
 ) -> tuple[list[Variant], list[Variant], list[dict]]:
     """The study's baselines, variants and skipped pairs, every value checked (nothing run)."""
-    if not params:
-        raise InvalidValue("--param", [], "give at least one parameter")
-    if len({p.name for p in params}) != len(params):
-        raise InvalidValue("--param", [p.name for p in params], "names a parameter twice")
     check_quasi_static(params)
     bases, todo, skipped = variants(params, robots, protocol)
     for v in [*bases, *todo]:

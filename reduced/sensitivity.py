@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from reduced.diagram import Diagram
+from reduced.errors import InvalidValue
 from reduced.model import RobotModel
 from reduced.params import ANGLE_FIELDS, Param, Value, apply, format_value, label, reference_value
 from reduced.protocol import SUCCESS_P_SR, Grid, Protocol
@@ -92,8 +93,13 @@ def variants(
 
     Raises:
         InvalidMorphology: A value the morphology rejects.
-        InvalidValue: A value the protocol rejects, or a morphology field on a URDF robot.
+        InvalidValue: No parameter, one named twice, a value the protocol rejects, or a
+            morphology field on a URDF robot.
     """
+    if not params:
+        raise InvalidValue("--param", [], "give at least one parameter")
+    if len({p.name for p in params}) != len(params):
+        raise InvalidValue("--param", [p.name for p in params], "names a parameter twice")
     sim = dict(sim or {})
     bases = [Variant("", None, leg, leg, model, protocol, sim) for leg, model in robots]
     out: list[Variant] = []
@@ -317,6 +323,19 @@ class Sensitivity:
         """Write :meth:`to_dict` (plus ``extra``) as indented JSON."""
         data = {**(extra or {}), **self.to_dict()}
         Path(path).write_text(json.dumps(data, indent=2) + "\n")
+
+
+def write_outputs(study: Sensitivity, out: Path, extra: dict[str, Any]) -> dict[str, Any]:
+    """Write the study's CSV, figures and JSON into ``out`` (``extra`` has the run's own
+    fields, JSON-safe, and ``side``: predicted or simulated); the result as plain data."""
+    from reduced.sensitivity_plots import plot_study
+
+    files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
+    study.write_csv(files[0])
+    files += plot_study(study, out, extra["side"])
+    extra = {**extra, "files": [str(f) for f in files]}
+    study.write_json(files[1], extra)
+    return {**extra, **study.to_dict()}
 
 
 def references(params: list[Param], bases: list[Variant]) -> dict[str, Value]:

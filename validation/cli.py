@@ -303,8 +303,7 @@ SENSITIVITY_OUT = "sensitivity-sim"
 def _cmd_sensitivity(args: argparse.Namespace) -> int:
     import time
 
-    from reduced.sensitivity import SENSITIVITY_CSV, SENSITIVITY_JSON, report_lines
-    from reduced.sensitivity_plots import plot_study
+    from reduced.sensitivity import report_lines, write_outputs
     from validation.sensitivity import plan, read_predicted, simulate_sensitivity
 
     out = output_folder(args.out)
@@ -326,7 +325,6 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
             args.quiet,
             args.allow_overspeed,
         )
-    files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
     extra = {
         "side": "simulated",
         "robot": "reference" if args.robot is None else str(args.robot),
@@ -336,11 +334,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
         "elapsed_s": time.perf_counter() - start,
     }
     with writing(out):
-        study.write_csv(files[0])
-        files += plot_study(study, out, "simulated")
-        extra["files"] = [str(f) for f in files]
-        study.write_json(files[1], json_safe(extra))
-    result = {**extra, **study.to_dict()}
+        result = write_outputs(study, out, json_safe(extra))
     if args.json:
         _print_json(result)
     else:

@@ -60,10 +60,6 @@ def plan(
 ) -> tuple[list[Variant], list[Variant], list[dict]]:
     """Baselines, variants and skipped pairs, every value checked (robot, protocol, settings,
     joint limits and servo speed) before anything runs."""
-    if not params:
-        raise InvalidValue("--param", [], "give at least one parameter")
-    if len({p.name for p in params}) != len(params):
-        raise InvalidValue("--param", [p.name for p in params], "names a parameter twice")
     sim = asdict(config or SimConfig())
     bases, todo, skipped = variants(params, robots, protocol, sim)
     for v in [*bases, *todo]:
