@@ -40,6 +40,7 @@ ramp counts.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import tempfile
@@ -247,26 +248,24 @@ class Simulator:
         kps = [cfg.position_gain] * model.n_joints
         kds = [cfg.velocity_gain] * model.n_joints
         zeros = [0.0] * model.n_joints
-        motor = p.setJointMotorControlArray
+        # one servo command per physics step; only the targets change
+        motor = functools.partial(
+            p.setJointMotorControlArray,
+            self.body,
+            joints,
+            p.POSITION_CONTROL,
+            forces=forces,
+            positionGains=kps,
+            velocityGains=kds,
+            physicsClientId=cid,
+        )
         step = p.stepSimulation
-        mode = p.POSITION_CONTROL
-        body = self.body
         q_rest_list = q_rest.tolist()
         # settle: the joints held at the rest posture until every link frame is at rest
         settle_steps, max_settle = 0, math.ceil(cfg.settle_max / cfg.timestep)
         while settle_steps < max_settle:
             for _ in range(cfg.sample_every):
-                motor(
-                    body,
-                    joints,
-                    mode,
-                    targetPositions=q_rest_list,
-                    targetVelocities=zeros,
-                    forces=forces,
-                    positionGains=kps,
-                    velocityGains=kds,
-                    physicsClientId=cid,
-                )
+                motor(targetPositions=q_rest_list, targetVelocities=zeros)
                 step(physicsClientId=cid)
             settle_steps += cfg.sample_every
             if self.state.speed() < cfg.settle_speed and settle_steps * cfg.timestep > 0.1:
@@ -280,17 +279,7 @@ class Simulator:
             velocity = (q0 / (n_ramp * cfg.timestep)).tolist()
             for k in range(1, n_ramp + 1):
                 target = q0 * (k / n_ramp)
-                motor(
-                    body,
-                    joints,
-                    mode,
-                    targetPositions=target.tolist(),
-                    targetVelocities=velocity,
-                    forces=forces,
-                    positionGains=kps,
-                    velocityGains=kds,
-                    physicsClientId=cid,
-                )
+                motor(targetPositions=target.tolist(), targetVelocities=velocity)
                 step(physicsClientId=cid)
                 if k % every == 0 and k < n_ramp:
                     record((k - n_ramp) * cfg.timestep, target)
@@ -303,17 +292,7 @@ class Simulator:
         record(0.0, q0)
         obs_every = getattr(observer, "every", 0)
         for k in range(n_steps):
-            motor(
-                body,
-                joints,
-                mode,
-                targetPositions=Q_list[k],
-                targetVelocities=V_list[k],
-                forces=forces,
-                positionGains=kps,
-                velocityGains=kds,
-                physicsClientId=cid,
-            )
+            motor(targetPositions=Q_list[k], targetVelocities=V_list[k])
             step(physicsClientId=cid)
             if (k + 1) % every == 0:
                 record(t_cmd[k], Q[k])
