@@ -95,6 +95,14 @@ def check_gait(model: RobotModel, gait: object, allow_overspeed: bool = False) -
 REACH_SAMPLES = 720  # phases over one cycle at which any gait's joint angles are checked
 
 
+def check_cycle_speed(model: RobotModel, gait: object) -> None:
+    """:func:`check_speed` for any gait (anything with ``velocities_at_phase`` [rad/s] and
+    ``period`` [s]): its peak commanded joint speed, sampled at REACH_SAMPLES phases."""
+    phase = np.linspace(0.0, 2.0 * math.pi, REACH_SAMPLES, endpoint=False)
+    speed = float(np.abs(gait.velocities_at_phase(phase, model.roles)).max())
+    check_speed(model, speed, gait.period)
+
+
 def check_reach(model: RobotModel, gait: object, name: str = "gait") -> None:
     """Raise :class:`InvalidValue` when any gait (anything with ``angles_at_phase``) drives a
     joint beyond its limits at some phase of its cycle (sampled at REACH_SAMPLES phases)."""

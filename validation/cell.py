@@ -17,15 +17,13 @@ from reduced import protocol
 from reduced.engine import Engine, LocalEngine
 from reduced.errors import InvalidValue
 from reduced.joint_waves import JointWaves
-from reduced.limits import check_amplitudes, check_gait, check_speed
+from reduced.limits import check_cycle_speed, check_gait, check_reach
 from reduced.model import RobotModel
 from reduced.progress import progress_bar
 from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_p_sr
 from validation.sweep import TrialJob, cell_jobs, run_job, trial_row
-
-PEAK_SAMPLES = 720  # phases over a cycle at which a saved gait's peak angle and speed are read
 
 
 @dataclass
@@ -174,13 +172,10 @@ def run_gait(
         allow_overspeed: Run it even if faster than the servos' no-load speed.
         quiet: No progress bar.
     """
-    phase = np.linspace(0.0, 2.0 * np.pi, PEAK_SAMPLES, endpoint=False)
-    check_amplitudes(
-        model, [float(np.abs(waves.angles_at_phase(phase, model.roles)).max())], "gait"
-    )
+    played = replace(waves, period=proto.period)
+    check_reach(model, played, "--gait")  # before any trial runs
     if not allow_overspeed:
-        speed = float(np.abs(waves.velocities_at_phase(phase, model.roles)).max())
-        check_speed(model, speed * waves.period / proto.period, proto.period)
+        check_cycle_speed(model, played)
     base = cell_jobs(model, cell, proto, config or SimConfig())
     jobs = [WavesJob(**{f.name: getattr(j, f.name) for f in fields(j)}, waves=waves) for j in base]
     rows = _run(model, jobs, engine or LocalEngine(1), gif, gif_size, quiet)
