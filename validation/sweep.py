@@ -45,6 +45,16 @@ from validation.store import (
     write_diagram,
 )
 
+# Protocol fields a sweep's fingerprint names only when they differ from the standard protocol
+LATER_FIELDS = (
+    "perturbation_scale",
+    "index_from",
+    "phase_index",
+    "vertical_sign",
+    "start",
+    "start_phase",
+)
+
 
 @dataclass(frozen=True)
 class TrialJob:
@@ -297,14 +307,10 @@ def sweep(
         "period_s": proto.period,
         "health": health.bounds(),
     }
-    if proto.perturbation_scale != 1.0:
-        fingerprint["perturbation_scale"] = proto.perturbation_scale
-    if proto.conventions() != protocol.STANDARD.conventions():  # older folders stay resumable
-        fingerprint["conventions"] = proto.conventions()
-    if proto.start != protocol.STANDARD.start:
-        fingerprint["start"] = proto.start
-    if proto.start_phase != protocol.STANDARD.start_phase:
-        fingerprint["start_phase"] = proto.start_phase
+    # the protocol fields added since 0.1.0 only when not the default: older folders resume
+    for name in LATER_FIELDS:
+        if getattr(proto, name) != getattr(protocol.STANDARD, name):
+            fingerprint[name] = getattr(proto, name)
     check_meta(out_dir / META, fingerprint)
     journal = Journal(out_dir / JOURNAL)
     jobs = [
