@@ -26,154 +26,227 @@ a strict local minimum of h). No step size, no tolerance on the energy: only tie
 is still a hull face holding the foot (one pass over the points); otherwise the descent starts
 from that triangle's normal in the new shape (the contact held until some instant of the
 step; the start is that instant's nearest sample). Points inside their own link's hull can
-never touch down and are dropped (:attr:`reduced.model.RobotModel.extreme_points`). In
-:func:`follow` trials advance independently (one arc per tipping trial per pass), so the
-batch is not held up by the trial with the longest tipping sequence.
+never touch down and are dropped (:attr:`reduced.model.RobotModel.extreme_points`).
+
+**Compiled.** The descent and the following of rest states are :func:`reduced.compiled.kernel`
+functions: one trial at a time, event after event, in machine code. The contacts of a tie
+are ordered by height, highest first, by a stable sort (equal heights keep their point
+order); the contact triangle is sought among the first eight.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 
+from reduced.compiled import kernel
 from reduced.errors import SelfRightError
 
 ACTIVE_TOL = 1e-10  # [m] points this close to the lowest are in contact
 GRAD_TOL = 1e-12  # [m] a minimum-norm subgradient this short is zero (the foot is on the face)
 MAX_EVENTS = 10_000  # touch-down events one descent may take before it is called stuck
+TRIANGLE_POINTS = 8  # contacts among which a rest state's contact triangle is sought
 
 
 class RolloutError(SelfRightError):
     """A quasi-static rollout cannot be run (bad arguments, or a descent that does not settle)."""
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (n, 3) arrays (np.cross costs more for small batches)."""
-    return np.stack(
-        [
-            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
-        ],
-        axis=1,
-    )
+_Scratch = tuple[np.ndarray, np.ndarray, np.ndarray]  # heights (P,), contacts (P,), (P, 2)
 
 
-def _tangent_basis(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors (n, 3) completing unit vectors d (n, 3) to right-handed frames."""
-    helper = np.where((np.abs(d[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-    e1 = _cross(d, helper)
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, _cross(d, e1)
+@kernel
+def _scratch(P: int) -> _Scratch:
+    """Working arrays of a descent over P points, allocated once per batch."""
+    return np.empty(P), np.empty(P, dtype=np.int64), np.empty((P, 2))
 
 
-def _min_norm(t: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Minimum-norm point g (n, 2) of the hull of 2-D points t (n, k, 2) where mask, and
-    whether the origin lies strictly inside that hull (every angular gap below π)."""
-    a, ab = t[:, :, None, :], t[:, None, :, :] - t[:, :, None, :]
-    den = np.sum(ab * ab, axis=-1)
-    lam = np.clip(-np.sum(a * ab, axis=-1) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-    pts = a + lam[..., None] * ab  # nearest point of every segment [t_i, t_j]
-    n2 = np.where(mask[:, :, None] & mask[:, None, :], np.sum(pts * pts, axis=-1), np.inf)
-    m = len(t)
-    best = np.argmin(n2.reshape(m, -1), axis=1)
-    g = pts.reshape(m, -1, 2)[np.arange(m), best]
-    ang = np.sort(np.where(mask, np.arctan2(t[..., 1], t[..., 0]), 4.0), axis=1)
-    count = mask.sum(axis=1)
-    gaps = np.where(np.arange(t.shape[1] - 1) < (count - 1)[:, None], np.diff(ang, axis=1), 0.0)
-    wrap = ang[:, 0] + 2.0 * math.pi - ang[np.arange(m), count - 1]
-    inside = np.maximum(gaps.max(axis=1, initial=0.0), wrap) < math.pi
-    return g, inside
+@kernel
+def _min_norm(t: np.ndarray, k: int) -> tuple[float, float, bool]:
+    """Minimum-norm point g of the hull of the 2-D points t[:k] (k, 2), and whether the
+    origin lies strictly inside that hull (every angular gap below π).
+
+    Every segment [t_i, t_j] (i = j included) gives its point nearest the origin; the first
+    (i, j) in row-major order with the smallest norm wins."""
+    best, g0, g1 = np.inf, 0.0, 0.0
+    for i in range(k):
+        a0, a1 = t[i, 0], t[i, 1]
+        for j in range(k):
+            ab0, ab1 = t[j, 0] - a0, t[j, 1] - a1
+            den = ab0 * ab0 + ab1 * ab1
+            lam = -(a0 * ab0 + a1 * ab1) / (den if den > 0.0 else 1.0)
+            lam = min(max(lam, 0.0), 1.0)
+            p0, p1 = a0 + lam * ab0, a1 + lam * ab1
+            n2 = p0 * p0 + p1 * p1
+            if n2 < best:
+                best, g0, g1 = n2, p0, p1
+    ang = np.empty(k)
+    for i in range(k):
+        ang[i] = math.atan2(t[i, 1], t[i, 0])
+    ang.sort()
+    gap = 0.0
+    for i in range(k - 1):
+        gap = max(gap, ang[i + 1] - ang[i])
+    gap = max(gap, ang[0] + 2.0 * math.pi - ang[k - 1])
+    return g0, g1, gap < math.pi
 
 
-_TRIANGLES = np.array(
-    [(i, j, k) for i in range(8) for j in range(i + 1, 8) for k in range(j + 1, 8)]
-)
+@kernel
+def _contact_triangle(t: np.ndarray, k: int, cols: np.ndarray, tri: np.ndarray) -> None:
+    """Three of the first eight contacts (columns ``cols``) whose triangle holds the foot
+    (origin) into ``tri``, the first such (i < j < l) in lexicographic order, or −1."""
+    m = min(k, TRIANGLE_POINTS)
+    tri[:] = -1
+    for i in range(m):
+        for j in range(i + 1, m):
+            for l in range(j + 1, m):  # noqa: E741
+                s0 = t[i, 0] * t[j, 1] - t[i, 1] * t[j, 0]  # (b − a) × (−a) = a × b
+                s1 = t[j, 0] * t[l, 1] - t[j, 1] * t[l, 0]
+                s2 = t[l, 0] * t[i, 1] - t[l, 1] * t[i, 0]
+                if (s0 > 0.0 and s1 > 0.0 and s2 > 0.0) or (s0 < 0.0 and s1 < 0.0 and s2 < 0.0):
+                    tri[0], tri[1], tri[2] = cols[i], cols[j], cols[l]
+                    return
 
 
-def _contact_triangle(t: np.ndarray, mask: np.ndarray, cols: np.ndarray) -> np.ndarray:
-    """Per row, three contact point indices whose triangle holds the foot (origin), or −1."""
-    k = min(t.shape[1], 8)
-    tri = _TRIANGLES[_TRIANGLES.max(axis=1) < k]
-    out = np.full((len(t), 3), -1)
-    if len(tri) == 0:
-        return out
-    p = t[:, tri]  # (n, C, 3, 2)
-    q = np.roll(p, -1, axis=2)
-    side = p[..., 0] * q[..., 1] - p[..., 1] * q[..., 0]  # (b − a) × (−a) = a × b
-    ok = np.all(mask[:, tri], axis=2) & (np.all(side > 0, axis=2) | np.all(side < 0, axis=2))
-    found = ok.any(axis=1)
-    first = np.argmax(ok, axis=1)
-    out[found] = np.take_along_axis(cols[found], tri[first[found]], axis=1)
-    return out
+@kernel
+def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scratch) -> bool:
+    """One arc of the exact descent of shape X (3, P) from the down direction d (3,), in
+    place; True when d is at rest (its contact triangle then in ``tri``, −1 if none found)."""
+    v, cols, ts = scratch
+    x, y, z = X[0], X[1], X[2]
+    P = len(x)
+    for p in range(P):
+        v[p] = x[p] * d[0] + y[p] * d[1] + z[p] * d[2]
+    h = v.max()
+    # tangent basis e1, e2 completing d to a right-handed frame
+    if abs(d[0]) < 0.9:
+        c0, c1, c2 = 0.0, d[2], -d[1]  # d × x̂
+    else:
+        c0, c1, c2 = -d[2], 0.0, d[0]  # d × ŷ
+    norm = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    e10, e11, e12 = c0 / norm, c1 / norm, c2 / norm
+    e20 = d[1] * e12 - d[2] * e11
+    e21 = d[2] * e10 - d[0] * e12
+    e22 = d[0] * e11 - d[1] * e10
 
-
-def _active_columns(v: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Columns of the points in contact, highest first (n, k), and which of them are."""
-    rows, cols = np.nonzero(v >= (h - ACTIVE_TOL)[:, None])
-    count = np.bincount(rows, minlength=len(v))
-    k = int(count.max())
-    rank = np.arange(len(rows)) - np.repeat(np.cumsum(count) - count, count)
-    out = np.zeros((len(v), k), dtype=int)
-    mask = np.zeros((len(v), k), dtype=bool)
-    out[rows, rank], mask[rows, rank] = cols, True
+    low = h - ACTIVE_TOL
+    k = 0
+    for p in range(P):
+        if v[p] >= low:
+            cols[k] = p
+            k += 1
     if k > 3:  # order ties by height so that the contact triangle is sought among the highest
-        order = np.argsort(-np.where(mask, np.take_along_axis(v, out, axis=1), -np.inf), axis=1)
-        out, mask = np.take_along_axis(out, order, 1), np.take_along_axis(mask, order, 1)
-    return out, mask
+        cols[:k] = cols[:k][np.argsort(-v[cols[:k]], kind="mergesort")]
+    t = ts[:k]
+    for i in range(k):
+        c = cols[i]
+        t[i, 0] = x[c] * e10 + y[c] * e11 + z[c] * e12
+        t[i, 1] = x[c] * e20 + y[c] * e21 + z[c] * e22
+    g0, g1, inside = _min_norm(t, k)
+    gnorm = math.sqrt(g0 * g0 + g1 * g1)
+    if inside or gnorm < GRAD_TOL:
+        _contact_triangle(t, k, cols, tri)
+        return True
+    e0 = -(g0 * e10 + g1 * e20) / gnorm
+    e1 = -(g0 * e11 + g1 * e21) / gnorm
+    e2 = -(g0 * e12 + g1 * e22) / gnorm
+    # the first touch-down, min atan2(y, x) over low points (y > 0), is at the largest x / y:
+    # atan2 is taken only where x / y is within rounding of it (the same minimum)
+    cot = ts[:, 0]  # the contacts' projections are used up: reuse the scratch
+    best = -np.inf
+    for p in range(P):
+        cot[p] = -np.inf
+        if v[p] < low:
+            cot[p] = (x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm) / (h - v[p])
+            best = max(best, cot[p])
+    near = best - 1e-9 * (abs(best) + 1.0)
+    rise = np.inf
+    for p in range(P):
+        if cot[p] >= near and v[p] < low:
+            rise = min(rise, math.atan2(h - v[p], x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm))
+    s = min(rise, math.pi - math.atan2(gnorm, h))  # past π − atan2(|g|, h), h would rise again
+    cs, sn = math.cos(s), math.sin(s)
+    n0, n1, n2 = d[0] * cs + e0 * sn, d[1] * cs + e1 * sn, d[2] * cs + e2 * sn
+    norm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    d[0], d[1], d[2] = n0 / norm, n1 / norm, n2 / norm
+    return False
 
 
-def _descent_step(X: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One arc of the exact descent for each row: the new down directions (n, 3) (unchanged
-    where the row is at rest), whether it is at rest, and its contact triangle (−1 if not)."""
-    v = np.einsum("npi,ni->np", X, d)
-    h = v.max(axis=1)
-    n = len(d)
-    e1, e2 = _tangent_basis(d)
-    g = np.empty((n, 2))
-    inside = np.empty(n, dtype=bool)
-    tri = np.full((n, 3), -1)
-    contact = v >= (h - ACTIVE_TOL)[:, None]
-    few = contact.sum(axis=1) <= 3
-    for group in (few, ~few):  # ties of many coplanar points are few: pay apart
-        idx = np.flatnonzero(group)
-        if not len(idx):
-            continue
-        cols, mask = _active_columns(v[idx], h[idx])
-        pa = X[idx[:, None], cols]
-        t = np.stack(
-            [np.einsum("nki,ni->nk", pa, e1[idx]), np.einsum("nki,ni->nk", pa, e2[idx])], -1
-        )
-        g_group, inside_group = _min_norm(t, mask)
-        rest = inside_group | (np.linalg.norm(g_group, axis=1) < GRAD_TOL)
-        g[idx], inside[idx] = g_group, inside_group
-        if rest.any():
-            tri[idx[rest]] = _contact_triangle(t[rest], mask[rest], cols[rest])
-    gnorm = np.linalg.norm(g, axis=1)
-    stop = inside | (gnorm < GRAD_TOL)
-    out = d.copy()
-    move = np.flatnonzero(~stop)
-    if len(move):
-        every = len(move) == n  # usually: skip the copies
-        Xm, vm, hm, dm = (X, v, h, d) if every else (X[move], v[move], h[move], d[move])
-        gm = gnorm[move, None]
-        e = -(g[move, :1] * e1[move] + g[move, 1:] * e2[move]) / gm
-        y, x = hm[:, None] - vm, np.einsum("npi,ni->np", Xm, e) + gm
-        low = ~contact if every else ~contact[move]
-        # the first touch-down, min atan2(y, x) over low points (y > 0), is at the largest
-        # x / y: atan2 is taken only where x / y is within rounding of it (same minimum)
-        cot = np.where(low, x / np.where(low, y, 1.0), -np.inf)
-        best = cot.max(axis=1, keepdims=True)
-        near = low & (cot >= best - 1e-9 * (np.abs(best) + 1.0))
-        rise = np.full(y.shape, np.inf)
-        rise[near] = np.arctan2(y[near], x[near])
-        bottom = math.pi - np.arctan2(gm[:, 0], hm)  # h would rise again past here
-        s = np.minimum(rise.min(axis=1), bottom)[:, None]
-        new = dm * np.cos(s) + e * np.sin(s)
-        out[move] = new / np.linalg.norm(new, axis=1, keepdims=True)
-    return out, stop, tri
+@kernel
+def _descend_one(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scratch) -> bool:
+    """Descend from d (3,) to rest on shape X (3, P), in place; False if it did not settle
+    within :data:`MAX_EVENTS` arcs."""
+    for _ in range(MAX_EVENTS):  # noqa: SIM110 (a compiled loop, not a generator)
+        if _descent_step(X, d, tri, scratch):
+            return True
+    return False
+
+
+@kernel
+def _descend(points: np.ndarray, d: np.ndarray, tri: np.ndarray) -> bool:
+    """:func:`_descend_one` for every row of (n, 3, P) points, in place; False if one is stuck."""
+    scratch = _scratch(points.shape[2])
+    for r in range(len(d)):  # noqa: SIM110 (a compiled loop, not a generator)
+        if not _descend_one(points[r], d[r], tri[r], scratch):
+            return False
+    return True
+
+
+@kernel
+def _keep_contact(X: np.ndarray, tri: np.ndarray, d: np.ndarray) -> bool:
+    """Whether the contact triangle ``tri`` is still a hull face of X (3, P) holding the CoM's
+    foot. Where the triangle exists, d becomes the outward normal of its plane: when the
+    contact does not hold any more, the descent starts from there (the body rested on it up
+    to some instant of the last step, and this is the closest sample of that instant, within
+    one step like every other event)."""
+    if tri[0] < 0:
+        return False
+    x, y, z = X[0], X[1], X[2]
+    a, b, c = tri[0], tri[1], tri[2]
+    u0, u1, u2 = x[b] - x[a], y[b] - y[a], z[b] - z[a]
+    w0, w1, w2 = x[c] - x[a], y[c] - y[a], z[c] - z[a]
+    n0, n1, n2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
+    norm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    if not norm > 0.0:
+        return False
+    n0, n1, n2 = n0 / norm, n1 / norm, n2 / norm
+    h = n0 * x[a] + n1 * y[a] + n2 * z[a]
+    if h < 0.0:
+        n0, n1, n2, h = -n0, -n1, -n2, -h
+    d[0], d[1], d[2] = n0, n1, n2
+    lim = h + ACTIVE_TOL
+    above = False
+    for p in range(len(x)):  # a boolean reduction: vectorised
+        above |= x[p] * n0 + y[p] * n1 + z[p] * n2 > lim
+    if above:
+        return False
+    f0, f1, f2 = h * n0, h * n1, h * n2
+    positive, negative = True, True
+    for i, j in ((a, b), (b, c), (c, a)):
+        q0, q1, q2 = x[j] - x[i], y[j] - y[i], z[j] - z[i]
+        r0, r1, r2 = f0 - x[i], f1 - y[i], f2 - z[i]
+        side = (q1 * r2 - q2 * r1) * n0 + (q2 * r0 - q0 * r2) * n1 + (q0 * r1 - q1 * r0) * n2
+        positive &= side > 0.0
+        negative &= side < 0.0
+    return positive or negative
+
+
+@kernel
+def _follow(
+    points: np.ndarray, rows: np.ndarray, d: np.ndarray, tri: np.ndarray, downs: np.ndarray
+) -> bool:
+    """Follow each trial's rest state through its shapes ``rows`` (n, L), in place (see
+    :func:`follow`); False if a descent did not settle."""
+    scratch = _scratch(points.shape[2])
+    for r in range(rows.shape[0]):
+        dr, tr = d[r], tri[r]
+        for at in range(1, rows.shape[1]):
+            X = points[rows[r, at]]
+            if not _keep_contact(X, tr, dr) and not _descend_one(X, dr, tr, scratch):
+                return False
+            downs[r, at] = dr
+    return True
 
 
 def descend(points: np.ndarray, down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -192,89 +265,33 @@ def descend(points: np.ndarray, down: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """
     d = np.array(down, dtype=float)
     d /= np.linalg.norm(d, axis=1, keepdims=True)
-    tri = np.full((len(d), 3), -1)
-    todo = np.arange(len(d))
-    for _ in range(MAX_EVENTS):
-        if todo.size == 0:
-            return d, tri
-        d[todo], stop, tri[todo] = _descent_step(points[todo], d[todo])
-        todo = todo[~stop]
-    raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
-
-
-def _keep_contact(points: np.ndarray, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Whether each row's contact triangle is still a hull face holding the CoM's foot; the
-    outward normal of the triangle's plane (n, 3); whether that triangle exists.
-
-    When the contact does not hold any more, the descent starts from the triangle's new
-    normal: the body rested on it up to some instant of the last step, and this is the
-    closest sample of that instant (within one step, like every other event)."""
-    rows = np.arange(len(tri))[:, None]
-    A, B, C = np.moveaxis(points[rows, np.maximum(tri, 0)], 1, 0)
-    n = _cross(B - A, C - A)
-    norm = np.linalg.norm(n, axis=1)
-    n = n / np.where(norm > 0, norm, 1.0)[:, None]
-    h = np.einsum("ni,ni->n", n, A)
-    n *= np.where(h < 0, -1.0, 1.0)[:, None]
-    h = np.abs(h)
-    top = np.einsum("npi,ni->np", points, n).max(axis=1)
-    foot = h[:, None] * n
-    sides = [np.einsum("ni,ni->n", _cross(Q - P, foot - P), n) for P, Q in ((A, B), (B, C), (C, A))]
-    inside = np.all(np.stack(sides) > 0, axis=0) | np.all(np.stack(sides) < 0, axis=0)
-    valid = (tri[:, 0] >= 0) & (norm > 0)
-    return valid & (top <= h + ACTIVE_TOL) & inside, n, valid
+    tri = np.full((len(d), 3), -1, dtype=np.int64)
+    if not _descend(np.ascontiguousarray(np.swapaxes(points, 1, 2), dtype=float), d, tri):
+        raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
+    return d, tri
 
 
 def follow(
-    points: np.ndarray,
-    rows: np.ndarray,
-    d: np.ndarray,
-    tri: np.ndarray,
-    downs: np.ndarray,
-    progress: Callable[[int, int], None] | None,
+    points: np.ndarray, rows: np.ndarray, d: np.ndarray, tri: np.ndarray, downs: np.ndarray
 ) -> None:
     """Follow every trial's rest state through its sequence of shapes, in place.
 
-    Trials advance independently: each loop pass moves every resting trial to its next
-    shape (keeping its contact when it still holds) and takes one descent arc for every
-    trial that is tipping, so a long tipping sequence of one trial does not hold up the
-    others.
+    At each shape a trial keeps its contact triangle when it still holds; otherwise it
+    descends, from that triangle's normal, to the next rest state.
 
     Args:
-        points: Table of shapes: bounding points relative to the CoM (S, P, 3) [m].
+        points: Table of shapes: bounding points relative to the CoM, coordinate-major
+            (S, 3, P) [m].
         rows: Per trial, the table rows of its shapes in order (N, L).
         d: Down directions (N, 3) [unit] at rest in each trial's first shape; updated.
         tri: Contact triangles (N, 3) of those rest states (:func:`descend`); updated.
-        downs: Filled with the down direction at rest in every shape (N, L, 3) [unit].
-        progress: Called as ``progress(done, total)`` after each pass, or ``None``.
+        downs: Filled with the down direction at rest in every shape after the first
+            (N, L, 3) [unit].
 
     Raises:
         RolloutError: a descent took more than :data:`MAX_EVENTS` touch-downs.
     """
-    N, L = rows.shape
-    at = np.zeros(N, dtype=int)  # sample each trial is at
-    tipping = np.zeros(N, dtype=bool)
-    arcs = np.zeros(N, dtype=int)
-    while True:
-        ready = np.flatnonzero(~tipping & (at < L - 1))
-        if ready.size:
-            at[ready] += 1
-            ok, n, valid = _keep_contact(points[rows[ready, at[ready]]], tri[ready])
-            d[ready[valid]] = n[valid]
-            held = ready[ok]
-            downs[held, at[held]] = d[held]
-            tipping[ready[~ok]] = True
-            arcs[ready[~ok]] = 0
-        moving = np.flatnonzero(tipping)
-        if moving.size:
-            d[moving], stop, tri_new = _descent_step(points[rows[moving, at[moving]]], d[moving])
-            done = moving[stop]
-            tri[done], tipping[done] = tri_new[stop], False
-            downs[done, at[done]] = d[done]
-            arcs[moving] += 1
-            if arcs.max() > MAX_EVENTS:
-                raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
-        elif not ready.size:
-            return
-        if progress is not None:
-            progress(int(at.sum()), N * (L - 1))
+    points = np.ascontiguousarray(points, dtype=float)
+    rows = np.ascontiguousarray(rows, dtype=np.int64)
+    if not _follow(points, rows, d, tri, downs):
+        raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")

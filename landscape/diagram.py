@@ -53,7 +53,7 @@ def predict_diagram(
         engine: Run the cells as chunked jobs on this engine (local processes or a Dask
             cluster) instead of one batch per leg in this process; the same rows either way.
         steps_per_cycle: Shapes per cycle of the rollout.
-        progress: Called as ``progress(done, total)`` (time steps over all leg lengths in
+        progress: Called as ``progress(done, total)`` (trials over all leg lengths in
             process; cells with an engine).
     """
     if not robots:

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.descent import RolloutError, descend, follow
+from reduced.compiled import kernel
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import RobotModel
@@ -48,6 +49,9 @@ from reduced.roll import roll_angles, roll_frame, rotation_from_up, unwrap_roll,
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 _CHUNK = 20_000  # samples per batch of the roll measure
+# shapes per table: cells are rolled out in batches this size (a small working set is faster
+# than one table of every cell; trials do not interact, so the results are the same)
+_CHUNK_SHAPES = 2048
 
 
 @dataclass
@@ -77,10 +81,28 @@ class Rollout:
         return self.count.succeeded()
 
 
+@kernel
+def _relative_points(
+    R: np.ndarray, p: np.ndarray, com: np.ndarray, link: np.ndarray, local: np.ndarray
+) -> np.ndarray:
+    """Points (S, 3, P) [m] (coordinate-major) relative to the CoM com (S, 3) [m] of points
+    ``local`` (P, 3) [m] fixed in links ``link`` (P,) placed at R (S, K, 3, 3), p (S, K, 3)."""
+    S, P = R.shape[0], len(link)
+    out = np.empty((S, 3, P))
+    for s in range(S):
+        for q in range(P):
+            k = link[q]
+            for i in range(3):
+                turned = local[q, 0] * R[s, k, i, 0] + local[q, 1] * R[s, k, i, 1]
+                turned += local[q, 2] * R[s, k, i, 2]
+                out[s, i, q] = turned + (p[s, k, i] - com[s, i])
+    return out
+
+
 # ---- shape tables and the rollout loop --------------------------------------------------------
 @dataclass
 class _Table:
-    r"""Frozen shapes, head frame: contact points relative to the CoM (S, P, 3) [m], the sum
+    r"""Frozen shapes, head frame: contact points relative to the CoM (S, 3, P) [m], the sum
     of the link rotations :math:`\sum_k R_k` (S, 1, 3, 3) and the head and tail link origins
     (S, 2, 3) [m].
 
@@ -96,14 +118,8 @@ class _Table:
     @classmethod
     def build(cls, model: RobotModel, Q: np.ndarray, keep: np.ndarray) -> _Table:
         R, p = model.link_placements_batch(Q)
-        com = model.com_batch(Q)
-        link, local = model.point_link[keep], model.points_local[keep]
-        pts = np.empty((len(Q), len(keep), 3))
-        for k in np.unique(link):  # kept points are grouped by link
-            sel = np.flatnonzero(link == k)
-            a, b = sel[0], sel[-1] + 1
-            np.matmul(local[None, a:b], R[:, k].swapaxes(1, 2), out=pts[:, a:b])
-            pts[:, a:b] += (p[:, k] - com)[:, None]
+        com = model.com_of_placements(R, p)
+        pts = _relative_points(R, p, com, model.point_link[keep], model.points_local[keep])
         return cls(pts, R.sum(axis=1, keepdims=True), p[:, [0, -1]])
 
     def roll(self, rows: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -132,7 +148,7 @@ def rollouts(
         perturbations: For each gait, the perturbations of its trials.
         cycles: Gait cycles to run.
         steps_per_cycle: Shapes per cycle M.
-        progress: Called as ``progress(done, total)`` after each time step.
+        progress: Called as ``progress(done, total)`` (trials) after each batch of gaits.
         start: Start state, ``settled`` or ``straight`` (reduced.protocol.STARTS).
         start_phase: Gait phase ωt at which the run begins [rad].
 
@@ -149,6 +165,27 @@ def rollouts(
         raise RolloutError(f"steps_per_cycle must be an integer ≥ 4, got {steps_per_cycle}")
     check_start(start, start_phase)
     M = int(steps_per_cycle)
+    per_chunk = max(1, _CHUNK_SHAPES // M)
+    total = sum(len(p) for p in perturbations)
+    out: list[list[Rollout]] = []
+    for a in range(0, len(gaits), per_chunk):
+        b = a + per_chunk
+        out += _batch(model, gaits[a:b], perturbations[a:b], cycles, M, start, start_phase)
+        if progress is not None:
+            progress(sum(len(p) for p in perturbations[:b]), total)
+    return out
+
+
+def _batch(
+    model: RobotModel,
+    gaits: Sequence[GaitLike],
+    perturbations: Sequence[Sequence[Perturbation]],
+    cycles: float,
+    M: int,
+    start: str,
+    start_phase: float,
+) -> list[list[Rollout]]:
+    """:func:`rollouts` of one batch of gaits (arguments checked), in one shape table."""
     step = 2.0 * math.pi / M
     cell = np.array([c for c, reps in enumerate(perturbations) for _ in reps], dtype=int)
     reps = [p for ps in perturbations for p in ps]
@@ -185,9 +222,9 @@ def rollouts(
     roll0 = np.array([math.pi + p.roll_offset for p in reps])
     up0 = up_direction(roll0, np.array([p.pitch_offset for p in reps]), frame)
     downs = np.empty((N, length, 3))
-    d, tri = descend(table.points[start_rows], -up0)
+    d, tri = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0)
     downs[:, 0] = d
-    follow(table.points, rows, d, tri, downs, progress)
+    follow(table.points, rows, d, tri, downs)
     flat = rows.reshape(-1)
     gamma = np.concatenate(
         [

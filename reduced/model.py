@@ -5,13 +5,15 @@ free-flyer root joint on the head link. Joint configurations ``q`` given to its 
 *actuated* joint angles only [rad], head to tail; the base pose is given separately as a
 rotation matrix and a position (default: identity, i.e. everything in the head link's frame).
 
-The batch methods evaluate many configurations at once with NumPy from the Pinocchio model's
-own joint placements and axes; they are checked against Pinocchio in the tests.
+The batch methods evaluate many configurations at once, in a compiled kernel
+(:mod:`reduced.compiled`), from the Pinocchio model's own joint placements and axes; they are
+checked against Pinocchio in the tests.
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -20,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from reduced.chain import Chain, read_chain, roles_from_names
+from reduced.compiled import kernel
 from reduced.errors import InvalidRobot
 from reduced.morphology import Morphology
 from reduced.urdf import write_urdf
@@ -27,19 +30,40 @@ from reduced.urdf import write_urdf
 GRAVITY = 9.81  # [m/s^2] along world −z, for every model, rollout and simulation
 
 
-def _axis_angle_batch(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Rotation matrices (S, 3, 3) about a unit ``axis`` by angles (S,) [rad]."""
-    x, y, z = axis
-    c, s = np.cos(angle), np.sin(angle)
-    C = 1.0 - c
-    return np.stack(
-        [
-            np.stack([c + x * x * C, x * y * C - z * s, x * z * C + y * s], axis=-1),
-            np.stack([y * x * C + z * s, c + y * y * C, y * z * C - x * s], axis=-1),
-            np.stack([z * x * C - y * s, z * y * C + x * s, c + z * z * C], axis=-1),
-        ],
-        axis=-2,
-    )
+@kernel
+def _placements(
+    Q: np.ndarray, rots: np.ndarray, trans: np.ndarray, axes: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Link rotations (S, n + 1, 3, 3) and origins (S, n + 1, 3) [m] of a serial chain, head
+    frame, for (S, n) joint angles [rad]: joint j sits at ``trans[j]`` [m] turned by
+    ``rots[j]`` in its parent link and rotates about the unit ``axes[j]`` (child frame)."""
+    S, n = Q.shape
+    R = np.empty((S, n + 1, 3, 3))
+    p = np.empty((S, n + 1, 3))
+    M = np.empty((3, 3))
+    A = np.empty((3, 3))
+    for s in range(S):
+        R[s, 0] = np.eye(3)
+        p[s, 0] = 0.0
+        for j in range(n):
+            Rp = R[s, j]
+            for i in range(3):
+                p[s, j + 1, i] = p[s, j, i] + (
+                    Rp[i, 0] * trans[j, 0] + Rp[i, 1] * trans[j, 1] + Rp[i, 2] * trans[j, 2]
+                )
+                for k in range(3):
+                    M[i, k] = Rp[i, 0] * rots[j, 0, k] + Rp[i, 1] * rots[j, 1, k]
+                    M[i, k] += Rp[i, 2] * rots[j, 2, k]
+            x, y, z = axes[j]
+            c, sn = math.cos(Q[s, j]), math.sin(Q[s, j])
+            C = 1.0 - c
+            A[0, 0], A[0, 1], A[0, 2] = c + x * x * C, x * y * C - z * sn, x * z * C + y * sn
+            A[1, 0], A[1, 1], A[1, 2] = y * x * C + z * sn, c + y * y * C, y * z * C - x * sn
+            A[2, 0], A[2, 1], A[2, 2] = z * x * C - y * sn, z * y * C + x * sn, c + z * z * C
+            for i in range(3):
+                for k in range(3):
+                    R[s, j + 1, i, k] = M[i, 0] * A[0, k] + M[i, 1] * A[1, k] + M[i, 2] * A[2, k]
+    return R, p
 
 
 def _joint_axis(joint: pin.JointModel) -> np.ndarray:
@@ -314,18 +338,8 @@ class RobotModel:
     # ---- batches (NumPy, from the Pinocchio model's data) -------------------------------------
     def link_placements_batch(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Link rotations (S, K, 3, 3) and origins (S, K, 3) [m], head frame, for (S, n) angles."""
-        Q = np.atleast_2d(np.asarray(Q, dtype=float))
-        S = Q.shape[0]
-        rots_j, trans_j, axes = self._joint_data
-        R = np.empty((S, self.n_links, 3, 3))
-        p = np.empty((S, self.n_links, 3))
-        R[:, 0] = np.eye(3)
-        p[:, 0] = 0.0
-        for j in range(self.n_joints):
-            Rp = R[:, j]
-            p[:, j + 1] = p[:, j] + Rp @ trans_j[j]
-            R[:, j + 1] = (Rp @ rots_j[j]) @ _axis_angle_batch(axes[j], Q[:, j])
-        return R, p
+        Q = np.ascontiguousarray(np.atleast_2d(np.asarray(Q, dtype=float)))
+        return _placements(Q, *self._joint_data)
 
     def body_points_batch(self, Q: np.ndarray) -> np.ndarray:
         """Bounding points (S, P, 3) [m] in the head frame for (S, n) joint angles."""
@@ -335,6 +349,10 @@ class RobotModel:
 
     def com_batch(self, Q: np.ndarray) -> np.ndarray:
         """Centre of mass (S, 3) [m] in the head frame for (S, n) joint angles."""
-        R, p = self.link_placements_batch(Q)
+        return self.com_of_placements(*self.link_placements_batch(Q))
+
+    def com_of_placements(self, R: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """Centre of mass (S, 3) [m] of link placements R (S, K, 3, 3), p (S, K, 3) [m]
+        (:meth:`link_placements_batch`), in their frame."""
         centres = np.einsum("skij,kj->ski", R, self._link_com_local) + p
         return np.einsum("k,ski->si", self.link_masses, centres) / self.total_mass
