@@ -26,8 +26,8 @@ doubling it changes the predicted diagram only in a few cells at the edges of th
 regions (``benchmarks/diagram.py --steps-per-cycle``); the tests check M against 2M on cells
 away from those edges.
 
-**Roll.** γ(t) is :func:`reduced.roll.roll_angles` of the link rotations turned into the world
-by :func:`reduced.roll.rotation_from_up`, unwrapped, and counted by
+**Roll.** γ(t) is :func:`reduced.roll.held_roll`: :func:`reduced.roll.roll_angles` of the link
+rotations turned into the world by :func:`reduced.roll.rotation_from_up`, unwrapped, and counted by
 :func:`reduced.protocol.count_rolls`, exactly as the dynamic simulation is.
 """
 
@@ -45,7 +45,7 @@ from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import RobotModel
 from reduced.protocol import CYCLES, Perturbation, RollCount, check_start, count_rolls
-from reduced.roll import roll_angles, roll_frame, rotation_from_up, unwrap_roll, up_direction
+from reduced.roll import held_roll, roll_frame, unwrap_roll, up_direction
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 _CHUNK = 20_000  # samples per batch of the roll measure
@@ -124,10 +124,8 @@ class _Table:
 
     def roll(self, rows: np.ndarray, up: np.ndarray) -> np.ndarray:
         """Body roll γ [rad] of shapes ``rows`` held with world up ``up`` (head frame)."""
-        turn = rotation_from_up(up)
-        ends = np.einsum("nij,nkj->nki", turn, self.ends[rows])
-        body, _ = roll_angles(turn[:, None] @ self.rotations[rows], ends[:, 0], ends[:, 1])
-        return body
+        ends = self.ends[rows]
+        return held_roll(self.rotations[rows], ends[:, 0], ends[:, 1], up)
 
 
 def rollouts(

@@ -28,19 +28,58 @@ import math
 
 import numpy as np
 
+from reduced.compiled import kernel
+
 VERTICAL_TOLERANCE = math.sin(math.radians(1.0))  # |ẑ − (ẑ·a)a| below this: a is vertical
 _UP = np.array([0.0, 0.0, 1.0])
 
 
-def _roll_frame(head: np.ndarray, tail: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    a = tail - head
-    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
-    e1 = _UP - (a @ _UP)[..., None] * a
-    norm = np.linalg.norm(e1, axis=-1)
-    valid = norm > VERTICAL_TOLERANCE
-    e1 = e1 / np.where(valid, norm, 1.0)[..., None]
-    e2 = np.cross(a, e1)
-    return e1, e2, valid
+@kernel
+def _frame(
+    head: np.ndarray, tail: np.ndarray, up: np.ndarray
+) -> tuple[float, float, float, float, float, float, bool]:
+    """e₁ and e₂ of the roll frame (module docstring) of one sample, with up ``up``, and
+    whether the body axis is far enough from vertical."""
+    a0, a1, a2 = tail[0] - head[0], tail[1] - head[1], tail[2] - head[2]
+    n = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    a0, a1, a2 = a0 / n, a1 / n, a2 / n
+    along = a0 * up[0] + a1 * up[1] + a2 * up[2]
+    e0, e1, e2 = up[0] - along * a0, up[1] - along * a1, up[2] - along * a2
+    n = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    valid = n > VERTICAL_TOLERANCE
+    if valid:
+        e0, e1, e2 = e0 / n, e1 / n, e2 / n
+    return e0, e1, e2, a1 * e2 - a2 * e1, a2 * e0 - a0 * e2, a0 * e1 - a1 * e0, valid
+
+
+@kernel
+def _roll(
+    rotations: np.ndarray, head: np.ndarray, tail: np.ndarray, up: np.ndarray, links: np.ndarray
+) -> float:
+    """Body roll [rad] of one sample (NaN where undefined), the per-link rolls into ``links``
+    (K,); rotations (K, 3, 3) frame ← link, head and tail origins and up (3,) in that frame."""
+    e10, e11, e12, e20, e21, e22, valid = _frame(head, tail, up)
+    c, s = 0.0, 0.0
+    for k in range(len(links)):
+        z = rotations[k, :, 2]
+        c_k = z[0] * e10 + z[1] * e11 + z[2] * e12
+        s_k = z[0] * e20 + z[1] * e21 + z[2] * e22
+        c, s = c + c_k, s + s_k
+        links[k] = math.atan2(s_k, c_k) if valid else np.nan
+    return math.atan2(s, c) if valid and math.hypot(c, s) > 1e-9 else np.nan
+
+
+@kernel
+def _rolls(
+    rotations: np.ndarray, head: np.ndarray, tail: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_roll` of (n, K, 3, 3) rotations, (n, 3) origins, world up ẑ."""
+    n, K = rotations.shape[:2]
+    body, links = np.empty(n), np.empty((n, K))
+    up = np.array([0.0, 0.0, 1.0])
+    for i in range(n):
+        body[i] = _roll(rotations[i], head[i], tail[i], up, links[i])
+    return body, links
 
 
 def roll_angles(
@@ -57,14 +96,13 @@ def roll_angles(
         Body roll, shape (...), and per-link roll, shape (..., K); NaN where undefined.
     """
     rotations = np.asarray(rotations, dtype=float)
-    e1, e2, valid = _roll_frame(np.asarray(head, dtype=float), np.asarray(tail, dtype=float))
-    z = rotations[..., :, 2]  # dorsal axes (..., K, 3)
-    c_k = np.einsum("...kj,...j->...k", z, e1)
-    s_k = np.einsum("...kj,...j->...k", z, e2)
-    c, s = c_k.sum(axis=-1), s_k.sum(axis=-1)
-    body = np.where(valid & (np.hypot(c, s) > 1e-9), np.arctan2(s, c), np.nan)
-    links = np.where(valid[..., None], np.arctan2(s_k, c_k), np.nan)
-    return body, links
+    lead, K = rotations.shape[:-3], rotations.shape[-3]
+    body, links = _rolls(
+        np.ascontiguousarray(rotations.reshape(-1, K, 3, 3)),
+        np.ascontiguousarray(np.broadcast_to(head, (*lead, 3)), dtype=float).reshape(-1, 3),
+        np.ascontiguousarray(np.broadcast_to(tail, (*lead, 3)), dtype=float).reshape(-1, 3),
+    )
+    return body.reshape(lead), links.reshape((*lead, K))
 
 
 def unwrap_roll(gamma: np.ndarray) -> np.ndarray:
@@ -174,6 +212,79 @@ def up_direction(
     return np.cos(t) * (np.cos(g) * z + np.sin(g) * y) + np.sin(t) * x
 
 
+@kernel
+def _rotation_from_up(up: np.ndarray, out: np.ndarray) -> None:
+    """:func:`rotation_from_up` of one up direction (3,) into ``out`` (3, 3)."""
+    n = math.sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2])
+    u0, u1, u2 = up[0] / n, up[1] / n, up[2] / n
+    k0, k1 = u1, -u0  # u × ẑ (its z component is 0)
+    s = math.sqrt(k0 * k0 + k1 * k1)
+    c = u2
+    if s <= 1e-12 and c < 0:  # up = −z: half turn about x
+        out[:] = 0.0
+        out[0, 0], out[1, 1], out[2, 2] = 1.0, -1.0, -1.0
+        return
+    f = (1.0 - c) / (s * s if s > 1e-12 else 1.0)
+    # I + K + K² f with K the cross-product matrix of k = (k0, k1, 0)
+    out[0, 0], out[0, 1], out[0, 2] = 1.0 - k1 * k1 * f, k0 * k1 * f, k1
+    out[1, 0], out[1, 1], out[1, 2] = k0 * k1 * f, 1.0 - k0 * k0 * f, -k0
+    out[2, 0], out[2, 1], out[2, 2] = -k1, k0, 1.0 - (k0 * k0 + k1 * k1) * f
+
+
+@kernel
+def _rotations_from_up(up: np.ndarray) -> np.ndarray:
+    out = np.empty((len(up), 3, 3))
+    for i in range(len(up)):
+        _rotation_from_up(up[i], out[i])
+    return out
+
+
+@kernel
+def _held_rolls(
+    rotations: np.ndarray, head: np.ndarray, tail: np.ndarray, up: np.ndarray
+) -> np.ndarray:
+    """:func:`held_roll` of (n, K, 3, 3) rotations, (n, 3) origins and up directions."""
+    n, K = rotations.shape[:2]
+    body = np.empty(n)
+    turn, turned, links = np.empty((3, 3)), np.empty((K, 3, 3)), np.empty(K)
+    h, t, z = np.empty(3), np.empty(3), np.array([0.0, 0.0, 1.0])
+    for i in range(n):
+        _rotation_from_up(up[i], turn)
+        for r in range(3):
+            for k in range(K):
+                for c in range(3):
+                    turned[k, r, c] = (
+                        turn[r, 0] * rotations[i, k, 0, c]
+                        + turn[r, 1] * rotations[i, k, 1, c]
+                        + turn[r, 2] * rotations[i, k, 2, c]
+                    )
+            h[r] = turn[r, 0] * head[i, 0] + turn[r, 1] * head[i, 1] + turn[r, 2] * head[i, 2]
+            t[r] = turn[r, 0] * tail[i, 0] + turn[r, 1] * tail[i, 1] + turn[r, 2] * tail[i, 2]
+        body[i] = _roll(turned, h, t, z, links)
+    return body
+
+
+def held_roll(
+    rotations: np.ndarray, head: np.ndarray, tail: np.ndarray, up: np.ndarray
+) -> np.ndarray:
+    """Body roll [rad] of links given in a body frame, the body held so that the body-frame
+    direction ``up`` is world up: :func:`roll_angles` after turning everything into the world
+    by :func:`rotation_from_up`.
+
+    Args:
+        rotations: Link rotations body ← link (n, K, 3, 3).
+        head: Head link origins (n, 3) [m], body frame.
+        tail: Tail link origins (n, 3) [m], body frame.
+        up: World up in the body frame (n, 3).
+    """
+    return _held_rolls(
+        np.ascontiguousarray(rotations, dtype=float),
+        np.ascontiguousarray(head, dtype=float),
+        np.ascontiguousarray(tail, dtype=float),
+        np.ascontiguousarray(up, dtype=float),
+    )
+
+
 def rotation_from_up(up: np.ndarray) -> np.ndarray:
     """A world ← body rotation that sends the body-frame vector ``up`` to world +z.
 
@@ -181,17 +292,5 @@ def rotation_from_up(up: np.ndarray) -> np.ndarray:
     by keeping the rotation minimal (Rodrigues' formula about up × ẑ).
     """
     u = np.asarray(up, dtype=float)
-    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
-    k = np.cross(u, _UP)
-    s = np.linalg.norm(k, axis=-1)
-    c = u @ _UP
-    out = np.empty((*u.shape[:-1], 3, 3))
-    out[...] = np.eye(3)
-    K = np.zeros((*u.shape[:-1], 3, 3))
-    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -k[..., 2], k[..., 1], -k[..., 0]
-    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = k[..., 2], -k[..., 1], k[..., 0]
-    denom = np.where(s > 1e-12, s * s, 1.0)[..., None, None]
-    out = out + K + (K @ K) * ((1.0 - c)[..., None, None] / denom)
-    flipped = (s <= 1e-12) & (c < 0)  # up = −z: half turn about x
-    out[flipped] = np.diag([1.0, -1.0, -1.0])
-    return out
+    flat = np.ascontiguousarray(u.reshape(-1, 3))
+    return _rotations_from_up(flat).reshape((*u.shape[:-1], 3, 3))
