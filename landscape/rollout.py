@@ -195,12 +195,17 @@ def _batch(
     n_in = np.ceil((off + span) / step - 1e-9).astype(int) - j0
     grid = step * np.arange(M)
     Q = [g.angles_at_phase(grid, model.roles) for g in gaits]
-    ends_q = [
-        gaits[c].angles_at_phase([o, o + span], model.roles) for c, o in zip(cell, off, strict=True)
-    ]
     N, base = len(reps), len(gaits) * M
-    n_ramp, ramp_q = _ramps(Q, cell, [e[0] for e in ends_q], start == "straight")
-    table = _Table.build(model, np.concatenate(Q + ends_q + ramp_q), model.extreme_points)
+    # each trial's exact first and last shape, ψ0 and ψ0 + 2π·cycles: rows (2r, 2r + 1)
+    ends = np.empty((N, 2, model.n_joints))
+    for c, gait in enumerate(gaits):
+        mine = np.flatnonzero(cell == c)
+        phases = np.stack([off[mine], off[mine] + span], axis=1)
+        ends[mine] = gait.angles_at_phase(phases.ravel(), model.roles).reshape(len(mine), 2, -1)
+    n_ramp, ramp_q = _ramps(Q, cell, ends[:, 0], start == "straight")
+    table = _Table.build(
+        model, np.concatenate([*Q, ends.reshape(2 * N, -1), *ramp_q]), model.extreme_points
+    )
 
     length = int((n_ramp + n_in).max()) + 2  # ramp, start, table points, end
     k = np.arange(length)
@@ -243,7 +248,7 @@ def _batch(
         ph[-1] = span + start_phase
         t = (ph - start_phase) / omega
         if nr:
-            t_ramp = float(np.max(np.abs(ends_q[r][0]) / vmax))  # [s] at the servos' speed
+            t_ramp = float(np.max(np.abs(ends[r, 0]) / vmax))  # [s] at the servos' speed
             t[:nr] = -t_ramp * (1.0 - np.arange(nr) / nr)
         out[cell[r]].append(Rollout(t, ph, g, -downs[r, :T], count_rolls(g, cycles), nr))
     return out

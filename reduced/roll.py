@@ -108,18 +108,15 @@ def roll_angles(
 def unwrap_roll(gamma: np.ndarray) -> np.ndarray:
     """Unwrap a roll time series [rad] along axis 0, carrying values over undefined samples."""
     gamma = np.asarray(gamma, dtype=float)
-    flat = gamma.reshape(len(gamma), -1).copy()
-    for col in range(flat.shape[1]):
-        x = flat[:, col]
-        ok = np.isfinite(x)
-        if not ok.any():
-            continue
-        idx = np.where(ok, np.arange(len(x)), 0)
-        np.maximum.accumulate(idx, out=idx)
-        first = int(np.argmax(ok))
-        idx[:first] = first
-        flat[:, col] = np.unwrap(x[idx])
-    return flat.reshape(gamma.shape)
+    flat = gamma.reshape(len(gamma), -1)
+    ok = np.isfinite(flat)
+    idx = np.where(ok, np.arange(len(flat))[:, None], 0)
+    np.maximum.accumulate(idx, axis=0, out=idx)
+    idx = np.maximum(idx, np.argmax(ok, axis=0))  # leading undefined: the first defined value
+    cols = np.arange(flat.shape[1])
+    out = np.unwrap(flat[idx, cols], axis=0)
+    out[:, ~ok.any(axis=0)] = flat[:, ~ok.any(axis=0)]  # never defined: left as it is
+    return out.reshape(gamma.shape)
 
 
 def roll_series(
