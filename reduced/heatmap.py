@@ -123,20 +123,27 @@ def _legend(fig: object, ax: object) -> None:
     fig.legend(
         [*handles, none],
         [*labels, "no grid amplitude rights at this ξ"],
-        loc="outside lower center",
+        loc="lower center",
+        bbox_to_anchor=(0.5, 0.0),
         ncol=len(labels) + 1,
         fontsize=8,
     )
 
 
+# Fixed margins (figure fractions) instead of a layout engine: a layout engine measures every
+# text twice per figure, which made the heatmaps the slowest part of a design chart.
+_MARGINS = {"left": 0.1, "right": 0.87, "bottom": 0.17, "top": 0.86}
+_BAR = (0.89, 0.17, 0.022, 0.69)  # colour bar axes [left, bottom, width, height]
+
+
 def save_heatmap(d: Diagram, index: int, path: str | Path, title: str) -> Path:
     """One diagram's heatmap of leg ``index`` with its A*(ξ) boundary; returns the PNG path."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 5.6), layout="constrained")
+    fig, ax = plt.subplots(figsize=(7.5, 5.6), gridspec_kw=_MARGINS)
     tiles = draw_heatmap(ax, d, index, title)
     draw_boundary(ax, d, index, f"A*(ξ): lowest A with P_sr ≥ {SUCCESS_P_SR}", "w-")
     _legend(fig, ax)
-    fig.colorbar(tiles, ax=ax, label="P_sr")
+    fig.colorbar(tiles, cax=fig.add_axes(_BAR), label="P_sr")
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)
