@@ -68,40 +68,24 @@ def _slerp(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     return (np.sin((1.0 - s) * omega) * a + np.sin(s * omega) * b) / math.sin(omega)
 
 
-def _find(parent: list[int], i: int) -> int:
-    while parent[i] != i:
-        parent[i] = parent[parent[i]]
-        i = parent[i]
-    return i
-
-
 def mountain_pass(graph: HullGraph, start: int, targets: list[int]) -> tuple[float, int, int]:
     """Exact minimax from face ``start`` to the nearest of ``targets`` over the face graph.
 
     Kruskal's union–find over the tipping edges in increasing height, stopped as soon as the
-    start's component holds a target.
+    start's component holds a target (compiled: :func:`landscape.hull_kernels.minimax_pass`).
 
     Returns:
         The saddle height [m], the saddle edge's index (−1 when start is a target) and the
         target face reached.
     """
+    from landscape.hull_kernels import minimax_pass
+
     if start in targets:
         return float(graph.heights[start]), -1, start
-    parent = list(range(graph.n_faces))
-    is_target = [False] * graph.n_faces
-    for t in targets:
-        is_target[t] = True
-    order = np.argsort(graph.edge_height, kind="stable")
-    for e, (a, b) in zip(order.tolist(), graph.edges[order].tolist(), strict=True):
-        ra, rb = _find(parent, a), _find(parent, b)
-        if ra == rb:
-            continue
-        parent[rb] = ra
-        is_target[ra] = is_target[ra] or is_target[rb]
-        if is_target[ra] and _find(parent, start) == ra:
-            reached = next(t for t in targets if _find(parent, t) == ra)
-            return float(graph.edge_height[e]), e, reached
-    return math.inf, -1, -1
+    level, edge, reached = minimax_pass(
+        graph.n_faces, graph.edges, graph.edge_height, start, np.asarray(targets, dtype=np.int64)
+    )
+    return float(level), int(edge), int(reached)
 
 
 def pass_path(

@@ -113,6 +113,8 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     n_fac = 4
     owner = np.full(n_pts, -1, np.int64)
     height = np.zeros(n_pts)
+    active = np.empty(n_pts, np.int64)  # the points still outside, owner ≥ 0
+    n_act = 0
     for i in range(n_pts):
         if i in (i0, i1, i2, i3):
             continue
@@ -120,6 +122,8 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
             s = _dist(eq, f, q, i)
             if s > eps:
                 owner[i], height[i] = f, s
+                active[n_act] = i
+                n_act += 1
                 break
     visible = np.empty(cap, np.int64)
     h_edge = np.empty((n_pts, 3), np.int64)  # horizon: start, end, facet beyond
@@ -127,8 +131,9 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     it = 0
     while True:
         p, best = -1, 0.0
-        for i in range(n_pts):
-            if owner[i] >= 0 and height[i] > best:
+        for j in range(n_act):
+            i = active[j]
+            if height[i] > best:
                 p, best = i, height[i]
         if p < 0:
             break
@@ -181,7 +186,9 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
         for v in range(n_vis):
             alive[visible[v]] = False
         owner[p] = -1
-        for i in range(n_pts):
+        kept = 0
+        for j in range(n_act):
+            i = active[j]
             f = owner[i]
             if f >= 0 and stamp[f, 0] == it:
                 owner[i] = -1
@@ -190,6 +197,10 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
                     if s > eps:
                         owner[i], height[i] = nf, s
                         break
+            if owner[i] >= 0:
+                active[kept] = i
+                kept += 1
+        n_act = kept
         it += 1
     new_index = np.full(n_fac, -1, np.int64)
     n_tri = 0
@@ -450,3 +461,27 @@ def hull_batch(q: np.ndarray, key: np.ndarray, tols: np.ndarray):
         edge_point[:ne],
         vertices[:nv],
     )
+
+
+@kernel
+def minimax_pass(
+    n_faces: int, edges: np.ndarray, edge_height: np.ndarray, start: int, targets: np.ndarray
+) -> tuple[float, int, int]:
+    """Kruskal's union–find over the tipping edges in increasing height (stable order), stopped
+    as soon as face ``start``'s component holds one of ``targets``: the saddle height [m], the
+    saddle edge and the first of ``targets`` reached (``inf``, −1, −1 when none is)."""
+    parent = np.arange(n_faces)
+    is_target = np.zeros(n_faces, np.bool_)
+    for t in targets:
+        is_target[t] = True
+    for e in np.argsort(edge_height, kind="mergesort"):
+        ra, rb = _root(parent, edges[e, 0]), _root(parent, edges[e, 1])
+        if ra == rb:
+            continue
+        parent[rb] = ra
+        is_target[ra] = is_target[ra] or is_target[rb]
+        if is_target[ra] and _root(parent, start) == ra:
+            for t in targets:
+                if _root(parent, t) == ra:
+                    return edge_height[e], e, t
+    return np.inf, -1, -1
