@@ -14,18 +14,19 @@ can miss a saddle by at most the energy difference across the grid edges around 
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
-from scipy.spatial import ConvexHull
 
 from landscape.hull import support
 from reduced.model import GRAVITY
 
 GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))  # [rad]
+GRID_VERSION = 1  # bump when the grid's points or triangulation change: a new cache file
 
 
 def fibonacci_sphere(n: int) -> np.ndarray:
@@ -37,13 +38,45 @@ def fibonacci_sphere(n: int) -> np.ndarray:
     return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
 
 
-@lru_cache(maxsize=4)
-def sphere_grid(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Grid points (n, 3) and the unique neighbour edges (E, 2) of their triangulation."""
-    points = fibonacci_sphere(n)
+def _grid_edges(points: np.ndarray) -> np.ndarray:
+    from scipy.spatial import ConvexHull
+
     tri = ConvexHull(points).simplices
     edges = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
-    edges = np.unique(np.sort(edges, axis=1), axis=0)
+    return np.unique(np.sort(edges, axis=1), axis=0)
+
+
+def grid_cache_file(n: int) -> Path:
+    """The file caching the neighbour edges of the ``n``-point grid (per user, beside the
+    compiled kernels of :mod:`reduced.compiled`)."""
+    from reduced.compiled import cache_dir
+
+    return cache_dir() / f"sphere_grid_{GRID_VERSION}_{n}.npy"
+
+
+@lru_cache(maxsize=4)
+def sphere_grid(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Grid points (n, 3) and the unique neighbour edges (E, 2) of their triangulation.
+
+    The triangulation is computed once per user and read back from :func:`grid_cache_file`
+    afterwards (written atomically; an unreadable file is computed again).
+    """
+    points = fibonacci_sphere(n)
+    path = grid_cache_file(n)
+    try:
+        edges = np.load(path, allow_pickle=False)
+        if edges.ndim == 2 and edges.shape[1] == 2 and edges.dtype.kind == "i":
+            return points, edges
+    except (OSError, ValueError):
+        pass  # not cached yet, or a damaged file: compute it again
+    edges = _grid_edges(points)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npy", delete=False) as fh:
+            np.save(fh, edges)
+        os.replace(fh.name, path)
+    except OSError:
+        pass  # a read-only cache only costs the recomputation
     return points, edges
 
 
@@ -79,6 +112,9 @@ def grid_pass(
     n: int = 40_000,
 ) -> GridPass:
     """Grid mountain pass between the grid points nearest ``start_up`` and ``target_up``."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
+
     points, edges = sphere_grid(n)
     energy = grid_energy(vertices, mass, points)
     start = int(np.argmax(points @ start_up))
