@@ -9,7 +9,9 @@ from __future__ import annotations
 import math
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,6 +32,7 @@ from reduced.morphology import Morphology  # noqa: E402
 from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
 
 SCAN_PHASES = 64  # phases of one gait-phase scan
+COMPUTE_REPEATS = 3  # whole `landscape compute --leg 11` processes timed (median)
 GRID_SCAN_PHASES = 16  # phases per scan in the 12 × 16 (A, ξ) grid
 
 
@@ -52,9 +55,37 @@ def _line(name: str, best: float, median: float, cpu: float) -> None:
     )
 
 
+def _compute_process(out: str, env: dict[str, str]) -> float:
+    """Wall time [s] of one ``landscape compute --leg 11`` process, start to exit."""
+    t = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "landscape", "compute", "--leg", "11", "--out", out],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        env=env,
+    )
+    return time.perf_counter() - t
+
+
+def _compute_lines() -> None:
+    """``landscape compute --leg 11`` as a whole process: first run with an empty cache of
+    compiled kernels and sphere grid, then the median of cached runs."""
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {**os.environ, "SELFRIGHT_CACHE_DIR": str(Path(tmp) / "cache")}
+        env.pop("NUMBA_CACHE_DIR", None)
+        first = _compute_process(str(Path(tmp) / "out"), env)
+        times = [_compute_process(str(Path(tmp) / "out"), env) for _ in range(COMPUTE_REPEATS)]
+    print(
+        f"  landscape compute --leg 11, whole process: first run (empty cache) {first:.2f} s; "
+        f"cached median of {COMPUTE_REPEATS} {statistics.median(times):.2f} s "
+        f"(best {min(times):.2f} s)"
+    )
+
+
 def main() -> None:
     """Print every figure."""
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs (shared)")
+    _compute_lines()
     gamma = roll_grid(360)
     for leg in (0.0, 11.0):
         model = RobotModel.from_morphology(Morphology.reference(leg))

@@ -102,20 +102,16 @@ def plot_gait(report: LandscapeReport, path: Path) -> None:
         extent=(gamma[0], gamma[-1] + step, 0, report.phases[-1] + dphase),
     )
     fig.colorbar(im, ax=ax, label="U(γ), pitch relaxed [mJ]")
-    seen = set()
+    at: dict[str, tuple[list[float], list[float]]] = {}  # one artist per kind, first-seen order
     for ph, a in zip(report.phases, report.shapes, strict=True):
         for s in a.states:
             if s.kind in ("upright", "inverted", "side"):
-                marker, colour = MARKERS[s.kind]
-                ax.plot(
-                    s.roll_rad,
-                    ph + dphase / 2,
-                    marker,
-                    color=colour,
-                    ms=3,
-                    label=None if s.kind in seen else f"rest: {s.kind}",
-                )
-                seen.add(s.kind)
+                rolls, phases = at.setdefault(s.kind, ([], []))
+                rolls.append(s.roll_rad)
+                phases.append(ph + dphase / 2)
+    for kind, (rolls, phases) in at.items():
+        marker, colour = MARKERS[kind]
+        ax.plot(rolls, phases, marker, color=colour, ms=3, ls="none", label=f"rest: {kind}")
     ax.set_xlabel("roll γ [rad]")
     ax.set_ylabel("gait phase ωt [rad]")
     g = report.gait
