@@ -34,7 +34,9 @@ rotations turned into the world by :func:`reduced.roll.rotation_from_up`, unwrap
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,8 +51,9 @@ from reduced.roll import held_roll, roll_frame, unwrap_roll, up_direction
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 _CHUNK = 20_000  # samples per batch of the roll measure
-# shapes per table: cells are rolled out in batches this size (a small working set is faster
-# than one table of every cell; trials do not interact, so the results are the same)
+# shapes per table: cells are rolled out in batches this size, one thread per core (a small
+# working set is faster than one table of every cell; trials do not interact, so the results
+# are the same whatever the batches and threads)
 _CHUNK_SHAPES = 2048
 
 
@@ -165,12 +168,26 @@ def rollouts(
     M = int(steps_per_cycle)
     per_chunk = max(1, _CHUNK_SHAPES // M)
     total = sum(len(p) for p in perturbations)
+    starts = range(0, len(gaits), per_chunk)
+    threads = min(len(starts), os.cpu_count() or 1)
     out: list[list[Rollout]] = []
-    for a in range(0, len(gaits), per_chunk):
-        b = a + per_chunk
-        out += _batch(model, gaits[a:b], perturbations[a:b], cycles, M, start, start_phase)
-        if progress is not None:
-            progress(sum(len(p) for p in perturbations[:b]), total)
+    with ThreadPoolExecutor(threads) as pool:  # the kernels release the GIL
+        batches = pool.map(
+            lambda a: _batch(
+                model,
+                gaits[a : a + per_chunk],
+                perturbations[a : a + per_chunk],
+                cycles,
+                M,
+                start,
+                start_phase,
+            ),
+            starts,
+        )
+        for a, batch in zip(starts, batches, strict=True):
+            out += batch
+            if progress is not None:
+                progress(sum(len(p) for p in perturbations[: a + per_chunk]), total)
     return out
 
 
