@@ -12,6 +12,7 @@ from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.roll import (
     first_turned,
+    held_roll,
     link_rolls,
     roll_angles,
     roll_frame,
@@ -103,6 +104,41 @@ def test_up_direction_round_trip(legged: RobotModel, gamma: float, pitch: float)
     np.testing.assert_allclose(world @ up, [0, 0, 1], atol=1e-12)
     measured, _ = roll_angles(np.einsum("ij,kjl->kil", world, R), world @ p[0], world @ p[-1])
     assert abs(math.remainder(measured - gamma, 2 * math.pi)) < ATOL
+
+
+@pytest.mark.parametrize("gamma", [0.0, 0.4, -1.3, 2.8])
+def test_held_roll_of_a_straight_bar_is_the_analytic_angle(gamma: float) -> None:
+    """A straight bar along x with its dorsal axis z, held with up = (0, sin γ, cos γ) in its
+    own frame, rolls by γ: e₁ = up, e₂ = x × up, so Σz·e₂ = sin γ and Σz·e₁ = cos γ."""
+    up = np.array([[0.0, math.sin(gamma), math.cos(gamma)]])
+    measured = held_roll(np.eye(3)[None, None], np.zeros((1, 3)), np.array([[1.0, 0, 0]]), up)
+    assert measured[0] == pytest.approx(gamma, abs=1e-12)
+
+
+def test_held_roll_is_the_roll_of_the_body_turned_into_the_world(legged: RobotModel) -> None:
+    """held_roll of a curled body's links (head frame) equals roll_angles of the same links
+    turned into the world by rotation_from_up, for random up directions."""
+    R, p = legged.link_placements(_curled(legged))
+    ups = np.random.default_rng(3).normal(size=(16, 3))
+    expected = [
+        roll_angles(np.einsum("ij,kjl->kil", w, R), w @ p[0], w @ p[-1])[0]
+        for w in rotation_from_up(ups)
+    ]
+    n = len(ups)
+    measured = held_roll(
+        np.repeat(R[None], n, 0), np.repeat(p[:1], n, 0), np.repeat(p[-1:], n, 0), ups
+    )
+    np.testing.assert_allclose(measured, expected, atol=1e-12)
+
+
+def test_unwrap_carries_each_column_alone() -> None:
+    """Columns unwrap independently: leading undefined samples take the column's first value,
+    a column that is never defined stays undefined."""
+    gamma = np.array([[np.nan, 3.0, np.nan], [0.2, -3.0, np.nan], [np.nan, 3.1, np.nan]])
+    out = unwrap_roll(gamma)
+    np.testing.assert_allclose(out[:, 0], [0.2, 0.2, 0.2], atol=1e-12)
+    np.testing.assert_allclose(out[:, 1], [3.0, 2 * math.pi - 3.0, 3.1], atol=1e-12)
+    assert np.isnan(out[:, 2]).all()
 
 
 def test_rotation_from_up_antipodal() -> None:
