@@ -24,6 +24,12 @@ MARKERS = {
 DPI = 120
 
 
+def _margins(**overrides: float) -> dict[str, float]:
+    """Fixed subplot margins (figure fractions): a layout engine measures every text twice
+    per figure and made the plots the slowest part of ``landscape compute``."""
+    return {"left": 0.1, "right": 0.97, "bottom": 0.12, "top": 0.9, **overrides}
+
+
 def _rest_markers(ax: plt.Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
     seen = set()
     for s in shape.states:
@@ -72,7 +78,7 @@ def _mountain_pass(ax: plt.Axes, shape: ShapeAnalysis) -> None:
 def plot_straight(report: LandscapeReport, path: Path) -> None:
     """U(γ) of the straight body with pitch relaxed, its rest states and mountain pass."""
     prof, st = report.straight_profile, report.straight
-    fig, ax = plt.subplots(figsize=(7, 4.6))
+    fig, ax = plt.subplots(figsize=(7, 4.6), gridspec_kw=_margins(bottom=0.3, top=0.9))
     ax.plot(prof.gamma, prof.energy_J * 1e3, "k-", label="U(γ), pitch relaxed")
     _rest_markers(ax, st, pitch_axis=False)
     if st.barrier.start is not None and st.barrier.target is not None:
@@ -82,7 +88,6 @@ def plot_straight(report: LandscapeReport, path: Path) -> None:
     ax.set_xticks(np.linspace(-math.pi, math.pi, 5), ["−π", "−π/2", "0", "π/2", "π"])
     ax.set_title(f"Straight body: U(γ) — {_title(report)}")
     ax.legend(fontsize=8, loc="upper center", ncol=3, bbox_to_anchor=(0.5, -0.2))
-    fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
 
@@ -91,7 +96,7 @@ def plot_gait(report: LandscapeReport, path: Path) -> None:
     """U(γ) (pitch relaxed) over gait phase × roll, with the rest states at each phase."""
     energy = np.array([p.energy_J for p in report.profiles]) * 1e3
     gamma = report.profiles[0].gamma
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(7, 4.5), gridspec_kw=_margins(top=0.86))
     step = gamma[1] - gamma[0]
     dphase = report.phases[1] - report.phases[0] if len(report.phases) > 1 else 2 * math.pi
     im = ax.imshow(
@@ -119,7 +124,6 @@ def plot_gait(report: LandscapeReport, path: Path) -> None:
         f"U(γ) along the gait A = {g.A_lat:.3f} rad, ξ = {g.xi:g} — {_title(report)}", fontsize=9
     )
     ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
 
@@ -132,7 +136,7 @@ def _split_wraps(gamma: np.ndarray, pitch: np.ndarray) -> list[tuple[np.ndarray,
 def plot_map(report: LandscapeReport, path: Path) -> None:
     """The straight body's U over roll × pitch with rest states, saddle and barrier path."""
     emap, st = report.straight_map, report.straight
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 4.5), gridspec_kw=_margins())
     pcm = ax.pcolormesh(
         emap.gamma, emap.pitch, emap.energy_J * 1e3, shading="nearest", cmap="viridis"
     )
@@ -159,7 +163,6 @@ def plot_map(report: LandscapeReport, path: Path) -> None:
     ax.set_ylabel("pitch θ [rad]")
     ax.set_title(f"Straight body: U(γ, θ) — {_title(report)}")
     ax.legend(fontsize=7, loc="lower right", framealpha=0.8)
-    fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
 
@@ -167,7 +170,7 @@ def plot_map(report: LandscapeReport, path: Path) -> None:
 def plot_barrier(report: LandscapeReport, path: Path) -> None:
     """Barrier inverted → upright versus gait phase, with its minimum."""
     gb = report.barriers
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = plt.subplots(figsize=(7, 4), gridspec_kw=_margins(top=0.86))
     finite = np.where(np.isfinite(gb.barrier_J), gb.barrier_J, np.nan)
     ax.plot(gb.phase, finite * 1e3, "k.-", label="mountain-pass barrier")
     none = ~np.isfinite(gb.barrier_J)
@@ -202,7 +205,6 @@ def plot_barrier(report: LandscapeReport, path: Path) -> None:
         f"Barrier along the gait A = {g.A_lat:.3f} rad, ξ = {g.xi:g} — {_title(report)}", fontsize=9
     )
     ax.legend(fontsize=8)
-    fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
 
