@@ -30,6 +30,7 @@ from reduced.model import GRAVITY, RobotModel
 
 ARC_SAMPLES = 24  # samples per tipping edge of a drawn barrier path
 PATH_TOL = 1e-12  # [m] slack on the level when tracing a minimax path
+TIE_J = 1e-12  # [J] barriers this close are a tie (the first phase of a tie is reported)
 
 
 @dataclass
@@ -230,8 +231,10 @@ class GaitBarriers:
 
     @property
     def min_phase_rad(self) -> float:
-        """Phase ωt where the barrier is smallest (first of ties) [rad]."""
-        return float(self.phase[int(np.argmin(self.barrier_J))])
+        """Phase ωt where the barrier is smallest [rad]: the first phase within
+        :data:`TIE_J` of the smallest (mirror-symmetric phases tie up to rounding)."""
+        low = self.barrier_J <= np.min(self.barrier_J) + TIE_J
+        return float(self.phase[int(np.argmax(low))])
 
 
 def gait_phases(phases: int) -> np.ndarray:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from landscape.barrier import analyse, gait_barriers, straight
+from landscape.barrier import GaitBarriers, analyse, gait_barriers, straight
 from landscape.energy import Shapes
 from landscape.maps import roll_barrier
 from landscape.sphere import grid_pass
@@ -109,3 +109,13 @@ def test_gait_barriers_rejects_bad_phase_counts(phases: object) -> None:
     """The phase count must be a positive integer."""
     with pytest.raises(InvalidValue):
         gait_barriers(_model(0.0), rolling(math.pi / 4), phases)  # type: ignore[arg-type]
+
+
+def test_lowest_phase_of_a_rounding_tie_is_the_first() -> None:
+    """Barriers equal up to rounding (mirror-symmetric phases) are a tie: the first phase of
+    the tie is reported, whichever of them rounding made lower."""
+    phase = np.array([0.5, 1.0, 1.5, 2.0])
+    barrier = np.array([0.3, 0.1 + 2e-16, 0.2, 0.1])
+    scan = GaitBarriers(phase, barrier, np.zeros(4))
+    assert scan.min_phase_rad == 1.0
+    assert scan.min_barrier_J == 0.1
