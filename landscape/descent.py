@@ -82,9 +82,12 @@ def _min_norm(t: np.ndarray, k: int) -> tuple[float, float, bool]:
             if n2 < best:
                 best, g0, g1 = n2, p0, p1
     ang = np.empty(k)
-    for i in range(k):
-        ang[i] = math.atan2(t[i, 1], t[i, 0])
-    ang.sort()
+    for i in range(k):  # insertion sort of the angles (k is small)
+        a, j = math.atan2(t[i, 1], t[i, 0]), i
+        while j > 0 and ang[j - 1] > a:
+            ang[j] = ang[j - 1]
+            j -= 1
+        ang[j] = a
     gap = 0.0
     for i in range(k - 1):
         gap = max(gap, ang[i + 1] - ang[i])
@@ -137,7 +140,12 @@ def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scrat
             cols[k] = p
             k += 1
     if k > 3:  # order ties by height so that the contact triangle is sought among the highest
-        cols[:k] = cols[:k][np.argsort(-v[cols[:k]], kind="mergesort")]
+        for i in range(1, k):  # insertion sort, highest first, stable (ties keep point order)
+            c, j = cols[i], i
+            while j > 0 and v[cols[j - 1]] < v[c]:
+                cols[j] = cols[j - 1]
+                j -= 1
+            cols[j] = c
     t = ts[:k]
     for i in range(k):
         c = cols[i]
