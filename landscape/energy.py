@@ -49,7 +49,7 @@ class Shapes:
         """Shapes for joint angles ``Q`` (S, n) [rad] (one row per shape)."""
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         R, p = model.link_placements_batch(Q)
-        com = model.com_batch(Q)
+        com = model.com_of_placements(R, p)
         idx = model.point_link
         pts = np.einsum("spij,pj->spi", R[:, idx], model.points_local) + p[:, idx]
         frame = roll_frame(R, p[:, 0], p[:, -1])
