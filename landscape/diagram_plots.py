@@ -5,11 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from landscape.diagram import DesignChart
 from reduced.diagram import Diagram
@@ -25,7 +22,8 @@ def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> Path:
 
 def plot_design_chart(chart: DesignChart, path: str | Path) -> None:
     """A* [deg] versus leg length [cm] for the one-shot gait and the best ξ; PNG."""
-    fig, ax = plt.subplots(figsize=(7.0, 4.5), dpi=110)
+    fig = Figure(figsize=(7.0, 4.5), dpi=110)
+    ax = fig.subplots()
     ax.plot(chart.legs_cm, np.degrees(chart.one_shot), "o-", label="one-shot (½ cycle, ξ = 0)")
     ax.plot(chart.legs_cm, np.degrees(chart.best), "s-", label="best ξ (3 cycles)")
     for leg, a, xi in zip(chart.legs_cm, chart.best, chart.best_xi, strict=True):
@@ -46,4 +44,3 @@ def plot_design_chart(chart: DesignChart, path: str | Path) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)

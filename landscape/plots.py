@@ -5,11 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 from landscape.barrier import ShapeAnalysis, barrier_path
 from landscape.compute import LandscapeReport
@@ -30,7 +28,7 @@ def _margins(**overrides: float) -> dict[str, float]:
     return {"left": 0.1, "right": 0.97, "bottom": 0.12, "top": 0.9, **overrides}
 
 
-def _rest_markers(ax: plt.Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
+def _rest_markers(ax: Axes, shape: ShapeAnalysis, pitch_axis: bool) -> None:
     seen = set()
     for s in shape.states:
         if s.kind == "end" and not pitch_axis:
@@ -52,7 +50,7 @@ def _title(report: LandscapeReport) -> str:
     return f"{robot}, m = {report.model.total_mass * 1000:.0f} g"
 
 
-def _mountain_pass(ax: plt.Axes, shape: ShapeAnalysis) -> None:
+def _mountain_pass(ax: Axes, shape: ShapeAnalysis) -> None:
     """The mountain pass at the saddle's energy U_s, and the barrier ΔU up to it from the start
     rest state, drawn at the saddle's roll."""
     b = shape.barrier
@@ -78,7 +76,8 @@ def _mountain_pass(ax: plt.Axes, shape: ShapeAnalysis) -> None:
 def plot_straight(report: LandscapeReport, path: Path) -> None:
     """U(γ) of the straight body with pitch relaxed, its rest states and mountain pass."""
     prof, st = report.straight_profile, report.straight
-    fig, ax = plt.subplots(figsize=(7, 4.6), gridspec_kw=_margins(bottom=0.3, top=0.9))
+    fig = Figure(figsize=(7, 4.6))
+    ax = fig.subplots(gridspec_kw=_margins(bottom=0.3, top=0.9))
     ax.plot(prof.gamma, prof.energy_J * 1e3, "k-", label="U(γ), pitch relaxed")
     _rest_markers(ax, st, pitch_axis=False)
     if st.barrier.start is not None and st.barrier.target is not None:
@@ -89,14 +88,14 @@ def plot_straight(report: LandscapeReport, path: Path) -> None:
     ax.set_title(f"Straight body: U(γ) — {_title(report)}")
     ax.legend(fontsize=8, loc="upper center", ncol=3, bbox_to_anchor=(0.5, -0.2))
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
 
 
 def plot_gait(report: LandscapeReport, path: Path) -> None:
     """U(γ) (pitch relaxed) over gait phase × roll, with the rest states at each phase."""
     energy = np.array([p.energy_J for p in report.profiles]) * 1e3
     gamma = report.profiles[0].gamma
-    fig, ax = plt.subplots(figsize=(7, 4.5), gridspec_kw=_margins(top=0.86))
+    fig = Figure(figsize=(7, 4.5))
+    ax = fig.subplots(gridspec_kw=_margins(top=0.86))
     step = gamma[1] - gamma[0]
     dphase = report.phases[1] - report.phases[0] if len(report.phases) > 1 else 2 * math.pi
     im = ax.imshow(
@@ -125,7 +124,6 @@ def plot_gait(report: LandscapeReport, path: Path) -> None:
     )
     ax.legend(fontsize=8, loc="upper right")
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
 
 
 def _split_wraps(gamma: np.ndarray, pitch: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -136,7 +134,8 @@ def _split_wraps(gamma: np.ndarray, pitch: np.ndarray) -> list[tuple[np.ndarray,
 def plot_map(report: LandscapeReport, path: Path) -> None:
     """The straight body's U over roll × pitch with rest states, saddle and barrier path."""
     emap, st = report.straight_map, report.straight
-    fig, ax = plt.subplots(figsize=(7.5, 4.5), gridspec_kw=_margins())
+    fig = Figure(figsize=(7.5, 4.5))
+    ax = fig.subplots(gridspec_kw=_margins())
     pcm = ax.pcolormesh(
         emap.gamma, emap.pitch, emap.energy_J * 1e3, shading="nearest", cmap="viridis"
     )
@@ -164,13 +163,13 @@ def plot_map(report: LandscapeReport, path: Path) -> None:
     ax.set_title(f"Straight body: U(γ, θ) — {_title(report)}")
     ax.legend(fontsize=7, loc="lower right", framealpha=0.8)
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
 
 
 def plot_barrier(report: LandscapeReport, path: Path) -> None:
     """Barrier inverted → upright versus gait phase, with its minimum."""
     gb = report.barriers
-    fig, ax = plt.subplots(figsize=(7, 4), gridspec_kw=_margins(top=0.86))
+    fig = Figure(figsize=(7, 4))
+    ax = fig.subplots(gridspec_kw=_margins(top=0.86))
     finite = np.where(np.isfinite(gb.barrier_J), gb.barrier_J, np.nan)
     ax.plot(gb.phase, finite * 1e3, "k.-", label="mountain-pass barrier")
     none = ~np.isfinite(gb.barrier_J)
@@ -206,7 +205,6 @@ def plot_barrier(report: LandscapeReport, path: Path) -> None:
     )
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
 
 
 def plot_all(report: LandscapeReport, out: Path) -> list[Path]:
