@@ -1,4 +1,6 @@
-"""Timings of the quasi-static landscape: U(γ), exact barrier, 2-D map, gait-phase scans.
+"""Timings of the quasi-static landscape: whole `landscape compute --leg 11` and design-chart
+(`landscape diagram --leg-sweep 0:12:1`) processes, first run on an empty kernel cache and
+cached; U(γ), exact barrier, 2-D map, gait-phase scans and the 12 × 16 grid of scans.
 
 Run: ``python benchmarks/landscape.py``. Prints best-of-repeats and median wall times; the
 machine's load average is printed with them (the machine may be shared).
@@ -33,6 +35,7 @@ from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
 
 SCAN_PHASES = 64  # phases of one gait-phase scan
 COMPUTE_REPEATS = 3  # whole `landscape compute --leg 11` processes timed (median)
+CHART_REPEATS = 3  # whole design-chart processes (`landscape diagram --leg-sweep 0:12:1`)
 GRID_SCAN_PHASES = 16  # phases per scan in the 12 × 16 (A, ξ) grid
 
 
@@ -55,11 +58,11 @@ def _line(name: str, best: float, median: float, cpu: float) -> None:
     )
 
 
-def _compute_process(out: str, env: dict[str, str]) -> float:
-    """Wall time [s] of one ``landscape compute --leg 11`` process, start to exit."""
+def _process(command: list[str], out: str, env: dict[str, str]) -> float:
+    """Wall time [s] of one ``landscape`` command process writing to ``out``, start to exit."""
     t = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "landscape", "compute", "--leg", "11", "--out", out],
+        [sys.executable, "-m", "landscape", *command, "--out", out],
         check=True,
         stdout=subprocess.DEVNULL,
         env=env,
@@ -67,25 +70,25 @@ def _compute_process(out: str, env: dict[str, str]) -> float:
     return time.perf_counter() - t
 
 
-def _compute_lines() -> None:
-    """``landscape compute --leg 11`` as a whole process: first run with an empty cache of
-    compiled kernels and sphere grid, then the median of cached runs."""
+def _command_line(command: list[str], repeats: int) -> None:
+    """``landscape COMMAND`` as a whole process: the first run with an empty cache of compiled
+    kernels and sphere grid, then the median of ``repeats`` cached runs."""
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "SELFRIGHT_CACHE_DIR": str(Path(tmp) / "cache")}
         env.pop("NUMBA_CACHE_DIR", None)
-        first = _compute_process(str(Path(tmp) / "out"), env)
-        times = [_compute_process(str(Path(tmp) / "out"), env) for _ in range(COMPUTE_REPEATS)]
+        first = _process(command, str(Path(tmp) / "out"), env)
+        times = [_process(command, str(Path(tmp) / "out"), env) for _ in range(repeats)]
     print(
-        f"  landscape compute --leg 11, whole process: first run (empty cache) {first:.2f} s; "
-        f"cached median of {COMPUTE_REPEATS} {statistics.median(times):.2f} s "
-        f"(best {min(times):.2f} s)"
+        f"  landscape {' '.join(command)}, whole process: first run (empty cache) {first:.2f} s; "
+        f"cached median of {repeats} {statistics.median(times):.2f} s (best {min(times):.2f} s)"
     )
 
 
 def main() -> None:
     """Print every figure."""
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs (shared)")
-    _compute_lines()
+    _command_line(["compute", "--leg", "11"], COMPUTE_REPEATS)
+    _command_line(["diagram", "--leg-sweep", "0:12:1", "--quiet"], CHART_REPEATS)
     gamma = roll_grid(360)
     for leg in (0.0, 11.0):
         model = RobotModel.from_morphology(Morphology.reference(leg))
