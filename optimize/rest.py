@@ -22,17 +22,14 @@ import casadi as ca
 import numpy as np
 
 from landscape.energy import Shapes
+from optimize.newton import newton_at, substeps
 from optimize.symbolic import SymbolicRobot
 from reduced.model import RobotModel
 
 BETA = 1000.0  # [1/m] log-sum-exp sharpness: overestimate ≤ log(n)/β ≈ 5 mm for 224 points
 JUMP = 0.25  # [rad] a Newton step larger than this between phase samples is a fold
-NEWTON_STEPS = 12
-STEP_MAX = 0.08  # [rad] Newton step clamp
-BACKTRACKS = 8  # step halvings of the line search
 SUBSTEPS = 6  # substeps of a step that jumps
 FALL_ROUNDS = 6  # extra Newton rounds (of NEWTON_STEPS) for a fall to land
-GRAD_TOL = 1e-8  # [m/rad] stationarity accepted by the tracker
 
 
 class RestCalculus:
@@ -133,86 +130,19 @@ class Branch:
         from the nearest earlier tracked sample; ``angles`` (len(phases), n) [rad] there."""
         last = len(self.phases) - 1
         near = np.clip(np.searchsorted(self.phases, phases, side="right") - 1, 0, last)
-        shapes = Shapes.from_angles(model, angles)
-        z, _ = _newton(shapes.points, shapes.frame, self.z[near], beta)
+        points, frames = _shapes(model, angles[None])
+        every = np.arange(len(phases))
+        z, _ = newton_at(points, frames, every * 0, every, self.z[near], beta, 1)
         return z
 
 
-def _local(
-    points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """f (S,), ∇f (S, 2), H (S, 2, 2) of f(z) = h_β(u(z)) for S shapes (points from the CoM).
-
-    Written as few batched products as possible: the tracker calls it mostly for one to four
-    shapes, where each NumPy call costs more than its arithmetic.
-    """
-    x, y, z = frame
-    cos, sin = np.cos(Z), np.sin(Z)
-    cg, sg, ct, st = cos[:, :1], sin[:, :1], cos[:, 1:], sin[:, 1:]
-    ring = cg * z + sg * y
-    u = ct * ring + st * x
-    side = cg * y - sg * z
-    du = np.empty((len(Z), 3, 2))  # u_γ, u_θ
-    du[..., 0], du[..., 1] = ct * side, ct * x - st * ring
-    d2 = np.empty((len(Z), 3, 3))  # u_γγ, u_γθ, u_θθ
-    d2[..., 0], d2[..., 1], d2[..., 2] = -ct * ring, -st * side, -u
-    e = (points @ u[:, :, None])[..., 0] * -beta
-    top = e.max(axis=1, keepdims=True)
-    w = np.exp(e - top)
-    total = w.sum(axis=1, keepdims=True)
-    f = (top[:, 0] + np.log(total[:, 0])) / beta
-    w /= total
-    weighted = points.transpose(0, 2, 1) * w[:, None, :]  # (S, 3, P)
-    mean = weighted.sum(axis=2)
-    H_u = beta * (weighted @ points - mean[:, :, None] * mean[:, None])
-    g_u = -mean[:, None, :]  # (S, 1, 3)
-    grad = (g_u @ du)[:, 0]
-    c = (g_u @ d2)[:, 0]
-    H = du.transpose(0, 2, 1) @ (H_u @ du) + c[:, [[0, 1], [1, 2]]]
-    return f, grad, H
-
-
-def _newton(
-    points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Damped Newton minimisation for S shapes at once; returns z (S, 2) and success (S,)."""
-    Z = Z.copy()
-    f, g, H = _local(points, frame, Z, beta)
-    active = np.linalg.norm(g, axis=1) >= GRAD_TOL
-    for _ in range(NEWTON_STEPS):
-        if not active.any():
-            break
-        idx = np.flatnonzero(active)
-        w = np.linalg.eigvalsh(H[idx])
-        shift = np.maximum(0.0, 1e-3 - w[:, 0])  # make H positive definite before solving
-        step = -np.linalg.solve(H[idx] + shift[:, None, None] * np.eye(2), g[idx, :, None])[..., 0]
-        norm = np.linalg.norm(step, axis=1, keepdims=True)
-        step *= np.minimum(1.0, STEP_MAX / np.maximum(norm, 1e-300))
-        slope = np.einsum("sk,sk->s", g[idx], step)
-        for _ in range(BACKTRACKS):  # halve the step until f decreases (Armijo)
-            f_t, g_t, H_t = _local(points[idx], tuple(v[idx] for v in frame), Z[idx] + step, beta)
-            good = f_t <= f[idx] + 1e-4 * slope
-            j = idx[good]
-            Z[j], f[j], g[j], H[j] = Z[j] + step[good], f_t[good], g_t[good], H_t[good]
-            idx, step, slope = idx[~good], 0.5 * step[~good], slope[~good]
-            if not len(idx):
-                break
-        active = np.linalg.norm(g, axis=1) >= GRAD_TOL
-    ok = ~active & (np.linalg.eigvalsh(H)[:, 0] > 0)
-    return Z, ok
-
-
-def _settle(
-    points: np.ndarray, frame: list[np.ndarray], Z: np.ndarray, beta: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Newton rounds until every shape has landed in a rest state (at most FALL_ROUNDS + 1)."""
-    Z, ok = _newton(points, frame, Z, beta)
-    for _ in range(FALL_ROUNDS):
-        todo = np.flatnonzero(~ok)
-        if not len(todo):
-            break
-        Z[todo], ok[todo] = _newton(points[todo], [v[todo] for v in frame], Z[todo], beta)
-    return Z, ok
+def _shapes(model: RobotModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding points (G, M, P, 3) [m] from the CoM and roll frames (G, M, 3, 3) (rows
+    x_B, y_B, z_B) of the shapes of joint angles Q (G, M, n) [rad]."""
+    G, M, n = Q.shape
+    sh = Shapes.from_angles(model, Q.reshape(G * M, n))
+    frames = np.stack(sh.frame, axis=1).reshape(G, M, 3, 3)
+    return np.ascontiguousarray(sh.points.reshape(G, M, -1, 3)), frames
 
 
 def track(
@@ -242,16 +172,11 @@ def track(
         One branch per gait; a branch whose start does not converge is empty, with fold
         phase ``phases[0]``.
     """
-
-    def shapes_at(phi: np.ndarray, rows: np.ndarray | slice) -> tuple[np.ndarray, list]:
-        Q = angles(phi)[rows]
-        G_, M_, n = Q.shape
-        sh = Shapes.from_angles(model, Q.reshape(G_ * M_, n))
-        return sh.points.reshape(G_, M_, -1, 3), [v.reshape(G_, M_, 3) for v in sh.frame]
-
-    points, frames = shapes_at(phases, slice(None))
+    points, frames = _shapes(model, angles(phases))
     G, M = points.shape[:2]
-    Z, ok = _settle(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
+    gaits = np.arange(G)
+    Z0 = np.array(np.broadcast_to(z0, (G, 2)), dtype=float)
+    Z, ok = newton_at(points, frames, gaits, gaits * 0, Z0, beta, FALL_ROUNDS + 1)
     paths = np.full((G, M, 2), np.nan)
     paths[:, 0] = Z
     end = np.where(ok, M, 0)  # M, or the sample at which the rest state was lost
@@ -262,24 +187,21 @@ def track(
         live = np.flatnonzero((end == M) & (stop == M))
         if not len(live):
             break
-        Z_live = Z[live]
-        Z_new, converged = _newton(points[live, k], [v[live, k] for v in frames], Z_live, beta)
+        Z_live, at_k = Z[live], np.full(len(live), k)
+        Z_new, converged = newton_at(points, frames, live, at_k, Z_live, beta, 1)
         ok = converged & (np.linalg.norm(Z_new - Z_live, axis=1) < JUMP)
         retry = np.flatnonzero(~ok)
         if len(retry):
             sub = np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:]
-            sp, sf = shapes_at(sub, live[retry])
-            Zs, good = Z_live[retry], np.ones(len(retry), dtype=bool)
-            for j in range(SUBSTEPS):
-                Zj, okj = _newton(sp[:, j], [v[:, j] for v in sf], Zs, beta)
-                good &= okj & (np.linalg.norm(Zj - Zs, axis=1) < JUMP)
-                Zs = np.where(good[:, None], Zj, Zs)
+            sp, sf = _shapes(model, angles(sub)[live[retry]])
+            Zs, good = substeps(sp, sf, Z_live[retry], beta, JUMP)
             Z_new[retry[good]], ok[retry[good]] = Zs[good], True
         falling = np.flatnonzero(~ok & ~converged)
         if len(falling):  # a long fall: keep descending until it lands
-            rows = live[falling]
-            pk, fk = points[rows, k], [v[rows, k] for v in frames]
-            Z_new[falling], converged[falling] = _settle(pk, fk, Z_new[falling], beta)
+            rows, cols = live[falling], at_k[falling]
+            Z_new[falling], converged[falling] = newton_at(
+                points, frames, rows, cols, Z_new[falling], beta, FALL_ROUNDS + 1
+            )
         lost = ~ok & ~converged
         end[live[lost]] = k
         paths[live[~lost], k] = Z[live[~lost]] = Z_new[~lost]
