@@ -3,9 +3,10 @@
 Prints, for the 0 and 11 cm reference robots: A*(ξ) from the NLP (refined by the protocol's
 trials in the exact rollout, P_sr ≥ SUCCESS_P_SR) beside the brute-force rollout search on
 a π/96 amplitude grid (landscape.diagram.minimal_righting_amplitude, the same 5 seeded
-trials per cell), the time of all 16 ξ (and of the brute force on the protocol's π/24 grid
-for scale), then the free-form families started from the best two-wave gait, and the
-quasi-static joint torque at the optimum against the 1/5-of-stall limit.
+trials per cell), the time of all 16 ξ with the share of the scan's smooth rest-state
+tracking (and of the brute force on the protocol's π/24 grid for scale), then the free-form
+families started from the best two-wave gait, and the quasi-static joint torque at the
+optimum against the 1/5-of-stall limit.
 
 Run: ``python benchmarks/optimize.py`` (a few minutes; the machine may be shared).
 """
@@ -42,9 +43,19 @@ def bench_leg(leg_m: float) -> None:
     """A*(ξ) of one robot, NLP vs brute force, free forms and torque."""
     model = load_robot(None, leg_m)
     searcher = Searcher(model, None)
+    scan, t_scan = searcher._scan, [0.0]
+
+    def timed_scan(families: list) -> list:  # the smooth rest-state tracking's share
+        t = time.perf_counter()
+        out = scan(families)
+        t_scan[0] += time.perf_counter() - t
+        return out
+
+    searcher._scan = timed_scan
     t0 = time.perf_counter()
     best, curve = searcher.best_two_wave(GRID_XIS)
     t_nlp = time.perf_counter() - t0
+    del searcher._scan
     t0 = time.perf_counter()
     refs = [minimal_righting_amplitude(model, float(x), REFERENCE_AMPLITUDES) for x in GRID_XIS]
     t_ref = time.perf_counter() - t0
@@ -52,6 +63,10 @@ def bench_leg(leg_m: float) -> None:
     predict_diagram([(model.leg_cm, model)])
     t_grid = time.perf_counter() - t0
     print(f"\n=== leg {leg_m * 100:g} cm ===")
+    print(
+        f"  A*(ξ) over {len(GRID_XIS)} ξ: {t_nlp:.2f} s (of which the scan's rest-state "
+        f"tracking {t_scan[0]:.2f} s)"
+    )
     print("  ξ    A*(ξ) NLP+rollout [rad]   NLP alone            brute force [rad]      |Δ|≤π/48")
     agree = 0
     for xi, opt, ref in zip(GRID_XIS, curve, refs, strict=True):
