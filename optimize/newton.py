@@ -127,13 +127,17 @@ def _newton(points: np.ndarray, frame: np.ndarray, z: np.ndarray, beta: float) -
         scale = np.minimum(1.0, STEP_MAX / np.maximum(norm, 1e-300))
         s0, s1 = s0 * scale, s1 * scale
         slope = g[0] * s0 + g[1] * s1
+        moved = False
         for _ in range(BACKTRACKS):  # halve the step until f decreases (Armijo)
             t0, t1 = z[0] + s0, z[1] + s1
             f_t, g_t, H_t = local(points, frame, t0, t1, beta)
             if f_t <= f + ARMIJO * slope:
                 z[0], z[1], f, g, H = t0, t1, f_t, g_t, H_t
+                moved = True
                 break
             s0, s1 = 0.5 * s0, 0.5 * s1
+        if not moved:  # every later step would repeat this one exactly: stuck
+            break
         active = math.sqrt(g[0] * g[0] + g[1] * g[1]) >= GRAD_TOL
     return not active and _smallest_eigenvalue(H) > 0.0
 
