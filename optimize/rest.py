@@ -22,8 +22,9 @@ import casadi as ca
 import numpy as np
 
 from landscape.energy import Shapes
-from optimize.newton import newton_at, substeps
+from optimize.newton import descend, newton, newton_at
 from optimize.symbolic import SymbolicRobot
+from reduced.compiled import kernel
 from reduced.model import RobotModel
 
 BETA = 1000.0  # [1/m] log-sum-exp sharpness: overestimate ≤ log(n)/β ≈ 5 mm for 224 points
@@ -145,6 +146,75 @@ def _shapes(model: RobotModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(sh.points.reshape(G, M, -1, 3)), frames
 
 
+@kernel
+def _advance(
+    points: np.ndarray,
+    frames: np.ndarray,
+    state: tuple,
+    sub_points: np.ndarray,
+    sub_frames: np.ndarray,
+    sub_rows: np.ndarray,
+    beta: float,
+    band: np.ndarray,
+) -> None:
+    """Follow every gait of ``state`` in place until it ends or needs substep shapes.
+
+    First the gaits ``sub_rows`` waiting for the substeps of their sample (shapes
+    ``sub_points`` (W, SUBSTEPS, P, 3), ``sub_frames``) take them; then every gait not done
+    goes on from its next sample until a step jumps or is lost (it then waits) or it ends.
+    ``band`` is (γ_s, capture) [rad], or empty without an exit band (see :func:`track`).
+    """
+    Z, paths, end, stop, begin, fell, nxt, waiting, pending, converged = state
+    G, M = points.shape[:2]
+    z = np.empty(2)
+    for i in range(len(sub_rows)):
+        g = sub_rows[i]
+        k = nxt[g]
+        waiting[g] = False
+        ok = True  # the substeps from the last rest state, each without a jump
+        z[:] = Z[g]
+        for j in range(SUBSTEPS):
+            before0, before1 = z[0], z[1]
+            if not (
+                newton(sub_points[i, j], sub_frames[i, j], z, beta)
+                and math.sqrt((z[0] - before0) ** 2 + (z[1] - before1) ** 2) < JUMP
+            ):
+                ok = False
+                break
+        if ok:
+            Z[g] = z
+            paths[g, k] = z
+            nxt[g] = k + 1
+            continue
+        z[:] = pending[g]
+        conv = converged[g]
+        if not conv:  # a long fall: keep descending until it lands
+            conv = descend(points[g, k], frames[g, k], z, beta, FALL_ROUNDS + 1)
+        if not conv:
+            end[g] = k  # lost
+            continue
+        Z[g] = z
+        paths[g, k] = z
+        fell[g, k] = True  # a fold: the body fell to the rest state Newton landed on
+        if len(band) and k - begin[g] >= 2:
+            out = max(abs(paths[g, k - 1, 0] - band[0]), abs(z[0] - band[0]))
+            if out >= band[1]:
+                stop[g] = k + 1
+        begin[g] = k
+        nxt[g] = k + 1
+    for g in range(G):
+        while end[g] == M and stop[g] == M and nxt[g] < M and not waiting[g]:
+            k = nxt[g]
+            z[:] = Z[g]
+            conv = newton(points[g, k], frames[g, k], z, beta)
+            if conv and math.sqrt((z[0] - Z[g, 0]) ** 2 + (z[1] - Z[g, 1]) ** 2) < JUMP:
+                Z[g] = z
+                paths[g, k] = z
+                nxt[g] = k + 1
+            else:
+                waiting[g], pending[g], converged[g] = True, z, conv
+
+
 def track(
     model: RobotModel,
     angles: Callable[[np.ndarray], np.ndarray],
@@ -181,43 +251,33 @@ def track(
     paths[:, 0] = Z
     end = np.where(ok, M, 0)  # M, or the sample at which the rest state was lost
     stop = np.full(G, M)  # samples kept: fewer once the gait has left the exit band
-    begin = np.zeros(G, dtype=int)  # first sample of the current fold-free piece
-    falls: list[list[int]] = [[] for _ in range(G)]
-    for k in range(1, M):
-        live = np.flatnonzero((end == M) & (stop == M))
-        if not len(live):
+    begin = np.zeros(G, dtype=np.int64)  # first sample of the current fold-free piece
+    fell = np.zeros((G, M), dtype=bool)  # the body fell (a fold) before this sample
+    nxt = np.ones(G, dtype=np.int64)  # the next sample to follow
+    waiting = np.zeros(G, dtype=bool)  # the step to sample nxt jumped: substeps next
+    state = (Z, paths, end, stop, begin, fell, nxt, waiting, np.zeros((G, 2)), waiting.copy())
+    band = np.array([] if exit_band is None else exit_band, dtype=float)
+    rows = np.flatnonzero(waiting)
+    sub_points = np.empty((0, SUBSTEPS, *points.shape[2:]))
+    sub_frames = np.empty((0, SUBSTEPS, 3, 3))
+    while True:
+        _advance(points, frames, state, sub_points, sub_frames, rows, beta, band)
+        rows = np.flatnonzero(waiting)
+        if not len(rows):
             break
-        Z_live, at_k = Z[live], np.full(len(live), k)
-        Z_new, converged = newton_at(points, frames, live, at_k, Z_live, beta, 1)
-        ok = converged & (np.linalg.norm(Z_new - Z_live, axis=1) < JUMP)
-        retry = np.flatnonzero(~ok)
-        if len(retry):
-            sub = np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:]
-            sp, sf = _shapes(model, angles(sub)[live[retry]])
-            Zs, good = substeps(sp, sf, Z_live[retry], beta, JUMP)
-            Z_new[retry[good]], ok[retry[good]] = Zs[good], True
-        falling = np.flatnonzero(~ok & ~converged)
-        if len(falling):  # a long fall: keep descending until it lands
-            rows, cols = live[falling], at_k[falling]
-            Z_new[falling], converged[falling] = newton_at(
-                points, frames, rows, cols, Z_new[falling], beta, FALL_ROUNDS + 1
-            )
-        lost = ~ok & ~converged
-        end[live[lost]] = k
-        paths[live[~lost], k] = Z[live[~lost]] = Z_new[~lost]
-        for g in live[~ok & converged]:
-            falls[g].append(k)  # a fold: the body fell to the rest state Newton landed on
-            if exit_band is not None and k - begin[g] >= 2:
-                gamma_s, capture = exit_band
-                if max(abs(paths[g, k - 1, 0] - gamma_s), abs(Z[g, 0] - gamma_s)) >= capture:
-                    stop[g] = k + 1
-            begin[g] = k
+        # the substeps of every waiting gait's own step, in one call of ``angles``
+        steps, which = np.unique(nxt[rows], return_inverse=True)
+        sub = np.concatenate(
+            [np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:] for k in steps]
+        )
+        cols = which[:, None] * SUBSTEPS + np.arange(SUBSTEPS)
+        sub_points, sub_frames = _shapes(model, angles(sub)[rows[:, None], cols])
     n = np.minimum(end, stop)
     return [
         Branch(
             phases[: n[g]],
             paths[g, : n[g]],
-            tuple(falls[g]),
+            tuple(int(k) for k in np.flatnonzero(fell[g])),
             phases[end[g]] if end[g] < M else math.nan,
         )
         for g in range(G)

@@ -43,6 +43,12 @@ def _arrays(shapes: Shapes) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(shapes.points[None]), np.ascontiguousarray(frames)
 
 
+def _local(points: np.ndarray, frame: np.ndarray, z: np.ndarray) -> tuple:
+    """The kernel's f [m], ∇f (2,) and H (2, 2) at z [rad]."""
+    f, g0, g1, h00, h01, h11 = local(points, frame, z[0], z[1], BETA, np.empty(len(points)))
+    return f, np.array([g0, g1]), np.array([[h00, h01], [h01, h11]])
+
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_local_derivatives_equal_finite_differences(model: RobotModel, seed: int) -> None:
     """The kernel's f is the NumPy log-sum-exp height, and its ∇f and H equal central
@@ -52,7 +58,7 @@ def test_local_derivatives_equal_finite_differences(model: RobotModel, seed: int
     shapes = Shapes.from_angles(model, q[None])
     points, frames = _arrays(shapes)
     z = np.array([rng.uniform(-math.pi, math.pi), rng.uniform(-0.5, 0.5)])
-    f, g, H = local(points[0, 0], frames[0, 0], z[0], z[1], BETA)
+    f, g, H = _local(points[0, 0], frames[0, 0], z)
 
     def ref(dz: np.ndarray) -> float:
         return _reference_height(shapes, 0, z + dz)
@@ -102,5 +108,5 @@ def test_newton_lands_on_the_scipy_minimum(model: RobotModel, phase: float) -> N
     )
     assert ok[0] and found.success
     np.testing.assert_allclose(Z[0], found.x, atol=ATOL_MINIMUM)
-    _, _, H = local(points[0, 0], frames[0, 0], Z[0, 0], Z[0, 1], BETA)
+    _, _, H = _local(points[0, 0], frames[0, 0], Z[0])
     assert np.linalg.eigvalsh(H)[0] > 0
