@@ -29,42 +29,144 @@ from __future__ import annotations
 
 import numpy as np
 
+from reduced.compiled import kernel
 from reduced.model import GRAVITY, RobotModel
 
 CONTACT_TOL = 1e-9  # [m] points this close to the lowest touch the floor
 PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on one edge only)
 
 
-def _contacts(points: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Rows, columns and shares of the touching points of each rest state (see
-    :func:`reaction_shares`), as sparse triples."""
-    along = np.einsum("spi,si->sp", points, u)
-    rows, cols = np.nonzero(along <= along.min(axis=1, keepdims=True) + CONTACT_TOL)
-    r = points[rows, cols] - along[rows, cols, None] * u[rows]  # offsets across u [m]
-    S = len(u)
-    system = np.empty((S, 4, 4))
-    system[:, 0, 0] = np.bincount(rows, minlength=S)
+@kernel
+def _shares(points: np.ndarray, u: np.ndarray, f: np.ndarray) -> None:
+    """Shares ``f`` (P,) (written) of points (P, 3) [m] from the CoM resting with unit up u:
+    the plate shares on the touching points (within CONTACT_TOL of the lowest), 0 elsewhere."""
+    P = len(points)
+    along = np.empty(P)
+    for i in range(P):
+        along[i] = points[i, 0] * u[0] + points[i, 1] * u[1] + points[i, 2] * u[2]
+    low = along.min() + CONTACT_TOL
+    system = np.zeros((4, 4))
+    r = np.empty(3)
+    for i in range(P):
+        if along[i] <= low:
+            for a in range(3):
+                r[a] = points[i, a] - along[i] * u[a]  # offset across u [m]
+            system[0, 0] += 1.0
+            for a in range(3):
+                system[0, a + 1] += r[a]
+                for b in range(a, 3):
+                    system[a + 1, b + 1] += r[a] * r[b]
     for a in range(3):
-        system[:, 0, a + 1] = system[:, a + 1, 0] = np.bincount(rows, r[:, a], S)
+        system[a + 1, 0] = system[0, a + 1]
         for b in range(a, 3):
-            system[:, a + 1, b + 1] = system[:, b + 1, a + 1] = np.bincount(
-                rows, r[:, a] * r[:, b], S
-            )
-    system[:, 1:, 1:] += u[:, :, None] * u[:, None, :] + PLATE_REGULARISATION * np.eye(3)
-    rhs = np.zeros((S, 4))
-    rhs[:, 0] = 1.0
-    ab = np.linalg.solve(system, rhs[..., None])[..., 0]
-    return rows, cols, ab[rows, 0] + np.einsum("ci,ci->c", r, ab[rows, 1:])
+            system[a + 1, b + 1] += u[a] * u[b] + (PLATE_REGULARISATION if a == b else 0.0)
+            system[b + 1, a + 1] = system[a + 1, b + 1]
+    rhs = np.zeros(4)
+    rhs[0] = 1.0
+    ab = np.linalg.solve(system, rhs)
+    for i in range(P):
+        f[i] = 0.0
+        if along[i] <= low:
+            for a in range(3):
+                r[a] = points[i, a] - along[i] * u[a]
+            f[i] = ab[0] + r[0] * ab[1] + r[1] * ab[2] + r[2] * ab[3]
+
+
+@kernel
+def _all_shares(points: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """:func:`_shares` (S, P) of S rest states: points (S, P, 3) [m], unit up (S, 3)."""
+    shares = np.empty(points.shape[:2])
+    for s in range(len(points)):
+        _shares(points[s], up[s], shares[s])
+    return shares
 
 
 def reaction_shares(points: np.ndarray, up: np.ndarray) -> np.ndarray:
     """Shares of the weight (S, P) carried by each point, for points (S, P, 3) [m] relative
     to the CoM and world up (S, 3) [unit] at rest states (sum 1, no moment about the CoM)."""
     u = up / np.linalg.norm(up, axis=1, keepdims=True)
-    rows, cols, f = _contacts(points, u)
-    shares = np.zeros(points.shape[:2])
-    shares[rows, cols] = f
-    return shares
+    return _all_shares(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(u))
+
+
+@kernel
+def _torques(
+    R: np.ndarray,
+    o: np.ndarray,
+    up: np.ndarray,
+    local: np.ndarray,
+    owner: np.ndarray,
+    masses: np.ndarray,
+    levers: np.ndarray,
+    axes: np.ndarray,
+) -> np.ndarray:
+    """Joint torques (S, K − 1) [N·m] of S rest states: link rotations R (S, K, 3, 3) and
+    origins o (S, K, 3) [m], unit up (S, 3), bounding points ``local`` (P, 3) [m] of links
+    ``owner`` (P,), link masses (K,) [kg] and CoM levers (K, 3) [m], joint axes (K − 1, 3)."""
+    S, K = o.shape[:2]
+    P = len(local)
+    total = masses.sum()
+    tau = np.empty((S, K - 1))
+    pts = np.empty((P, 3))
+    rel = np.empty((P, 3))
+    f = np.empty(P)
+    centres = np.empty((K, 3))
+    link_f = np.empty(K)
+    link_fp = np.empty((K, 3))
+    com = np.empty(3)
+    m_c, f_p, moment, cross = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for s in range(S):
+        com[:] = 0.0
+        for k in range(K):
+            for a in range(3):
+                centres[k, a] = (
+                    R[s, k, a, 0] * levers[k, 0]
+                    + R[s, k, a, 1] * levers[k, 1]
+                    + R[s, k, a, 2] * levers[k, 2]
+                    + o[s, k, a]
+                )
+                com[a] += masses[k] * centres[k, a]
+        com /= total
+        for i in range(P):
+            k = owner[i]
+            for a in range(3):
+                pts[i, a] = (
+                    R[s, k, a, 0] * local[i, 0]
+                    + R[s, k, a, 1] * local[i, 1]
+                    + R[s, k, a, 2] * local[i, 2]
+                    + o[s, k, a]
+                )
+                rel[i, a] = pts[i, a] - com[a]
+        _shares(rel, up[s], f)
+        link_f[:] = 0.0
+        link_fp[:] = 0.0
+        for i in range(P):
+            link_f[owner[i]] += f[i]
+            for a in range(3):
+                link_fp[owner[i], a] += f[i] * pts[i, a]
+        m_tail, f_tail = 0.0, 0.0  # sums over the links beyond joint j − 1
+        m_c[:] = 0.0
+        f_p[:] = 0.0
+        for j in range(K - 1, 0, -1):  # joint j − 1 carries links j … K − 1
+            m_tail += masses[j]
+            f_tail += link_f[j]
+            for a in range(3):
+                m_c[a] += masses[j] * centres[j, a]
+                f_p[a] += link_fp[j, a]
+            for a in range(3):  # the moment about joint j − 1, crossed with up
+                moment[a] = m_c[a] - m_tail * o[s, j, a] - total * (f_p[a] - f_tail * o[s, j, a])
+            cross[0] = moment[1] * up[s, 2] - moment[2] * up[s, 1]
+            cross[1] = moment[2] * up[s, 0] - moment[0] * up[s, 2]
+            cross[2] = moment[0] * up[s, 1] - moment[1] * up[s, 0]
+            torque = 0.0
+            for a in range(3):
+                axis = (
+                    R[s, j, a, 0] * axes[j - 1, 0]
+                    + R[s, j, a, 1] * axes[j - 1, 1]
+                    + R[s, j, a, 2] * axes[j - 1, 2]
+                )
+                torque += axis * cross[a]
+            tau[s, j - 1] = GRAVITY * torque
+    return tau
 
 
 def rest_torques(model: RobotModel, Q: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -74,34 +176,15 @@ def rest_torques(model: RobotModel, Q: np.ndarray, up: np.ndarray) -> np.ndarray
     up = up / np.linalg.norm(up, axis=1, keepdims=True)
     R, o = model.link_placements_batch(Q)
     keep = model.extreme_points
-    owner = model.point_link[keep]
-    local = model.points_local[keep]
-    masses = model.link_masses
     levers = np.array([model.pin_model.inertias[k + 1].lever for k in range(model.n_links)])
-    centres = (R @ levers[None, :, :, None])[..., 0] + o
-    total = masses.sum()
-    com = masses @ centres / total
-    S, K = len(Q), model.n_links
-    pts = np.empty((S, len(keep), 3))
-    for k in range(K):  # one rigid link at a time: R_k p_local + o_k
-        rows = np.flatnonzero(owner == k)
-        rotated = np.tensordot(R[:, k], local[rows], axes=([2], [1]))  # (S, 3, rows)
-        pts[:, rows] = rotated.transpose(0, 2, 1) + o[:, k, None]
-    rows, cols, f = _contacts(pts - com[:, None], up)
-    key = rows * K + owner[cols]  # (state, link) of each contact
-    link_f = np.bincount(key, f, S * K).reshape(S, K)
-    fp = f[:, None] * pts[rows, cols]
-    link_fp = np.stack([np.bincount(key, fp[:, a], S * K) for a in range(3)], axis=1)
-    link_fp = link_fp.reshape(S, K, 3)
-
-    def beyond(x: np.ndarray) -> np.ndarray:  # sums over links k ≥ j, per j (axis 1)
-        return np.flip(np.cumsum(np.flip(x, axis=1), axis=1), axis=1)
-
-    m_tail = beyond(np.broadcast_to(masses, (len(Q), K)))[:, 1:]
-    mc_tail = beyond(masses[None, :, None] * centres)[:, 1:]
-    f_tail, fp_tail = beyond(link_f)[:, 1:], beyond(link_fp)[:, 1:]
-    origin = o[:, 1:]
-    moment = mc_tail - m_tail[..., None] * origin - total * (fp_tail - f_tail[..., None] * origin)
     _, _, axes = model.joint_frames
-    axis = np.einsum("sjab,jb->sja", R[:, 1:], axes)
-    return GRAVITY * np.einsum("sja,sja->sj", axis, np.cross(moment, up[:, None, :]))
+    return _torques(
+        R,
+        o,
+        np.ascontiguousarray(up),
+        np.ascontiguousarray(model.points_local[keep]),
+        np.ascontiguousarray(model.point_link[keep]),
+        np.ascontiguousarray(model.link_masses, dtype=float),
+        levers,
+        np.ascontiguousarray(axes, dtype=float),
+    )
