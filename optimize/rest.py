@@ -133,7 +133,9 @@ class Branch:
         near = np.clip(np.searchsorted(self.phases, phases, side="right") - 1, 0, last)
         points, frames = _shapes(model, angles[None])
         every = np.arange(len(phases))
-        z, _ = newton_at(points, frames, every * 0, every, self.z[near], beta, 1)
+        z, _ = newton_at(
+            points, frames, every * 0, every, np.ascontiguousarray(self.z[near]), beta, 1
+        )
         return z
 
 
@@ -245,7 +247,7 @@ def track(
     points, frames = _shapes(model, angles(phases))
     G, M = points.shape[:2]
     gaits = np.arange(G)
-    Z0 = np.array(np.broadcast_to(z0, (G, 2)), dtype=float)
+    Z0 = np.array(np.broadcast_to(z0, (G, 2)), dtype=float, order="C")
     Z, ok = newton_at(points, frames, gaits, gaits * 0, Z0, beta, FALL_ROUNDS + 1)
     paths = np.full((G, M, 2), np.nan)
     paths[:, 0] = Z
