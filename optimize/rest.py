@@ -8,8 +8,10 @@ Hessian H is positive definite; the rest state disappears in a **fold** (saddle-
 advances; it ends at a fold, where the quasi-static body falls to another rest state.
 
 :func:`track` follows branches for many gaits at once with damped Newton steps (the cheap
-tracker that gives the NLP its starting points); :class:`RestCalculus` holds the CasADi
-functions both use.
+tracker that gives the NLP its starting points): each gait on its own in compiled code
+(:mod:`optimize.newton`, :mod:`reduced.compiled`), back in Python only to make the shapes of
+the substeps of a step that jumps, for every gait waiting for them at once.
+:class:`RestCalculus` holds the CasADi functions both use.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-r"""Joint torques of a body resting on flat ground, for many rest states at once (NumPy).
+r"""Joint torques of a body resting on flat ground, for many rest states at once (compiled).
 
 A body of fixed shape q at rest with world up u (head frame) carries its weight M g on the
 points that touch the floor, the points within :data:`CONTACT_TOL` of the lowest. On more than
