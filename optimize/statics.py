@@ -37,6 +37,31 @@ PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on o
 
 
 @kernel
+def _solve(A: np.ndarray, b: np.ndarray) -> None:
+    """Solve A x = b in place (x in b, A overwritten) by Gaussian elimination with partial
+    pivoting (LAPACK's dgesv, written out: a Numba LAPACK call costs seconds to compile)."""
+    n = len(b)
+    for c in range(n):
+        pivot = c
+        for r in range(c + 1, n):
+            if abs(A[r, c]) > abs(A[pivot, c]):
+                pivot = r
+        if pivot != c:
+            for k in range(n):
+                A[c, k], A[pivot, k] = A[pivot, k], A[c, k]
+            b[c], b[pivot] = b[pivot], b[c]
+        for r in range(c + 1, n):
+            m = A[r, c] / A[c, c]
+            for k in range(c + 1, n):
+                A[r, k] -= m * A[c, k]
+            b[r] -= m * b[c]
+    for c in range(n - 1, -1, -1):
+        for k in range(c + 1, n):
+            b[c] -= A[c, k] * b[k]
+        b[c] /= A[c, c]
+
+
+@kernel
 def _shares(points: np.ndarray, u: np.ndarray, f: np.ndarray) -> None:
     """Shares ``f`` (P,) (written) of points (P, 3) [m] from the CoM resting with unit up u:
     the plate shares on the touching points (within CONTACT_TOL of the lowest), 0 elsewhere."""
@@ -61,9 +86,9 @@ def _shares(points: np.ndarray, u: np.ndarray, f: np.ndarray) -> None:
         for b in range(a, 3):
             system[a + 1, b + 1] += u[a] * u[b] + (PLATE_REGULARISATION if a == b else 0.0)
             system[b + 1, a + 1] = system[a + 1, b + 1]
-    rhs = np.zeros(4)
-    rhs[0] = 1.0
-    ab = np.linalg.solve(system, rhs)
+    ab = np.zeros(4)
+    ab[0] = 1.0
+    _solve(system, ab)
     for i in range(P):
         f[i] = 0.0
         if along[i] <= low:
