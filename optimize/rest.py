@@ -166,6 +166,8 @@ def _advance(
     First the gaits ``sub_rows`` waiting for the substeps of their sample (shapes
     ``sub_points`` (W, SUBSTEPS, P, 3), ``sub_frames``) take them; then every gait not done
     goes on from its next sample until a step jumps or is lost (it then waits) or it ends.
+    ``state`` is :func:`track`'s (Z, paths, end, stop, begin, fell, nxt, waiting, pending,
+    converged): pending and converged hold the first Newton result of a waiting gait's step.
     ``band`` is (γ_s, capture) [rad], or empty without an exit band (see :func:`track`).
     """
     Z, paths, end, stop, begin, fell, nxt, waiting, pending, converged = state
