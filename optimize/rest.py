@@ -8,8 +8,10 @@ Hessian H is positive definite; the rest state disappears in a **fold** (saddle-
 advances; it ends at a fold, where the quasi-static body falls to another rest state.
 
 :func:`track` follows branches for many gaits at once with damped Newton steps (the cheap
-tracker that gives the NLP its starting points); :class:`RestCalculus` holds the CasADi
-functions both use.
+tracker that gives the NLP its starting points): each gait on its own in compiled code
+(:mod:`optimize.newton`, :mod:`reduced.compiled`), back in Python only to make the shapes of
+the substeps of a step that jumps, for every gait waiting for them at once.
+:class:`RestCalculus` holds the CasADi functions both use.
 """
 
 from __future__ import annotations
@@ -22,17 +24,15 @@ import casadi as ca
 import numpy as np
 
 from landscape.energy import Shapes
+from optimize.newton import descend, newton, newton_at
 from optimize.symbolic import SymbolicRobot
+from reduced.compiled import kernel
 from reduced.model import RobotModel
 
 BETA = 1000.0  # [1/m] log-sum-exp sharpness: overestimate ≤ log(n)/β ≈ 5 mm for 224 points
 JUMP = 0.25  # [rad] a Newton step larger than this between phase samples is a fold
-NEWTON_STEPS = 12
-STEP_MAX = 0.08  # [rad] Newton step clamp
-BACKTRACKS = 8  # step halvings of the line search
 SUBSTEPS = 6  # substeps of a step that jumps
 FALL_ROUNDS = 6  # extra Newton rounds (of NEWTON_STEPS) for a fall to land
-GRAD_TOL = 1e-8  # [m/rad] stationarity accepted by the tracker
 
 
 class RestCalculus:
@@ -133,86 +133,92 @@ class Branch:
         from the nearest earlier tracked sample; ``angles`` (len(phases), n) [rad] there."""
         last = len(self.phases) - 1
         near = np.clip(np.searchsorted(self.phases, phases, side="right") - 1, 0, last)
-        shapes = Shapes.from_angles(model, angles)
-        z, _ = _newton(shapes.points, shapes.frame, self.z[near], beta)
+        points, frames = _shapes(model, angles[None])
+        every = np.arange(len(phases))
+        z, _ = newton_at(
+            points, frames, every * 0, every, np.ascontiguousarray(self.z[near]), beta, 1
+        )
         return z
 
 
-def _local(
-    points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """f (S,), ∇f (S, 2), H (S, 2, 2) of f(z) = h_β(u(z)) for S shapes (points from the CoM).
+def _shapes(model: RobotModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding points (G, M, P, 3) [m] from the CoM and roll frames (G, M, 3, 3) (rows
+    x_B, y_B, z_B) of the shapes of joint angles Q (G, M, n) [rad]."""
+    G, M, n = Q.shape
+    sh = Shapes.from_angles(model, Q.reshape(G * M, n))
+    frames = np.stack(sh.frame, axis=1).reshape(G, M, 3, 3)
+    return np.ascontiguousarray(sh.points.reshape(G, M, -1, 3)), frames
 
-    Written as few batched products as possible: the tracker calls it mostly for one to four
-    shapes, where each NumPy call costs more than its arithmetic.
+
+@kernel
+def _advance(
+    points: np.ndarray,
+    frames: np.ndarray,
+    state: tuple,
+    sub_points: np.ndarray,
+    sub_frames: np.ndarray,
+    sub_rows: np.ndarray,
+    beta: float,
+    band: np.ndarray,
+) -> None:
+    """Follow every gait of ``state`` in place until it ends or needs substep shapes.
+
+    First the gaits ``sub_rows`` waiting for the substeps of their sample (shapes
+    ``sub_points`` (W, SUBSTEPS, P, 3), ``sub_frames``) take them; then every gait not done
+    goes on from its next sample until a step jumps or is lost (it then waits) or it ends.
+    ``state`` is :func:`track`'s (Z, paths, end, stop, begin, fell, nxt, waiting, pending,
+    converged): pending and converged hold the first Newton result of a waiting gait's step.
+    ``band`` is (γ_s, capture) [rad], or empty without an exit band (see :func:`track`).
     """
-    x, y, z = frame
-    cos, sin = np.cos(Z), np.sin(Z)
-    cg, sg, ct, st = cos[:, :1], sin[:, :1], cos[:, 1:], sin[:, 1:]
-    ring = cg * z + sg * y
-    u = ct * ring + st * x
-    side = cg * y - sg * z
-    du = np.empty((len(Z), 3, 2))  # u_γ, u_θ
-    du[..., 0], du[..., 1] = ct * side, ct * x - st * ring
-    d2 = np.empty((len(Z), 3, 3))  # u_γγ, u_γθ, u_θθ
-    d2[..., 0], d2[..., 1], d2[..., 2] = -ct * ring, -st * side, -u
-    e = (points @ u[:, :, None])[..., 0] * -beta
-    top = e.max(axis=1, keepdims=True)
-    w = np.exp(e - top)
-    total = w.sum(axis=1, keepdims=True)
-    f = (top[:, 0] + np.log(total[:, 0])) / beta
-    w /= total
-    weighted = points.transpose(0, 2, 1) * w[:, None, :]  # (S, 3, P)
-    mean = weighted.sum(axis=2)
-    H_u = beta * (weighted @ points - mean[:, :, None] * mean[:, None])
-    g_u = -mean[:, None, :]  # (S, 1, 3)
-    grad = (g_u @ du)[:, 0]
-    c = (g_u @ d2)[:, 0]
-    H = du.transpose(0, 2, 1) @ (H_u @ du) + c[:, [[0, 1], [1, 2]]]
-    return f, grad, H
-
-
-def _newton(
-    points: np.ndarray, frame: tuple[np.ndarray, ...], Z: np.ndarray, beta: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Damped Newton minimisation for S shapes at once; returns z (S, 2) and success (S,)."""
-    Z = Z.copy()
-    f, g, H = _local(points, frame, Z, beta)
-    active = np.linalg.norm(g, axis=1) >= GRAD_TOL
-    for _ in range(NEWTON_STEPS):
-        if not active.any():
-            break
-        idx = np.flatnonzero(active)
-        w = np.linalg.eigvalsh(H[idx])
-        shift = np.maximum(0.0, 1e-3 - w[:, 0])  # make H positive definite before solving
-        step = -np.linalg.solve(H[idx] + shift[:, None, None] * np.eye(2), g[idx, :, None])[..., 0]
-        norm = np.linalg.norm(step, axis=1, keepdims=True)
-        step *= np.minimum(1.0, STEP_MAX / np.maximum(norm, 1e-300))
-        slope = np.einsum("sk,sk->s", g[idx], step)
-        for _ in range(BACKTRACKS):  # halve the step until f decreases (Armijo)
-            f_t, g_t, H_t = _local(points[idx], tuple(v[idx] for v in frame), Z[idx] + step, beta)
-            good = f_t <= f[idx] + 1e-4 * slope
-            j = idx[good]
-            Z[j], f[j], g[j], H[j] = Z[j] + step[good], f_t[good], g_t[good], H_t[good]
-            idx, step, slope = idx[~good], 0.5 * step[~good], slope[~good]
-            if not len(idx):
+    Z, paths, end, stop, begin, fell, nxt, waiting, pending, converged = state
+    G, M = points.shape[:2]
+    z = np.empty(2)
+    for i in range(len(sub_rows)):
+        g = sub_rows[i]
+        k = nxt[g]
+        waiting[g] = False
+        ok = True  # the substeps from the last rest state, each without a jump
+        z[:] = Z[g]
+        for j in range(SUBSTEPS):
+            before0, before1 = z[0], z[1]
+            if not (
+                newton(sub_points[i, j], sub_frames[i, j], z, beta)
+                and math.sqrt((z[0] - before0) ** 2 + (z[1] - before1) ** 2) < JUMP
+            ):
+                ok = False
                 break
-        active = np.linalg.norm(g, axis=1) >= GRAD_TOL
-    ok = ~active & (np.linalg.eigvalsh(H)[:, 0] > 0)
-    return Z, ok
-
-
-def _settle(
-    points: np.ndarray, frame: list[np.ndarray], Z: np.ndarray, beta: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Newton rounds until every shape has landed in a rest state (at most FALL_ROUNDS + 1)."""
-    Z, ok = _newton(points, frame, Z, beta)
-    for _ in range(FALL_ROUNDS):
-        todo = np.flatnonzero(~ok)
-        if not len(todo):
-            break
-        Z[todo], ok[todo] = _newton(points[todo], [v[todo] for v in frame], Z[todo], beta)
-    return Z, ok
+        if ok:
+            Z[g] = z
+            paths[g, k] = z
+            nxt[g] = k + 1
+            continue
+        z[:] = pending[g]
+        conv = converged[g]
+        if not conv:  # a long fall: keep descending until it lands
+            conv = descend(points[g, k], frames[g, k], z, beta, FALL_ROUNDS + 1)
+        if not conv:
+            end[g] = k  # lost
+            continue
+        Z[g] = z
+        paths[g, k] = z
+        fell[g, k] = True  # a fold: the body fell to the rest state Newton landed on
+        if len(band) and k - begin[g] >= 2:
+            out = max(abs(paths[g, k - 1, 0] - band[0]), abs(z[0] - band[0]))
+            if out >= band[1]:
+                stop[g] = k + 1
+        begin[g] = k
+        nxt[g] = k + 1
+    for g in range(G):
+        while end[g] == M and stop[g] == M and nxt[g] < M and not waiting[g]:
+            k = nxt[g]
+            z[:] = Z[g]
+            conv = newton(points[g, k], frames[g, k], z, beta)
+            if conv and math.sqrt((z[0] - Z[g, 0]) ** 2 + (z[1] - Z[g, 1]) ** 2) < JUMP:
+                Z[g] = z
+                paths[g, k] = z
+                nxt[g] = k + 1
+            else:
+                waiting[g], pending[g], converged[g] = True, z, conv
 
 
 def track(
@@ -242,60 +248,42 @@ def track(
         One branch per gait; a branch whose start does not converge is empty, with fold
         phase ``phases[0]``.
     """
-
-    def shapes_at(phi: np.ndarray, rows: np.ndarray | slice) -> tuple[np.ndarray, list]:
-        Q = angles(phi)[rows]
-        G_, M_, n = Q.shape
-        sh = Shapes.from_angles(model, Q.reshape(G_ * M_, n))
-        return sh.points.reshape(G_, M_, -1, 3), [v.reshape(G_, M_, 3) for v in sh.frame]
-
-    points, frames = shapes_at(phases, slice(None))
+    points, frames = _shapes(model, angles(phases))
     G, M = points.shape[:2]
-    Z, ok = _settle(points[:, 0], [v[:, 0] for v in frames], np.broadcast_to(z0, (G, 2)), beta)
+    gaits = np.arange(G)
+    Z0 = np.array(np.broadcast_to(z0, (G, 2)), dtype=float, order="C")
+    Z, ok = newton_at(points, frames, gaits, gaits * 0, Z0, beta, FALL_ROUNDS + 1)
     paths = np.full((G, M, 2), np.nan)
     paths[:, 0] = Z
     end = np.where(ok, M, 0)  # M, or the sample at which the rest state was lost
     stop = np.full(G, M)  # samples kept: fewer once the gait has left the exit band
-    begin = np.zeros(G, dtype=int)  # first sample of the current fold-free piece
-    falls: list[list[int]] = [[] for _ in range(G)]
-    for k in range(1, M):
-        live = np.flatnonzero((end == M) & (stop == M))
-        if not len(live):
+    begin = np.zeros(G, dtype=np.int64)  # first sample of the current fold-free piece
+    fell = np.zeros((G, M), dtype=bool)  # the body fell (a fold) before this sample
+    nxt = np.ones(G, dtype=np.int64)  # the next sample to follow
+    waiting = np.zeros(G, dtype=bool)  # the step to sample nxt jumped: substeps next
+    state = (Z, paths, end, stop, begin, fell, nxt, waiting, np.zeros((G, 2)), waiting.copy())
+    band = np.array([] if exit_band is None else exit_band, dtype=float)
+    rows = np.flatnonzero(waiting)
+    sub_points = np.empty((0, SUBSTEPS, *points.shape[2:]))
+    sub_frames = np.empty((0, SUBSTEPS, 3, 3))
+    while True:
+        _advance(points, frames, state, sub_points, sub_frames, rows, beta, band)
+        rows = np.flatnonzero(waiting)
+        if not len(rows):
             break
-        Z_live = Z[live]
-        Z_new, converged = _newton(points[live, k], [v[live, k] for v in frames], Z_live, beta)
-        ok = converged & (np.linalg.norm(Z_new - Z_live, axis=1) < JUMP)
-        retry = np.flatnonzero(~ok)
-        if len(retry):
-            sub = np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:]
-            sp, sf = shapes_at(sub, live[retry])
-            Zs, good = Z_live[retry], np.ones(len(retry), dtype=bool)
-            for j in range(SUBSTEPS):
-                Zj, okj = _newton(sp[:, j], [v[:, j] for v in sf], Zs, beta)
-                good &= okj & (np.linalg.norm(Zj - Zs, axis=1) < JUMP)
-                Zs = np.where(good[:, None], Zj, Zs)
-            Z_new[retry[good]], ok[retry[good]] = Zs[good], True
-        falling = np.flatnonzero(~ok & ~converged)
-        if len(falling):  # a long fall: keep descending until it lands
-            rows = live[falling]
-            pk, fk = points[rows, k], [v[rows, k] for v in frames]
-            Z_new[falling], converged[falling] = _settle(pk, fk, Z_new[falling], beta)
-        lost = ~ok & ~converged
-        end[live[lost]] = k
-        paths[live[~lost], k] = Z[live[~lost]] = Z_new[~lost]
-        for g in live[~ok & converged]:
-            falls[g].append(k)  # a fold: the body fell to the rest state Newton landed on
-            if exit_band is not None and k - begin[g] >= 2:
-                gamma_s, capture = exit_band
-                if max(abs(paths[g, k - 1, 0] - gamma_s), abs(Z[g, 0] - gamma_s)) >= capture:
-                    stop[g] = k + 1
-            begin[g] = k
+        # the substeps of every waiting gait's own step, in one call of ``angles``
+        steps, which = np.unique(nxt[rows], return_inverse=True)
+        sub = np.concatenate(
+            [np.linspace(phases[k - 1], phases[k], SUBSTEPS + 1)[1:] for k in steps]
+        )
+        cols = which[:, None] * SUBSTEPS + np.arange(SUBSTEPS)
+        sub_points, sub_frames = _shapes(model, angles(sub)[rows[:, None], cols])
     n = np.minimum(end, stop)
     return [
         Branch(
             phases[: n[g]],
             paths[g, : n[g]],
-            tuple(falls[g]),
+            tuple(int(k) for k in np.flatnonzero(fell[g])),
             phases[end[g]] if end[g] < M else math.nan,
         )
         for g in range(G)
