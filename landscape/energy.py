@@ -50,10 +50,9 @@ class Shapes:
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         R, p = model.link_placements_batch(Q)
         com = model.com_of_placements(R, p)
-        idx = model.point_link
-        pts = np.einsum("spij,pj->spi", R[:, idx], model.points_local) + p[:, idx]
+        pts = model.points_of_placements(R, p, origin=com)
         frame = roll_frame(R, p[:, 0], p[:, -1])
-        return cls(Q, pts - com[:, None, :], com, R, p, frame, model.total_mass)
+        return cls(Q, pts, com, R, p, frame, model.total_mass)
 
     def __len__(self) -> int:
         return len(self.q)

@@ -42,7 +42,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.descent import RolloutError, descend, follow
-from reduced.compiled import kernel
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import RobotModel
@@ -84,24 +83,6 @@ class Rollout:
         return self.count.succeeded()
 
 
-@kernel
-def _relative_points(
-    R: np.ndarray, p: np.ndarray, com: np.ndarray, link: np.ndarray, local: np.ndarray
-) -> np.ndarray:
-    """Points (S, 3, P) [m] (coordinate-major) relative to the CoM com (S, 3) [m] of points
-    ``local`` (P, 3) [m] fixed in links ``link`` (P,) placed at R (S, K, 3, 3), p (S, K, 3)."""
-    S, P = R.shape[0], len(link)
-    out = np.empty((S, 3, P))
-    for s in range(S):
-        for q in range(P):
-            k = link[q]
-            for i in range(3):
-                turned = local[q, 0] * R[s, k, i, 0] + local[q, 1] * R[s, k, i, 1]
-                turned += local[q, 2] * R[s, k, i, 2]
-                out[s, i, q] = turned + (p[s, k, i] - com[s, i])
-    return out
-
-
 # ---- shape tables and the rollout loop --------------------------------------------------------
 @dataclass
 class _Table:
@@ -122,7 +103,7 @@ class _Table:
     def build(cls, model: RobotModel, Q: np.ndarray, keep: np.ndarray) -> _Table:
         R, p = model.link_placements_batch(Q)
         com = model.com_of_placements(R, p)
-        pts = _relative_points(R, p, com, model.point_link[keep], model.points_local[keep])
+        pts = model.points_of_placements(R, p, origin=com, keep=keep, coordinate_major=True)
         return cls(pts, R.sum(axis=1, keepdims=True), p[:, [0, -1]])
 
     def roll(self, rows: np.ndarray, up: np.ndarray) -> np.ndarray:

@@ -66,6 +66,33 @@ def _placements(
     return R, p
 
 
+@kernel
+def _placed_points(
+    R: np.ndarray,
+    p: np.ndarray,
+    origin: np.ndarray,
+    link: np.ndarray,
+    local: np.ndarray,
+    coordinate_major: bool,
+) -> np.ndarray:
+    """Points ``local`` (P, 3) [m] fixed in links ``link`` (P,), placed at R (S, K, 3, 3),
+    p (S, K, 3) [m], relative to ``origin`` (S, 3) [m]: (S, P, 3), or (S, 3, P)."""
+    S, P = R.shape[0], len(link)
+    out = np.empty((S, 3, P)) if coordinate_major else np.empty((S, P, 3))
+    for s in range(S):
+        for q in range(P):
+            k = link[q]
+            for i in range(3):
+                turned = local[q, 0] * R[s, k, i, 0] + local[q, 1] * R[s, k, i, 1]
+                turned += local[q, 2] * R[s, k, i, 2]
+                value = turned + (p[s, k, i] - origin[s, i])
+                if coordinate_major:
+                    out[s, i, q] = value
+                else:
+                    out[s, q, i] = value
+    return out
+
+
 def _joint_axis(joint: pin.JointModel) -> np.ndarray:
     kind = joint.shortname()
     fixed_axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
@@ -343,9 +370,30 @@ class RobotModel:
 
     def body_points_batch(self, Q: np.ndarray) -> np.ndarray:
         """Bounding points (S, P, 3) [m] in the head frame for (S, n) joint angles."""
-        R, p = self.link_placements_batch(Q)
-        idx = self.point_link
-        return np.einsum("spij,pj->spi", R[:, idx], self.points_local) + p[:, idx]
+        return self.points_of_placements(*self.link_placements_batch(Q))
+
+    def points_of_placements(
+        self,
+        R: np.ndarray,
+        p: np.ndarray,
+        origin: np.ndarray | None = None,
+        keep: np.ndarray | None = None,
+        coordinate_major: bool = False,
+    ) -> np.ndarray:
+        """Bounding points [m] of link placements R (S, K, 3, 3), p (S, K, 3) [m]
+        (:meth:`link_placements_batch`), relative to ``origin`` (S, 3) [m] (e.g. the CoM;
+        default: the placements' frame), the rows ``keep`` of :attr:`points_local` (default
+        all): (S, P, 3), or (S, 3, P) when ``coordinate_major``."""
+        rows = np.arange(len(self.point_link)) if keep is None else np.asarray(keep)
+        at = np.zeros((len(R), 3)) if origin is None else np.ascontiguousarray(origin, dtype=float)
+        return _placed_points(
+            np.ascontiguousarray(R),
+            np.ascontiguousarray(p),
+            at,
+            np.ascontiguousarray(self.point_link[rows], dtype=np.int64),
+            np.ascontiguousarray(self.points_local[rows], dtype=float),
+            coordinate_major,
+        )
 
     def com_batch(self, Q: np.ndarray) -> np.ndarray:
         """Centre of mass (S, 3) [m] in the head frame for (S, n) joint angles."""
