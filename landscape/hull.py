@@ -99,10 +99,16 @@ def hull_graphs(points: np.ndarray) -> list[HullGraph]:
     from landscape.hull_kernels import hull_batch
 
     q = np.ascontiguousarray(-np.asarray(points, dtype=float))
-    flat, counts, *arrays = hull_batch(q, _KEY, _TOLS)
-    if flat >= 0:
-        raise InvalidValue("shape", f"{q.shape[1]} points", "they span no volume")
-    normals, heights, rest, edges, edge_height, edge_top, edge_point, vertices = arrays
+    n_shapes, n_pts = q.shape[0], q.shape[1]
+    max_f, max_e = n_shapes * max(2 * n_pts - 4, 1), n_shapes * max(3 * n_pts - 6, 1)
+    normals, heights, rest = np.empty((max_f, 3)), np.empty(max_f), np.empty(max_f, dtype=bool)
+    edges, edge_height = np.empty((max_e, 2), dtype=np.int64), np.empty(max_e)
+    edge_top, edge_point = np.empty((max_e, 3)), np.empty((max_e, 3))
+    vertices = np.empty(n_shapes * n_pts, dtype=np.int64)
+    counts = np.zeros((n_shapes, 3), dtype=np.int64)
+    out_f, out_e = (normals, heights, rest), (edges, edge_height, edge_top, edge_point)
+    if hull_batch(q, _KEY, _TOLS, out_f, out_e, vertices, counts) >= 0:
+        raise InvalidValue("shape", f"{n_pts} points", "they span no volume")
     cut = np.zeros((len(q) + 1, 3), dtype=int)
     np.cumsum(counts, axis=0, out=cut[1:])
     return [

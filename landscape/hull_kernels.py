@@ -28,6 +28,41 @@ FLAT = 1  # status of a cloud that spans no volume
 
 
 @kernel
+def _argsort(keys: np.ndarray) -> np.ndarray:
+    """Stable ascending order of ``keys`` (NaN last): ``np.argsort(keys, kind="mergesort")``.
+
+    A bottom-up merge sort, written once for float64 keys so that every sort of the module
+    shares one compiled instance (integer keys below 2**53 are sorted as exact floats).
+    """
+    n = len(keys)
+    order, work = np.empty(n, np.int64), np.empty(n, np.int64)
+    for i in range(n):
+        order[i] = i
+    width = 1
+    while width < n:
+        for lo in range(0, n, 2 * width):
+            mid, hi = lo + width, lo + 2 * width
+            mid, hi = mid if mid < n else n, hi if hi < n else n
+            i, j = lo, mid
+            for k in range(lo, hi):
+                take_right = False
+                if i == mid:
+                    take_right = True
+                elif j < hi:
+                    a, b = keys[order[j]], keys[order[i]]
+                    take_right = a < b or (b != b and a == a)
+                if take_right:
+                    work[k] = order[j]
+                    j += 1
+                else:
+                    work[k] = order[i]
+                    i += 1
+        order, work = work, order
+        width *= 2
+    return order
+
+
+@kernel
 def _plane(q: np.ndarray, a: int, b: int, c: int, out: np.ndarray) -> float:
     """Unit normal and offset of triangle (a, b, c) into ``out`` (4,); returns twice its area."""
     ux, uy, uz = q[b, 0] - q[a, 0], q[b, 1] - q[a, 1], q[b, 2] - q[a, 2]
@@ -48,13 +83,21 @@ def _dist(eq: np.ndarray, f: int, q: np.ndarray, p: int) -> float:
 
 
 @kernel
-def _grow(fv: np.ndarray, nb: np.ndarray, eq: np.ndarray, alive: np.ndarray, stamp: np.ndarray):
-    n = len(alive)
+def _grow(fv: np.ndarray, nb: np.ndarray, eq: np.ndarray, stamp: np.ndarray, visible: np.ndarray):
+    """The face arrays with twice the room (new faces dead, stamps −1)."""
+    n = len(fv)
     fv2, nb2 = np.empty((2 * n, 3), np.int64), np.empty((2 * n, 3), np.int64)
-    eq2, alive2 = np.empty((2 * n, 4)), np.zeros(2 * n, np.bool_)
-    stamp2 = np.full((2 * n, 2), -1, np.int64)
-    fv2[:n], nb2[:n], eq2[:n], alive2[:n], stamp2[:n] = fv, nb, eq, alive, stamp
-    return fv2, nb2, eq2, alive2, stamp2
+    eq2, stamp2 = np.empty((2 * n, 4)), np.empty((2 * n, 3), np.int64)
+    visible2 = np.empty(2 * n, np.int64)
+    for f in range(n):
+        for k in range(3):
+            fv2[f, k], nb2[f, k], stamp2[f, k] = fv[f, k], nb[f, k], stamp[f, k]
+        for k in range(4):
+            eq2[f, k] = eq[f, k]
+        visible2[f] = visible[f]
+    for f in range(n, 2 * n):
+        stamp2[f, 0], stamp2[f, 1], stamp2[f, 2] = -1, -1, 0
+    return fv2, nb2, eq2, stamp2, visible2
 
 
 @kernel
@@ -63,57 +106,73 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     (counter-clockwise seen from outside), neighbours (T, 3) (across the edge opposite each
     vertex) and facet planes (T, 4) (outward unit normal n and offset, n·x + offset = 0)."""
     n_pts = q.shape[0]
+    # typed indices: a literal 0 or -1 reaching a helper would compile it once more for it
+    none, zero = np.int64(-1), np.int64(0)
     scale = 0.0
     for i in range(n_pts):
         for j in range(3):
-            scale = max(scale, abs(q[i, j]))
-    eps = PLANE_EPS * max(scale, 1e-300)
+            a = abs(q[i, j])
+            scale = a if a > scale else scale
+    eps = PLANE_EPS * (1e-300 if scale < 1e-300 else scale)
     empty = np.empty((0, 3), np.int64)
     if n_pts < 4:
         return FLAT, empty, empty, np.empty((0, 4))
     # initial tetrahedron: extremes of the widest axis, farthest from their line, from the plane
     axis, width = 0, -1.0
     for j in range(3):
-        w = q[:, j].max() - q[:, j].min()
-        if w > width:
-            axis, width = j, w
-    i0, i1 = int(np.argmin(q[:, axis])), int(np.argmax(q[:, axis]))
-    d = q[i1] - q[i0]
-    i2, best = -1, eps * eps
+        lo, hi = q[0, j], q[0, j]
+        for i in range(1, n_pts):
+            x = q[i, j]
+            lo, hi = x if x < lo else lo, x if x > hi else hi
+        if hi - lo > width:
+            axis, width = j, hi - lo
+    i0, i1 = zero, zero  # first minimum and first maximum along the axis
+    for i in range(1, n_pts):
+        if q[i, axis] < q[i0, axis]:
+            i0 = i
+        if q[i, axis] > q[i1, axis]:
+            i1 = i
+    dx, dy, dz = q[i1, 0] - q[i0, 0], q[i1, 1] - q[i0, 1], q[i1, 2] - q[i0, 2]
+    i2, best = none, eps * eps
     for i in range(n_pts):
         rx, ry, rz = q[i, 0] - q[i0, 0], q[i, 1] - q[i0, 1], q[i, 2] - q[i0, 2]
-        cx, cy, cz = ry * d[2] - rz * d[1], rz * d[0] - rx * d[2], rx * d[1] - ry * d[0]
-        s = (cx * cx + cy * cy + cz * cz) / (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        cx, cy, cz = ry * dz - rz * dy, rz * dx - rx * dz, rx * dy - ry * dx
+        s = (cx * cx + cy * cy + cz * cz) / (dx * dx + dy * dy + dz * dz)
         if s > best:
             i2, best = i, s
     if i2 < 0:
         return FLAT, empty, empty, np.empty((0, 4))
-    base = np.empty((1, 4))
-    _plane(q, i0, i1, i2, base[0])
-    i3, best = -1, eps
+    cap = 8 * n_pts
+    fv, nb = np.empty((cap, 3), np.int64), np.empty((cap, 3), np.int64)
+    eq = np.empty((cap, 4))
+    # [visible, seen] iteration stamps, and whether the triangle is on the hull (0 or 1)
+    stamp = np.empty((cap, 3), np.int64)
+    for f in range(cap):
+        stamp[f, 0], stamp[f, 1], stamp[f, 2] = -1, -1, 0
+    visible = np.empty(cap, np.int64)
+    _plane(q, i0, i1, i2, eq[0])  # the base plane, in row 0 until the tetrahedron is built
+    i3, best = none, eps
     for i in range(n_pts):
-        s = abs(_dist(base, 0, q, i))
+        s = abs(_dist(eq, zero, q, i))
         if s > best:
             i3, best = i, s
     if i3 < 0:
         return FLAT, empty, empty, np.empty((0, 4))
-    if _dist(base, 0, q, i3) > 0.0:
+    if _dist(eq, zero, q, i3) > 0.0:
         i1, i2 = i2, i1  # i3 below the base (i0, i1, i2)
-    cap = 8 * n_pts
-    fv, nb = np.empty((cap, 3), np.int64), np.empty((cap, 3), np.int64)
-    eq, alive = np.empty((cap, 4)), np.zeros(cap, np.bool_)
-    stamp = np.full((cap, 2), -1, np.int64)  # [visible, seen] iteration stamps
     tet = ((i0, i1, i2), (i0, i3, i1), (i1, i3, i2), (i2, i3, i0))
     nbt = ((2, 3, 1), (2, 0, 3), (3, 0, 1), (1, 0, 2))
     for f in range(4):
         for k in range(3):
             fv[f, k], nb[f, k] = tet[f][k], nbt[f][k]
         _plane(q, fv[f, 0], fv[f, 1], fv[f, 2], eq[f])
-        alive[f] = True
+        stamp[f, 2] = 1
     n_fac = 4
-    owner = np.full(n_pts, -1, np.int64)
-    height = np.zeros(n_pts)
+    owner, height = np.empty(n_pts, np.int64), np.empty(n_pts)
     active = np.empty(n_pts, np.int64)  # the points still outside, owner ≥ 0
+    start_of, end_of = np.empty(n_pts, np.int64), np.empty(n_pts, np.int64)
+    for i in range(n_pts):
+        owner[i], height[i], start_of[i], end_of[i] = -1, 0.0, -1, -1
     n_act = 0
     for i in range(n_pts):
         if i in (i0, i1, i2, i3):
@@ -125,12 +184,10 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
                 active[n_act] = i
                 n_act += 1
                 break
-    visible = np.empty(cap, np.int64)
     h_edge = np.empty((n_pts, 3), np.int64)  # horizon: start, end, facet beyond
-    start_of, end_of = np.full(n_pts, -1, np.int64), np.full(n_pts, -1, np.int64)
     it = 0
     while True:
-        p, best = -1, 0.0
+        p, best = none, 0.0
         for j in range(n_act):
             i = active[j]
             if height[i] > best:
@@ -164,9 +221,8 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
                     h_edge[n_hor, 1] = fv[f, (k + 2) % 3]
                     h_edge[n_hor, 2] = g
                     n_hor += 1
-        while n_fac + n_hor > len(alive):
-            fv, nb, eq, alive, stamp = _grow(fv, nb, eq, alive, stamp)
-            visible = np.concatenate((visible, np.empty(len(visible), np.int64)))
+        while n_fac + n_hor > len(fv):
+            fv, nb, eq, stamp, visible = _grow(fv, nb, eq, stamp, visible)
         first = n_fac
         for h in range(n_hor):
             a, b, g = h_edge[h, 0], h_edge[h, 1], h_edge[h, 2]
@@ -178,13 +234,13 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
                 if fv[g, (k + 1) % 3] == b and fv[g, (k + 2) % 3] == a:
                     nb[g, k] = nf
             _plane(q, a, b, p, eq[nf])
-            alive[nf] = True
+            stamp[nf, 2] = 1
             start_of[a], end_of[b] = nf, nf
         for nf in range(first, n_fac):
             nb[nf, 0] = start_of[fv[nf, 1]]
             nb[nf, 1] = end_of[fv[nf, 0]]
         for v in range(n_vis):
-            alive[visible[v]] = False
+            stamp[visible[v], 2] = 0
         owner[p] = -1
         kept = 0
         for j in range(n_act):
@@ -202,10 +258,11 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
                 kept += 1
         n_act = kept
         it += 1
-    new_index = np.full(n_fac, -1, np.int64)
+    new_index = np.empty(n_fac, np.int64)
     n_tri = 0
     for f in range(n_fac):
-        if alive[f]:
+        new_index[f] = -1
+        if stamp[f, 2] == 1:
             new_index[f] = n_tri
             n_tri += 1
     tri, nbr, plane = (
@@ -219,7 +276,8 @@ def quickhull(q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
             for k in range(3):
                 tri[t, k] = fv[f, k]
                 nbr[t, k] = new_index[nb[f, k]]
-            plane[t] = eq[f]
+            for k in range(4):
+                plane[t, k] = eq[f, k]
     _facet_planes(q, tri, nbr, plane, eps)
     return 0, tri, nbr, plane
 
@@ -238,7 +296,9 @@ def _facet_planes(
 ) -> None:
     """Give every triangle the plane of the largest triangle of its facet (coplanar neighbours)."""
     n_tri = len(tri)
-    parent = np.arange(n_tri)
+    parent = np.empty(n_tri, np.int64)
+    for t in range(n_tri):
+        parent[t] = t
     for t in range(n_tri):
         for k in range(3):
             g = nbr[t, k]
@@ -252,18 +312,22 @@ def _facet_planes(
                 ):
                     ra, rb = _root(parent, t), _root(parent, g)
                     if ra != rb:
-                        parent[max(ra, rb)] = min(ra, rb)
+                        parent[rb if rb > ra else ra] = rb if rb < ra else ra
     area = np.empty(n_tri)
     tmp = np.empty(4)
     for t in range(n_tri):
         area[t] = _plane(q, tri[t, 0], tri[t, 1], tri[t, 2], tmp)
-    best = np.full(n_tri, -1, np.int64)
+    best = np.empty(n_tri, np.int64)
+    for t in range(n_tri):
+        best[t] = -1
     for t in range(n_tri):
         r = _root(parent, t)
         if best[r] < 0 or area[t] > area[best[r]]:
             best[r] = t
     for t in range(n_tri):
-        plane[t] = plane[best[_root(parent, t)]]
+        b = best[_root(parent, t)]
+        for k in range(4):
+            plane[t, k] = plane[b, k]
 
 
 @kernel
@@ -272,21 +336,29 @@ def _dot(u: np.ndarray, v: np.ndarray) -> float:
 
 
 @kernel
-def face_graph(
+def _face_graph(
     q: np.ndarray,
     tri: np.ndarray,
     nbr: np.ndarray,
     plane: np.ndarray,
     key: np.ndarray,
     tols: np.ndarray,
-):
+    out_f: tuple[np.ndarray, np.ndarray, np.ndarray],
+    out_e: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    vertices: np.ndarray,
+    at: np.ndarray,
+) -> None:
     """The face graph of one triangulated hull (see :func:`landscape.hull.hull_graphs`).
 
-    ``tols`` holds ``NORMAL_TOL``, ``OFFSET_TOL``, ``EDGE_TOL`` and ``ARC_TOL``. Returns
-    normals (F, 3), heights (F,), rest flags (F,), face pairs (E, 2), edge heights (E,), tops
-    (E, 3), edge points (E, 3) and the vertex indices (V,), sorted. A face's plane is that of
-    its largest triangle.
+    ``tols`` holds ``NORMAL_TOL``, ``OFFSET_TOL``, ``EDGE_TOL`` and ``ARC_TOL``. Writes, from
+    the rows ``at`` = (faces, edges, vertices) on, normals and heights and rest flags of the
+    faces into ``out_f``, face pairs and edge heights and tops and edge points into ``out_e``
+    and the sorted vertex indices into ``vertices``; returns nothing and advances ``at`` by
+    the counts written. A face's plane is that of its largest triangle.
     """
+    normals, heights, rest = out_f
+    pairs, edge_height, edge_top, edge_point = out_e
+    f0, e0, v0 = at[0], at[1], at[2]
     normal_tol, offset_tol, edge_tol, arc_tol = tols[0], tols[1], tols[2], tols[3]
     n_tri = len(tri)
     sort_key = np.empty(n_tri)
@@ -295,7 +367,7 @@ def face_graph(
     for t in range(n_tri):
         sort_key[t] = _dot(plane[t], key) + plane[t, 3] * key[3]
         area[t] = _plane(q, tri[t, 0], tri[t, 1], tri[t, 2], tmp)
-    order = np.argsort(sort_key, kind="mergesort")
+    order = _argsort(sort_key)
     label = np.empty(n_tri, np.int64)
     rep = np.empty(n_tri, np.int64)
     n_faces = 0
@@ -304,11 +376,13 @@ def face_graph(
         new = i == 0
         if not new:
             s = order[i - 1]
-            dn = max(
+            dn, d1, d2 = (
                 abs(plane[t, 0] - plane[s, 0]),
                 abs(plane[t, 1] - plane[s, 1]),
                 abs(plane[t, 2] - plane[s, 2]),
             )
+            dn = d1 if d1 > dn else dn
+            dn = d2 if d2 > dn else dn
             new = dn >= normal_tol or abs(plane[t, 3] - plane[s, 3]) >= offset_tol
         if new:
             rep[n_faces] = t
@@ -316,22 +390,24 @@ def face_graph(
         elif area[t] > area[rep[n_faces - 1]]:
             rep[n_faces - 1] = t
         label[t] = n_faces - 1
-    normals = np.empty((n_faces, 3))
-    heights = np.empty(n_faces)
     for f in range(n_faces):
         t = rep[f]
         _plane(q, tri[t, 0], tri[t, 1], tri[t, 2], tmp)
-        normals[f, 0], normals[f, 1], normals[f, 2], heights[f] = tmp[0], tmp[1], tmp[2], -tmp[3]
+        for i in range(3):
+            normals[f0 + f, i] = tmp[i]
+        heights[f0 + f] = -tmp[3]
     # border triangle edges (t, k): opposite vertex k of triangle t, between two faces
     n_border = 0
     for t in range(n_tri):
         for k in range(3):
             if label[t] != label[nbr[t, k]]:
                 n_border += 1
-    code = np.empty(n_border, np.int64)
+    code = np.empty(n_border)  # the face pair, lo · F + hi, exact as a float
     point = np.empty((n_border, 3))
     direc = np.empty((n_border, 3))
-    margin = np.full(n_faces, np.inf)
+    margin = np.empty(n_faces)
+    for f in range(n_faces):
+        margin[f] = np.inf
     e, ca, inward, foot = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     j = 0
     for t in range(n_tri):
@@ -349,34 +425,33 @@ def face_graph(
             along = _dot(ca, e)
             for i in range(3):
                 inward[i] = ca[i] - along * e[i]
-                foot[i] = heights[face] * normals[face, i] - q[a, i]
-            margin[face] = min(margin[face], _dot(foot, inward) / np.sqrt(_dot(inward, inward)))
-            code[j] = min(face, other) * n_faces + max(face, other)
+                foot[i] = heights[f0 + face] * normals[f0 + face, i] - q[a, i]
+            x = _dot(foot, inward) / np.sqrt(_dot(inward, inward))
+            margin[face] = x if x < margin[face] else margin[face]
+            lo, hi = (other, face) if other < face else (face, other)
+            code[j] = lo * n_faces + hi
             for i in range(3):
                 point[j, i], direc[j, i] = q[a, i], e[i]
             j += 1
-    rest = margin > edge_tol
+    for f in range(n_faces):
+        rest[f0 + f] = margin[f] > edge_tol
     # one row per adjacent face pair (its first border edge), sorted by the pair
-    srt = np.argsort(code, kind="mergesort")
-    n_edges = 0
-    for i in range(n_border):
-        if i == 0 or code[srt[i]] != code[srt[i - 1]]:
-            n_edges += 1
-    pairs = np.empty((n_edges, 2), np.int64)
-    edge_height, edge_top = np.empty(n_edges), np.empty((n_edges, 3))
-    edge_point = np.empty((n_edges, 3))
+    srt = _argsort(code)
     f = np.empty(3)
-    m = 0
+    m = e0
     for i in range(n_border):
         b = srt[i]
         if i > 0 and code[b] == code[srt[i - 1]]:
             continue
-        lo, hi = code[b] // n_faces, code[b] % n_faces
+        pair = int(code[b])
+        lo, hi = pair // n_faces, pair % n_faces
         along = _dot(point[b], direc[b])
         for k in range(3):
             f[k] = point[b, k] - along * direc[b, k]
-        gab = _dot(normals[lo], normals[hi])
-        r_a, r_b = _dot(f, normals[lo]), _dot(f, normals[hi])
+        n_lo, n_hi = normals[f0 + lo], normals[f0 + hi]
+        h_lo, h_hi = heights[f0 + lo], heights[f0 + hi]
+        gab = _dot(n_lo, n_hi)
+        r_a, r_b = _dot(f, n_lo), _dot(f, n_hi)
         # f = α n_a + β n_b (both normals ⊥ the edge); the top is on the arc when α, β ≥ 0
         if r_a - gab * r_b >= -arc_tol and r_b - gab * r_a >= -arc_tol:
             f_norm = np.sqrt(_dot(f, f))
@@ -384,18 +459,19 @@ def face_graph(
             for k in range(3):
                 edge_top[m, k] = f[k] / f_norm
         else:
-            edge_height[m] = max(heights[lo], heights[hi])
-            higher = lo if heights[lo] >= heights[hi] else hi
+            edge_height[m] = h_hi if h_hi > h_lo else h_lo
+            higher = n_lo if h_lo >= h_hi else n_hi
             for k in range(3):
-                edge_top[m, k] = normals[higher, k]
+                edge_top[m, k] = higher[k]
         pairs[m, 0], pairs[m, 1] = lo, hi
         for k in range(3):
             edge_point[m, k] = point[b, k]
         m += 1
     # vertices: the points where three faces meet
-    first = np.full(len(q), -1, np.int64)
-    second = np.full(len(q), -1, np.int64)
-    corner = np.zeros(len(q), np.bool_)
+    first, second = np.empty(len(q), np.int64), np.empty(len(q), np.int64)
+    corner = np.empty(len(q), np.bool_)
+    for v in range(len(q)):
+        first[v], second[v], corner[v] = -1, -1, False
     for t in range(n_tri):
         for k in range(3):
             v, lab = tri[t, k], label[t]
@@ -405,62 +481,43 @@ def face_graph(
                 second[v] = lab
             elif lab != first[v] and lab != second[v]:
                 corner[v] = True
-    vertices = np.flatnonzero(corner)
-    return normals, heights, rest, pairs, edge_height, edge_top, edge_point, vertices
+    n_v = v0
+    for v in range(len(q)):
+        if corner[v]:
+            vertices[n_v] = v
+            n_v += 1
+    at[0], at[1], at[2] = f0 + n_faces, m, n_v
 
 
 @kernel
-def hull_batch(q: np.ndarray, key: np.ndarray, tols: np.ndarray):
-    """:func:`quickhull` and :func:`face_graph` of S clouds ``q`` (S, P, 3), concatenated.
+def hull_batch(
+    q: np.ndarray,
+    key: np.ndarray,
+    tols: np.ndarray,
+    out_f: tuple[np.ndarray, np.ndarray, np.ndarray],
+    out_e: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    vertices: np.ndarray,
+    counts: np.ndarray,
+) -> int:
+    """:func:`quickhull` and the face graph of S clouds ``q`` (S, P, 3), concatenated.
 
-    Returns the index of the first flat cloud (−1 when none), the counts (S, 3) of faces,
-    tipping edges and vertices of each shape, and the eight arrays of :func:`face_graph`
-    stacked shape by shape (face pairs numbered within their shape).
+    Fills the buffers (sized for the largest hulls of P points, see
+    :func:`landscape.hull.hull_graphs`) shape by shape: ``out_f`` the faces' normals, heights
+    and rest flags, ``out_e`` the tipping edges' face pairs (numbered within their shape),
+    heights, tops and points, ``vertices`` the hull vertex indices, and ``counts`` (S, 3) the
+    faces, tipping edges and vertices of each shape. Returns the index of the first flat
+    cloud (−1 when none; the shapes from it on are not filled).
     """
-    n_shapes, n_pts = q.shape[0], q.shape[1]
-    max_f, max_e = max(2 * n_pts - 4, 1), max(3 * n_pts - 6, 1)
-    counts = np.zeros((n_shapes, 3), np.int64)
-    normals, heights = np.empty((n_shapes * max_f, 3)), np.empty(n_shapes * max_f)
-    rest = np.empty(n_shapes * max_f, np.bool_)
-    pairs, edge_height = np.empty((n_shapes * max_e, 2), np.int64), np.empty(n_shapes * max_e)
-    edge_top, edge_point = np.empty((n_shapes * max_e, 3)), np.empty((n_shapes * max_e, 3))
-    vertices = np.empty(n_shapes * n_pts, np.int64)
-    nf = ne = nv = 0
-    for s in range(n_shapes):
+    at = np.empty(3, np.int64)
+    at[0], at[1], at[2] = 0, 0, 0
+    for s in range(q.shape[0]):
         status, tri, nbr, plane = quickhull(q[s])
         if status != 0:
-            return (
-                s,
-                counts,
-                normals[:0],
-                heights[:0],
-                rest[:0],
-                pairs[:0],
-                edge_height[:0],
-                edge_top[:0],
-                edge_point[:0],
-                vertices[:0],
-            )
-        g = face_graph(q[s], tri, nbr, plane, key, tols)
-        f, e, v = len(g[1]), len(g[3]), len(g[7])
-        normals[nf : nf + f], heights[nf : nf + f], rest[nf : nf + f] = g[0], g[1], g[2]
-        pairs[ne : ne + e], edge_height[ne : ne + e] = g[3], g[4]
-        edge_top[ne : ne + e], edge_point[ne : ne + e] = g[5], g[6]
-        vertices[nv : nv + v] = g[7]
-        counts[s, 0], counts[s, 1], counts[s, 2] = f, e, v
-        nf, ne, nv = nf + f, ne + e, nv + v
-    return (
-        -1,
-        counts,
-        normals[:nf],
-        heights[:nf],
-        rest[:nf],
-        pairs[:ne],
-        edge_height[:ne],
-        edge_top[:ne],
-        edge_point[:ne],
-        vertices[:nv],
-    )
+            return s
+        f, e, v = at[0], at[1], at[2]
+        _face_graph(q[s], tri, nbr, plane, key, tols, out_f, out_e, vertices, at)
+        counts[s, 0], counts[s, 1], counts[s, 2] = at[0] - f, at[1] - e, at[2] - v
+    return -1
 
 
 @kernel
@@ -470,11 +527,13 @@ def minimax_pass(
     """Kruskal's union–find over the tipping edges in increasing height (stable order), stopped
     as soon as face ``start``'s component holds one of ``targets``: the saddle height [m], the
     saddle edge and the first of ``targets`` reached (``inf``, −1, −1 when none is)."""
-    parent = np.arange(n_faces)
-    is_target = np.zeros(n_faces, np.bool_)
+    parent = np.empty(n_faces, np.int64)
+    is_target = np.empty(n_faces, np.bool_)
+    for t in range(n_faces):
+        parent[t], is_target[t] = t, False
     for t in targets:
         is_target[t] = True
-    for e in np.argsort(edge_height, kind="mergesort"):
+    for e in _argsort(edge_height):
         ra, rb = _root(parent, edges[e, 0]), _root(parent, edges[e, 1])
         if ra == rb:
             continue
