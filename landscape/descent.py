@@ -29,7 +29,9 @@ step; the start is that instant's nearest sample). Points inside their own link'
 never touch down and are dropped (:attr:`reduced.model.RobotModel.extreme_points`).
 
 **Compiled.** The descent and the following of rest states are :func:`reduced.compiled.kernel`
-functions: one trial at a time, event after event, in machine code. The contacts of a tie
+functions: one trial at a time, event after event, in machine code (written with explicit
+loops and comparisons rather than NumPy calls, slice assignments and min/max, which cost
+numba compile time). The contacts of a tie
 are ordered by height, highest first, by a stable sort (equal heights keep their point
 order); the contact triangle is sought among the first eight.
 """
@@ -76,7 +78,9 @@ def _min_norm(t: np.ndarray, k: int) -> tuple[float, float, bool]:
             ab0, ab1 = t[j, 0] - a0, t[j, 1] - a1
             den = ab0 * ab0 + ab1 * ab1
             lam = -(a0 * ab0 + a1 * ab1) / (den if den > 0.0 else 1.0)
-            lam = min(max(lam, 0.0), 1.0)
+            lam = (
+                0.0 if lam < 0.0 else (1.0 if lam > 1.0 else lam)
+            )  # no min/max: cheaper to compile
             p0, p1 = a0 + lam * ab0, a1 + lam * ab1
             n2 = p0 * p0 + p1 * p1
             if n2 < best:
@@ -90,8 +94,11 @@ def _min_norm(t: np.ndarray, k: int) -> tuple[float, float, bool]:
         ang[j] = a
     gap = 0.0
     for i in range(k - 1):
-        gap = max(gap, ang[i + 1] - ang[i])
-    gap = max(gap, ang[0] + 2.0 * math.pi - ang[k - 1])
+        if ang[i + 1] - ang[i] > gap:
+            gap = ang[i + 1] - ang[i]
+    wrap = ang[0] + 2.0 * math.pi - ang[k - 1]
+    if wrap > gap:
+        gap = wrap
     return g0, g1, gap < math.pi
 
 
@@ -99,8 +106,8 @@ def _min_norm(t: np.ndarray, k: int) -> tuple[float, float, bool]:
 def _contact_triangle(t: np.ndarray, k: int, cols: np.ndarray, tri: np.ndarray) -> None:
     """Three of the first eight contacts (columns ``cols``) whose triangle holds the foot
     (origin) into ``tri``, the first such (i < j < l) in lexicographic order, or −1."""
-    m = min(k, TRIANGLE_POINTS)
-    tri[:] = -1
+    m = k if k < TRIANGLE_POINTS else TRIANGLE_POINTS
+    tri[0], tri[1], tri[2] = -1, -1, -1
     for i in range(m):
         for j in range(i + 1, m):
             for l in range(j + 1, m):  # noqa: E741
@@ -121,7 +128,10 @@ def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scrat
     P = len(x)
     for p in range(P):
         v[p] = x[p] * d[0] + y[p] * d[1] + z[p] * d[2]
-    h = v.max()
+    h = -np.inf
+    for p in range(P):
+        if v[p] > h:
+            h = v[p]
     # tangent basis e1, e2 completing d to a right-handed frame
     if abs(d[0]) < 0.9:
         c0, c1, c2 = 0.0, d[2], -d[1]  # d × x̂
@@ -167,13 +177,17 @@ def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scrat
         cot[p] = -np.inf
         if v[p] < low:
             cot[p] = (x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm) / (h - v[p])
-            best = max(best, cot[p])
+            if cot[p] > best:
+                best = cot[p]
     near = best - 1e-9 * (abs(best) + 1.0)
     rise = np.inf
     for p in range(P):
         if cot[p] >= near and v[p] < low:
-            rise = min(rise, math.atan2(h - v[p], x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm))
-    s = min(rise, math.pi - math.atan2(gnorm, h))  # past π − atan2(|g|, h), h would rise again
+            angle = math.atan2(h - v[p], x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm)
+            if angle < rise:
+                rise = angle
+    bottom = math.pi - math.atan2(gnorm, h)  # past here h would rise again
+    s = rise if rise < bottom else bottom
     cs, sn = math.cos(s), math.sin(s)
     n0, n1, n2 = d[0] * cs + e0 * sn, d[1] * cs + e1 * sn, d[2] * cs + e2 * sn
     norm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
@@ -253,7 +267,7 @@ def _follow(
             X = points[rows[r, at]]
             if not _keep_contact(X, tr, dr) and not _descend_one(X, dr, tr, scratch):
                 return False
-            downs[r, at] = dr
+            downs[r, at, 0], downs[r, at, 1], downs[r, at, 2] = dr[0], dr[1], dr[2]
     return True
 
 

@@ -43,8 +43,10 @@ def _placements(
     M = np.empty((3, 3))
     A = np.empty((3, 3))
     for s in range(S):
-        R[s, 0] = np.eye(3)
-        p[s, 0] = 0.0
+        for i in range(3):  # loops, not slice assignments (cheaper to compile)
+            p[s, 0, i] = 0.0
+            for k in range(3):
+                R[s, 0, i, k] = 1.0 if i == k else 0.0
         for j in range(n):
             Rp = R[s, j]
             for i in range(3):

@@ -218,7 +218,9 @@ def _rotation_from_up(up: np.ndarray, out: np.ndarray) -> None:
     s = math.sqrt(k0 * k0 + k1 * k1)
     c = u2
     if s <= 1e-12 and c < 0:  # up = −z: half turn about x
-        out[:] = 0.0
+        for i in range(3):
+            for k in range(3):
+                out[i, k] = 0.0
         out[0, 0], out[1, 1], out[2, 2] = 1.0, -1.0, -1.0
         return
     f = (1.0 - c) / (s * s if s > 1e-12 else 1.0)
