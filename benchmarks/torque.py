@@ -6,7 +6,7 @@ upright), descended to their exact rest state and held still in PyBullet for 5 s
 (:func:`validation.statics.hold`). Shapes that come to rest where predicted are kept, and
 the servos' applied torques are compared with
 
-- the elastic-plate model of :func:`optimize.statics.rest_torques` (shares balanced), and
+- the elastic-plate model of :func:`landscape.statics.rest_torques` (shares balanced), and
 - the softmax shares of the NLP's smooth model (``SymbolicRobot.supported_torques``, β = 1000
   /m) evaluated at the same exact rest state,
 
@@ -35,9 +35,9 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 import numpy as np  # noqa: E402
 
 from landscape.descent import descend  # noqa: E402
+from landscape.statics import rest_torques  # noqa: E402
 from optimize.righting import SolverFailure  # noqa: E402
 from optimize.search import Optimum, Searcher  # noqa: E402
-from optimize.statics import rest_torques  # noqa: E402
 from optimize.symbolic import SymbolicRobot  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
 from reduced.protocol import TRIALS, perturbation, trial_seed  # noqa: E402

@@ -33,7 +33,7 @@ the π/48 within which A* must agree with the brute-force search.
 
 **Torque.** Under a joint torque limit, "righting" in the refinement means
 :attr:`Verdict.qualifies`: the gait rights and the torque of every sampled rest state of every
-trial (:func:`optimize.statics.rest_torques`, the exact model's rest states) stays within the
+trial (:func:`landscape.statics.rest_torques`, the exact model's rest states) stays within the
 limit. The NLP's limit holds on its smooth inverted branch only; the rolling that follows can
 need more, and small waves can need more than large ones (a slightly bowed body rests on its
 middle and cantilevers both halves).
@@ -48,8 +48,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from landscape.rollout import Rollout
+from landscape.statics import rest_torques
 from landscape.trials import trial_rollouts
-from optimize.statics import rest_torques
 from reduced.gait import GaitLike
 from reduced.model import RobotModel
 from reduced.protocol import STANDARD, SUCCESS_P_SR, Cell, Protocol, p_sr, perturbation
@@ -140,7 +140,7 @@ def trial_torques(
     """Largest |τ_j| [N·m] per joint over the rest states of a gait's trials.
 
     Trial k's shapes are the gait's at ψ = ωt + φ0 (its perturbation's phase offset); the
-    torques are :func:`optimize.statics.rest_torques` of each sampled rest state.
+    torques are :func:`landscape.statics.rest_torques` of each sampled rest state.
     """
     Q = np.concatenate(
         [

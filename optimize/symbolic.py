@@ -61,7 +61,7 @@ class SymbolicRobot:
         supported_torques: ``(q, u, β) -> τ (n,)``: gravity torques [N·m] when the ground
             carries the weight at the points with the softmax weights of h_β. These balance
             the weight's moment only at rest states of h_β (the NLP's); at exact rest states
-            use :func:`optimize.statics.rest_torques`.
+            use :func:`landscape.statics.rest_torques`.
     """
 
     def __init__(self, model: RobotModel) -> None:
