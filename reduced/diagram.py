@@ -10,13 +10,16 @@ The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid 
 Both sides' ``diagram.csv`` are tidy, one row per trial, with at least the columns
 ``leg_cm, A_rad, xi, P_sr`` (the cell's value repeated on each of its rows); that is all
 :meth:`Diagram.read_csv` needs. Floats are written with ``repr`` so they read back bit for bit.
+A file may add per-cell measures (:data:`CELL_MEASURES`: the medians of the trials' time to
+right [s], work [J], work to right [J], peak torque [N·m] and work per righting [J]); they
+are read when present and written only when the diagram holds them.
 """
 
 from __future__ import annotations
 
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +33,13 @@ REQUIRED = ("leg_cm", "A_rad", "xi", "P_sr")
 # release so that existing files and scripts read unchanged; see CHANGELOG).
 CSV_HEADER = ("leg_cm", "A_rad", "xi", "replica", "seed", "rolls_per_cycle", "P_sr")
 MATCH_DIGITS = 9  # A and ξ of two files are matched after rounding to this many decimals
+CELL_MEASURES = (  # optional per-cell columns, in this order after the others
+    "median_time_to_right_s",
+    "median_work_J",
+    "median_work_to_right_J",
+    "median_peak_torque_Nm",
+    "median_work_per_righting_J",
+)
 
 
 @dataclass
@@ -44,6 +54,8 @@ class Diagram:
             trial).
         seeds: Trial seeds (L, nA, nX, R), or None when read from a file.
         rolls: Signed rolls per cycle of each trial (L, nA, nX, R), or None.
+        measures: Per-cell measures (L, nA, nX) by their :data:`CELL_MEASURES` name, those
+            known (NaN where a cell has no value).
     """
 
     legs_cm: np.ndarray
@@ -52,6 +64,7 @@ class Diagram:
     p_sr: np.ndarray
     seeds: np.ndarray | None = None
     rolls: np.ndarray | None = None
+    measures: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def trials(self) -> int | None:
@@ -100,7 +113,10 @@ class Diagram:
         idx = [self.index(leg) for leg in legs_cm]
         pick = None if self.seeds is None else self.seeds[idx]
         rolls = None if self.rolls is None else self.rolls[idx]
-        return Diagram(self.legs_cm[idx], self.amplitudes, self.xis, self.p_sr[idx], pick, rolls)
+        measures = {k: v[idx] for k, v in self.measures.items()}
+        return Diagram(
+            self.legs_cm[idx], self.amplitudes, self.xis, self.p_sr[idx], pick, rolls, measures
+        )
 
     def restrict(self, amplitudes: np.ndarray, xis: np.ndarray) -> Diagram:
         """The diagram on a sub-grid of its amplitudes and ξ (values it holds)."""
@@ -109,17 +125,20 @@ class Diagram:
         sub = np.ix_(range(len(self.legs_cm)), ia, ix)
         seeds = None if self.seeds is None else self.seeds[sub]
         rolls = None if self.rolls is None else self.rolls[sub]
+        measures = {k: v[sub] for k, v in self.measures.items()}
         return Diagram(
-            self.legs_cm, self.amplitudes[ia], self.xis[ix], self.p_sr[sub], seeds, rolls
+            self.legs_cm, self.amplitudes[ia], self.xis[ix], self.p_sr[sub], seeds, rolls, measures
         )
 
     def write_csv(self, path: str | Path) -> None:
-        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`)."""
+        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`,
+        then the :attr:`measures` held, in :data:`CELL_MEASURES` order)."""
         if self.seeds is None or self.rolls is None:
             raise InvalidValue("diagram", "P_sr only", "has no trials to write")
+        extra = [name for name in CELL_MEASURES if name in self.measures]
         with Path(path).open("w", newline="") as f:
             out = csv.writer(f)
-            out.writerow(CSV_HEADER)
+            out.writerow([*CSV_HEADER, *extra])
             for (i, j, k, r), seed in np.ndenumerate(self.seeds):
                 out.writerow(
                     [
@@ -130,6 +149,7 @@ class Diagram:
                         int(seed),
                         repr(float(self.rolls[i, j, k, r])),
                         repr(float(self.p_sr[i, j, k])),
+                        *(repr(float(self.measures[name][i, j, k])) for name in extra),
                     ]
                 )
 
@@ -137,35 +157,44 @@ class Diagram:
     def read_csv(cls, path: str | Path) -> Diagram:
         """The diagram in a ``diagram.csv`` (or a directory holding one), either side's.
 
-        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr`` are read.
+        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr`` and the
+        :data:`CELL_MEASURES` present are read.
         """
         path = Path(path)
         if path.is_dir():
             path = path / DIAGRAM_CSV
         values: dict[tuple[float, float, float], float] = {}
+        found: dict[str, dict[tuple[float, float, float], float]] = {}
         try:
             with open(path, newline="") as fh:
                 reader = csv.DictReader(fh)
                 missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
                 if missing:
                     raise InvalidValue(str(path), reader.fieldnames, f"lacks columns {missing}")
+                found = {c: {} for c in CELL_MEASURES if c in reader.fieldnames}
                 for line, row in enumerate(reader, start=2):
                     try:
                         leg, A, xi = (float(row[c]) for c in REQUIRED[:3])
-                        text = row["P_sr"]
-                        value = math.nan if text in ("", "nan") else float(text)
+                        key = (leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))
+                        for name in ("P_sr", *found):
+                            text = row[name]
+                            value = math.nan if text in ("", "nan") else float(text)
+                            found.get(name, values)[key] = value
                     except (TypeError, ValueError) as err:
                         raise InvalidValue(f"{path}:{line}", row, "is not numeric") from err
-                    values[(leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))] = value
         except OSError as err:
             raise InvalidValue("diagram", str(path), f"cannot be read ({err.strerror})") from err
         if not values:
             raise InvalidValue("diagram", str(path), "holds no cell")
         legs, amps, xis = (np.array(sorted({key[n] for key in values})) for n in range(3))
-        grid = np.full((len(legs), len(amps), len(xis)), np.nan)
-        for (leg, a, x), v in values.items():
-            grid[np.searchsorted(legs, leg), np.searchsorted(amps, a), np.searchsorted(xis, x)] = v
-        return cls(legs, amps, xis, grid)
+        grids = {}
+        for name, table in (("P_sr", values), *found.items()):
+            grid = np.full((len(legs), len(amps), len(xis)), np.nan)
+            for (leg, a, x), v in table.items():
+                at = np.searchsorted(legs, leg), np.searchsorted(amps, a), np.searchsorted(xis, x)
+                grid[at] = v
+            grids[name] = grid
+        return cls(legs, amps, xis, grids.pop("P_sr"), measures=grids)
 
 
 def first_righting(p: np.ndarray, amplitudes: np.ndarray) -> np.ndarray:

@@ -5,6 +5,10 @@ seed paper's orientation and one colour scale (viridis, P_sr from 0 to 1). Only 
 were run are drawn, each as a tile one grid step wide (π/24 in A, 0.1 in ξ, or the data's own
 finer spacing), so a sparse grid shows its cells and leaves the rest blank. The minimal
 righting amplitude A*(ξ) is drawn as a step line along the left edge of its cell.
+
+The same tiles show any other per-cell value (the efficiency maps: work per righting, time to
+right) with its own label and colour scale; a cell that was run but has no value (no trial
+righted) is then a grey tile (:data:`BLANK`), named in the legend.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from reduced.protocol import SUCCESS_P_SR
 A_STEP = math.pi / 24  # [rad] the protocol grid's amplitude step
 XI_STEP = 0.1  # the protocol grid's ξ step
 CMAP = "viridis"
+BLANK = "0.62"  # grey of a cell that was run but has no value
 
 
 def _step(values: np.ndarray, default: float) -> float:
@@ -38,24 +43,51 @@ def _pyplot() -> object:
     return plt
 
 
-def draw_heatmap(ax: object, d: Diagram, index: int, title: str) -> object:
-    """P_sr tiles of leg ``index`` on ``ax``; returns the mappable for a colour bar."""
+def draw_heatmap(
+    ax: object,
+    d: Diagram,
+    index: int,
+    title: str,
+    values: np.ndarray | None = None,
+    cmap: str = CMAP,
+    clim: tuple[float, float] | None = (0.0, 1.0),
+) -> object:
+    """Tiles of leg ``index`` on ``ax``; returns the mappable for a colour bar.
+
+    Args:
+        ax: Matplotlib axes.
+        d: The diagram.
+        index: Leg index in ``d``.
+        title: Axes title.
+        values: Per-cell values (nA, nX) to draw instead of P_sr; a cell with a P_sr but no
+            value is drawn grey (:data:`BLANK`).
+        cmap: Colour map.
+        clim: Colour scale limits; ``None``: the values' range.
+    """
     from matplotlib.collections import PolyCollection
     from matplotlib.ticker import FixedLocator
 
     a_deg = np.degrees(d.amplitudes)
     wa = math.degrees(_step(d.amplitudes, A_STEP))
     hx = _step(d.xis, XI_STEP)
-    tiles, values = [], []
+    shown = d.p_sr[index] if values is None else np.asarray(values, dtype=float)
+    tiles, colours, blanks = [], [], []
     for j, a in enumerate(a_deg):
         for k, x in enumerate(d.xis):
-            v = d.p_sr[index, j, k]
+            v = shown[j, k]
+            x0, y0 = a - wa / 2, x - hx / 2
+            tile = [(x0, y0), (x0 + wa, y0), (x0 + wa, y0 + hx), (x0, y0 + hx)]
             if np.isfinite(v):
-                x0, y0 = a - wa / 2, x - hx / 2
-                tiles.append([(x0, y0), (x0 + wa, y0), (x0 + wa, y0 + hx), (x0, y0 + hx)])
-                values.append(v)
-    tiles_art = PolyCollection(tiles, array=np.array(values), cmap=CMAP, edgecolors="face")
-    tiles_art.set_clim(0.0, 1.0)
+                tiles.append(tile)
+                colours.append(v)
+            elif np.isfinite(d.p_sr[index, j, k]):
+                blanks.append(tile)
+    if blanks:
+        ax.add_collection(PolyCollection(blanks, facecolors=BLANK, edgecolors="face"))
+    tiles_art = PolyCollection(tiles, array=np.array(colours), cmap=cmap, edgecolors="face")
+    if clim is None:
+        clim = (min(colours), max(colours)) if colours else (0.0, 1.0)
+    tiles_art.set_clim(*clim)
     ax.add_collection(tiles_art)
     ax.set_xlim(a_deg.min() - wa / 2, a_deg.max() + wa / 2)
     ax.set_ylim(d.xis.min() - hx / 2, d.xis.max() + hx / 2)
@@ -114,18 +146,23 @@ def draw_boundary(ax: object, d: Diagram, index: int, label: str, style: str = "
         )
 
 
-def _legend(fig: object, ax: object) -> None:
-    """The boundary lines' legend below the axes, with the marker's meaning."""
+def _legend(fig: object, ax: object, blank: str | None = None) -> None:
+    """The boundary lines' legend below the axes, with the marker's meaning (and the grey
+    tiles' when ``blank`` names it)."""
     from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     handles, labels = ax.get_legend_handles_labels()
     none = Line2D([], [], marker="<", ls="none", color="w", mec="black", ms=7)
+    handles, labels = [*handles, none], [*labels, "no grid amplitude rights at this ξ"]
+    if blank is not None:
+        handles, labels = [*handles, Patch(facecolor=BLANK)], [*labels, blank]
     fig.legend(
-        [*handles, none],
-        [*labels, "no grid amplitude rights at this ξ"],
+        handles,
+        labels,
         loc="lower center",
         bbox_to_anchor=(0.5, 0.0),
-        ncol=len(labels) + 1,
+        ncol=len(labels) if blank is None else 2,
         fontsize=8,
     )
 
@@ -136,14 +173,29 @@ _MARGINS = {"left": 0.1, "right": 0.87, "bottom": 0.17, "top": 0.86}
 _BAR = (0.89, 0.17, 0.022, 0.69)  # colour bar axes [left, bottom, width, height]
 
 
-def save_heatmap(d: Diagram, index: int, path: str | Path, title: str) -> Path:
-    """One diagram's heatmap of leg ``index`` with its A*(ξ) boundary; returns the PNG path."""
+def save_heatmap(
+    d: Diagram,
+    index: int,
+    path: str | Path,
+    title: str,
+    values: np.ndarray | None = None,
+    label: str = "P_sr",
+    cmap: str = CMAP,
+    clim: tuple[float, float] | None = (0.0, 1.0),
+    blank: str = "run, no value",
+) -> Path:
+    """One diagram's heatmap of leg ``index`` with its A*(ξ) boundary; returns the PNG path.
+
+    By default the tiles are P_sr; ``values`` (nA, nX) draws another per-cell value with the
+    colour bar ``label``, colour map ``cmap`` and scale ``clim`` (``None``: the values'
+    range), its grey cells named ``blank`` in the legend (see :func:`draw_heatmap`).
+    """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.6), gridspec_kw=_MARGINS)
-    tiles = draw_heatmap(ax, d, index, title)
+    tiles = draw_heatmap(ax, d, index, title, values, cmap, clim)
     draw_boundary(ax, d, index, f"A*(ξ): lowest A with P_sr ≥ {SUCCESS_P_SR}", "w-")
-    _legend(fig, ax)
-    fig.colorbar(tiles, cax=fig.add_axes(_BAR), label="P_sr")
+    _legend(fig, ax, None if values is None else blank)
+    fig.colorbar(tiles, cax=fig.add_axes(_BAR), label=label)
     path = Path(path)
     fig.savefig(path, dpi=110)
     plt.close(fig)

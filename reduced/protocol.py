@@ -345,11 +345,23 @@ def count_rolls(gamma: np.ndarray, cycles: float = CYCLES, capture: float = CAPT
         raise InvalidValue("cycles", cycles, "must be > 0")
     states = roll_states(gamma, capture)
     s0, s1 = int(states[0]), int(states[-1])
-    if s1 >= s0:
-        rightings = s1 // 2 - s0 // 2  # even integers in (s0, s1]
-    else:
-        rightings = -((s0 + 1) // 2 - (s1 + 1) // 2)  # even integers in [s1, s0), negated
-    return RollCount(s0, s1, int(rightings), float(cycles))
+    return RollCount(s0, s1, int(_net_rightings(s0, states[-1:])[0]), float(cycles))
+
+
+def _net_rightings(s0: int, states: np.ndarray) -> np.ndarray:
+    """Net signed rightings from the state ``s0`` to each of ``states`` (multiples of π)."""
+    up = states // 2 - s0 // 2  # even integers in (s0, s], for s ≥ s0
+    down = -((s0 + 1) // 2 - (states + 1) // 2)  # even integers in [s, s0), negated
+    return np.where(states >= s0, up, down)
+
+
+def first_righting_sample(gamma: np.ndarray, capture: float = CAPTURE) -> int | None:
+    """Index of the first sample of an unwrapped γ(t) [rad] at which :func:`count_rolls`
+    counts a righting: the first at which the count of γ up to it is non-zero (the body has
+    reached an upright state other than the one it started in). ``None`` when there is none."""
+    states = roll_states(gamma, capture)
+    hits = np.flatnonzero(_net_rightings(int(states[0]), states) != 0)
+    return int(hits[0]) if len(hits) else None
 
 
 def p_sr(rolls_per_cycle: Sequence[float]) -> float:

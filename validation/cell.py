@@ -22,7 +22,7 @@ from reduced.model import RobotModel
 from reduced.progress import progress_bar
 from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
-from validation.store import TrialRow, cell_p_sr
+from validation.store import TrialRow, cell_medians, cell_p_sr
 from validation.sweep import TrialJob, cell_jobs, run_job, trial_row
 
 
@@ -56,7 +56,8 @@ class CellResult:
         return float(np.mean(values)) if values else float("nan")
 
     def to_dict(self) -> dict:
-        """Plain data (trials as dicts)."""
+        """Plain data (trials as dicts), with the cell's medians of the measures
+        (validation.store.cell_medians)."""
         return {
             "leg_cm": self.leg_cm,
             "A_lat_rad": self.A_lat,
@@ -65,6 +66,7 @@ class CellResult:
             "P_sr": self.P_sr,
             "succeeded": self.succeeded(),
             "lateral_bl_per_cycle": self.mean_lateral(),
+            **cell_medians(self.rows),
             "trials": [asdict(r) for r in self.rows],
         }
 

@@ -179,8 +179,9 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
         help="the simulated behaviour diagram",
         description="Sweep the "
         "behaviour diagram grid in parallel, resumably (a rerun skips finished "
-        "trials). Writes DIR/trials.csv, DIR/diagram.csv, DIR/meta.json and one "
-        "P_sr heatmap per leg. " + UNITS,
+        "trials). Writes DIR/trials.csv, DIR/diagram.csv, DIR/meta.json and per leg "
+        "the P_sr heatmap and the maps of the median work per righting [J] and time to "
+        "right [s]. " + UNITS,
     )
     robots_arguments(p)
     grid_arguments(p)

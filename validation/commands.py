@@ -24,7 +24,7 @@ from validation import cell as cells
 from validation.cell import run_cells
 from validation.compare import compare, invalid_cells
 from validation.health import invalid_by_state
-from validation.plots import plot_comparison, plot_diagram, plot_sidewind
+from validation.plots import plot_comparison, plot_diagram, plot_efficiency, plot_sidewind
 from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
@@ -197,6 +197,11 @@ def print_run(r: dict[str, Any]) -> None:
         f"P_sr = {r['P_sr']:.2f} over {r['valid_trials']} valid trials "
         f"(class: {verdict}, threshold {SUCCESS_P_SR}){invalid}"
     )
+    print(
+        f"medians: work per righting {r['median_work_per_righting_J']:.3f} J, time to right "
+        f"{r['median_time_to_right_s']:.2f} s (over the trials that righted), work "
+        f"{r['median_work_J']:.3f} J, peak torque {r['median_peak_torque_Nm']:.3f} N·m"
+    )
     if "gif" in r:
         print(f"GIF of trial 0 written to {r['gif']}")
 
@@ -213,13 +218,15 @@ def run_sweep(
     quiet: bool,
     allow_overspeed: bool = False,
 ) -> dict[str, Any]:
-    """Run or resume a sweep, plot one heatmap per leg; the summary as plain data."""
+    """Run or resume a sweep, plot per leg the P_sr heatmap and the efficiency maps; the
+    summary as plain data."""
     total = len(models) * len(grid.amplitudes) * len(grid.xis) * proto.trials
     rows = sweep(models, out, grid, proto, config, engine, None, quiet, allow_overspeed)
     legs = []
     diagram = Diagram.read_csv(out / DIAGRAM)
     for i, leg in enumerate(diagram.legs_cm.tolist()):
         png = plot_diagram(diagram, leg, out / f"diagram_leg{leg:g}cm.png")
+        work_png, time_png = plot_efficiency(diagram, leg, out)
         mine = [r for r in rows if r.leg_cm == leg]
         p = diagram.p_sr[i]
         legs.append(
@@ -238,6 +245,8 @@ def run_sweep(
                 ],
                 "xi": [float(x) for x in diagram.xis],
                 "plot": str(png),
+                "work_plot": str(work_png),
+                "time_plot": str(time_png),
             }
         )
     meta = json.loads((out / "meta.json").read_text())
@@ -271,6 +280,7 @@ def print_sweep(s: dict[str, Any]) -> None:
             for x, a in zip(leg["xi"], leg["boundary_A_rad"], strict=True)
         )
         print(f"  minimal righting A per ξ: {bounds}")
+        print(f"  maps of work per righting {leg['work_plot']}, time to right {leg['time_plot']}")
 
 
 # ---- compare --------------------------------------------------------------------------------

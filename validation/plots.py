@@ -1,8 +1,11 @@
-"""Validation plots: simulated and compared P_sr heatmaps (reduced.heatmap), sidewinding."""
+"""Validation plots: simulated and compared P_sr heatmaps and the simulated efficiency maps
+(reduced.heatmap), sidewinding."""
 
 from __future__ import annotations
 
 from pathlib import Path
+
+import numpy as np
 
 from reduced.diagram import Diagram
 from reduced.heatmap import save_comparison, save_heatmap
@@ -12,6 +15,29 @@ from validation.compare import Agreement
 def plot_diagram(d: Diagram, leg_cm: float, path: str | Path) -> Path:
     """The simulated P_sr heatmap of one leg with its own boundary; returns the PNG path."""
     return save_heatmap(d, d.index(leg_cm), path, f"simulated P_sr (PyBullet), legs {leg_cm:g} cm")
+
+
+# the efficiency maps: diagram.csv column, file prefix, what it shows, colour bar label
+EFFICIENCY_MAPS = (
+    ("median_work_per_righting_J", "work", "work per righting", "median work per righting [J]"),
+    ("median_time_to_right_s", "time", "time to right", "median time to right [s]"),
+)
+NO_RIGHTING = "run, no valid trial righted"
+
+
+def plot_efficiency(d: Diagram, leg_cm: float, out_dir: str | Path) -> list[Path]:
+    """The simulated efficiency maps of one leg (:data:`EFFICIENCY_MAPS`, the diagram's
+    per-cell medians, e.g. ``work_leg11cm.png``), each with the P_sr boundary; their paths."""
+    index, paths = d.index(leg_cm), []
+    nan = np.full(d.p_sr.shape[1:], np.nan)
+    for column, prefix, what, label in EFFICIENCY_MAPS:
+        values = d.measures[column][index] if column in d.measures else nan
+        title = f"simulated {what} (PyBullet, median), legs {leg_cm:g} cm"
+        path = Path(out_dir) / f"{prefix}_leg{leg_cm:g}cm.png"
+        paths.append(
+            save_heatmap(d, index, path, title, values, label, "plasma", None, NO_RIGHTING)
+        )
+    return paths
 
 
 def plot_comparison(agr: Agreement, path: str | Path) -> Path:

@@ -36,6 +36,14 @@ feed-forward, same gains. The gait then runs for ``cycles`` cycles. γ(t) is sam
 :attr:`SimConfig.sample_every` steps from the URDF link frames (during the ramp too, at
 t < 0) and counted by reduced.protocol.count_rolls from the first sample, so a roll during the
 ramp counts.
+
+**Effort** (validation.effort). Over the same span as the count — a straight start's ramp and
+the gait, not the settling, in which the joints only hold the posture the body was put down
+in — the servos' work ∫ Σ_j |τ_j q̇_j| dt is summed every physics step from the torques PyBullet
+applied, with the largest |τ_j|. The time to right is the time t (from the gait's start, as
+γ(t)'s; negative for a righting during the ramp) of the first sample at which
+reduced.protocol.count_rolls counts a righting (:func:`reduced.protocol.first_righting_sample`),
+and the work to right the work summed up to that sample.
 """
 
 from __future__ import annotations
@@ -54,6 +62,7 @@ from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, Perturbation, check_start
+from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose
 
 
@@ -224,7 +233,8 @@ class Simulator:
 
         Returns:
             The :class:`~validation.state.Trial` with γ(t) (ramp samples at t < 0), rolls
-            counted from the first sample, CoM path and health.
+            counted from the first sample, CoM path, health, the servos' work and peak torque
+            and the time to right.
         """
         if not (math.isfinite(cycles) and cycles > 0):
             raise InvalidValue("cycles", cycles, "must be > 0")
@@ -271,7 +281,8 @@ class Simulator:
             if self.state.speed() < cfg.settle_speed and settle_steps * cfg.timestep > 0.1:
                 break
         every = cfg.sample_every
-        record = self.state.recorder()
+        meter = ServoMeter(p, cid, self.body, joints, cfg.timestep)
+        record = self.state.recorder(meter)
         # ramp (straight start): q0·k/n at a constant velocity ≤ the no-load speed
         n_ramp = ramp_steps(q0, model.velocity_limit, cfg.timestep) if start == "straight" else 0
         if n_ramp:
@@ -281,6 +292,7 @@ class Simulator:
                 target = q0 * (k / n_ramp)
                 motor(targetPositions=target.tolist(), targetVelocities=velocity)
                 step(physicsClientId=cid)
+                meter()
                 if k % every == 0 and k < n_ramp:
                     record((k - n_ramp) * cfg.timestep, target)
         # gait: commands precomputed, one motor call and one step per physics step
@@ -294,6 +306,7 @@ class Simulator:
         for k in range(n_steps):
             motor(targetPositions=Q_list[k], targetVelocities=V_list[k])
             step(physicsClientId=cid)
+            meter()
             if (k + 1) % every == 0:
                 record(t_cmd[k], Q[k])
             if obs_every and k % obs_every == 0:

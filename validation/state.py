@@ -17,8 +17,9 @@ import pinocchio as pin
 
 from reduced.gait import GaitLike
 from reduced.model import RobotModel
-from reduced.protocol import Perturbation, RollCount, count_rolls
+from reduced.protocol import Perturbation, RollCount, count_rolls, first_righting_sample
 from reduced.roll import roll_frame, roll_series, rotation_from_up, up_direction
+from validation.effort import ServoMeter
 from validation.health import Health, assess, tracking_error
 
 OVERLAP_PHASES = 96  # commanded gait phases per cycle checked for self-contact (thin legs
@@ -88,6 +89,13 @@ class Trial:
         settle_time: Time spent settling before the gait [s].
         steps: Physics steps simulated (settling, ramp and gait).
         wall_time: Wall-clock time of the trial [s].
+        work_J: The servos' work ∫ Σ_j |τ_j q̇_j| dt over the ramp and the gait, summed every
+            physics step (validation.effort) [J].
+        peak_torque_Nm: Largest |τ_j| over the joints, the ramp and the gait [N·m].
+        time_to_right_s: Time t of the first sample at which a righting is counted
+            (reduced.protocol.first_righting_sample), from the gait's start like :attr:`t`
+            (negative during a straight start's ramp); NaN when none is (or invalid) [s].
+        work_to_right_J: :attr:`work_J` up to that sample; NaN when no righting [J].
     """
 
     t: np.ndarray
@@ -101,6 +109,10 @@ class Trial:
     settle_time: float
     steps: int
     wall_time: float
+    work_J: float  # noqa: N815
+    peak_torque_Nm: float  # noqa: N815
+    time_to_right_s: float
+    work_to_right_J: float  # noqa: N815
 
     @property
     def valid(self) -> bool:
@@ -111,6 +123,13 @@ class Trial:
     def rolls_per_cycle(self) -> float:
         """Signed net rolls per cycle (NaN when invalid)."""
         return float("nan") if self.count is None else self.count.rolls_per_cycle
+
+    @property
+    def work_per_righting_J(self) -> float:  # noqa: N802
+        """:attr:`work_J` per net righting |rightings| [J]; NaN when none (or invalid)."""
+        if self.count is None or self.count.rightings == 0:
+            return float("nan")
+        return self.work_J / abs(self.count.rightings)
 
     def succeeded(self) -> bool:
         """A valid trial that rolled once per cycle."""
@@ -192,9 +211,9 @@ class SimState:
             p.resetJointState(self.body, j, float(angle), 0.0, physicsClientId=cid)
         return len(excluded)
 
-    def recorder(self) -> Recorder:
-        """A sample buffer of this state."""
-        return Recorder(self)
+    def recorder(self, meter: ServoMeter) -> Recorder:
+        """A sample buffer of this state that notes ``meter``'s work at each sample."""
+        return Recorder(self, meter)
 
     def finish(
         self, rec: Recorder, cycles: float, settle_time: float, steps: int, wall_time: float
@@ -207,11 +226,12 @@ class SimState:
         points_z = np.einsum("spj,pj->sp", R[:, idx, 2, :], model.points_local) + o[:, idx, 2]
         tracking = tracking_error(a["q"], a["q_cmd"])
         health = assess(points_z, a["speed"], a["spin"], R, o, com, a["q"], tracking=tracking)
-        count = None
+        count, first = None, None
         gamma = np.full(len(a["t"]), np.nan)
         if health.valid:
             gamma, _ = roll_series(R, o[:, 0], o[:, -1])
             count = count_rolls(gamma, cycles)
+            first = first_righting_sample(gamma)
         length = model.body_length * cycles
         g0 = int(np.searchsorted(a["t"], 0.0))  # the gait's first sample (after any ramp)
         normal = _lateral_direction(o[g0:, -1] - o[g0:, 0])
@@ -228,6 +248,10 @@ class SimState:
             settle_time=settle_time,
             steps=steps,
             wall_time=wall_time,
+            work_J=rec.meter.work,
+            peak_torque_Nm=rec.meter.peak,
+            time_to_right_s=math.nan if first is None else float(a["t"][first]),
+            work_to_right_J=math.nan if first is None else float(a["work"][first]),
         )
 
 
@@ -244,10 +268,12 @@ def _lateral_direction(axes: np.ndarray) -> np.ndarray:
 class Recorder:
     """Raw samples of a run (PyBullet tuples, converted once at the end); call it to sample."""
 
-    def __init__(self, state: SimState) -> None:
+    def __init__(self, state: SimState, meter: ServoMeter) -> None:
         p, cid, body = state.p, state.client, state.body
         self.state = state
+        self.meter = meter
         self.t: list[float] = []
+        self.work: list[float] = []  # the meter's work at each sample [J]
         self.q_cmd: list[np.ndarray] = []
         self._raw: list[tuple] = []
         inertial = state.inertial_inverse
@@ -265,12 +291,13 @@ class Recorder:
     def __call__(self, t: float, q_cmd: np.ndarray) -> None:
         """Sample the state at time ``t`` [s] with the commanded angles ``q_cmd`` [rad]."""
         self.t.append(float(t))
+        self.work.append(self.meter.work)
         self.q_cmd.append(q_cmd)
         self._raw.append(self._sample())
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Samples as arrays: t, R (S, K, 3, 3), o (S, K, 3), com (S, 3), q, q_cmd (S, n),
-        speed, spin (S,)."""
+        speed, spin, work (S,)."""
         model = self.state.model
         raw = self._raw
         quats = np.array([[head[1]] + [s[5] for s in links] for _, head, links, _, _ in raw])
@@ -287,4 +314,5 @@ class Recorder:
             "q_cmd": np.array(self.q_cmd),
             "speed": np.linalg.norm(vel[:, :3], axis=1),
             "spin": np.linalg.norm(vel[:, 3:], axis=1),
+            "work": np.array(self.work),
         }

@@ -14,9 +14,15 @@
   one-line error, measures NaN and ``steps = 0``. It is not counted in P_sr (which uses the
   valid trials) and a rerun runs it again (its new row replaces the failed one, and moves to
   the end).
+- The effort columns (:data:`MEASURES`: time to right [s], work [J], work to right [J], peak
+  torque [N·m], work per righting [J]; validation.effort) came after 0.1.0's: a journal
+  without them (its header is :data:`LEGACY_COLUMNS`) still reads, its rows' measures NaN,
+  and is rewritten with the full header when a sweep resumes into it.
 - ``diagram.csv`` — the tidy result, rows sorted by (leg_cm, A_rad, xi, trial), with the
   cell's P_sr repeated on each of its rows (reduced.protocol.p_sr over the cell's valid
-  trials; NaN when none is valid). Written to a temporary file, then renamed.
+  trials; NaN when none is valid), and after the trial columns the cell's medians of the
+  measures (:func:`cell_medians`, columns ``median_<measure>``), repeated likewise. Written
+  to a temporary file, then renamed.
 - ``meta.json`` — robot description hashes, package versions, protocol and settings.
 
 Floats are written with ``repr`` so that they read back bit for bit.
@@ -34,6 +40,9 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from reduced.diagram import CELL_MEASURES
 from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
 
@@ -45,7 +54,8 @@ FAILED = "failed-to-run"  # health of a trial the engine could not run
 
 @dataclass
 class TrialRow:
-    """One finished trial, as stored (angles [rad], times [s], displacements [body lengths])."""
+    """One finished trial, as stored (angles [rad], times [s], displacements [body lengths],
+    work [J], torque [N·m]); the measures are those of :class:`validation.state.Trial`."""
 
     leg_cm: float
     A_rad: float
@@ -63,6 +73,17 @@ class TrialRow:
     steps: int
     wall_s: float
     error: str = ""
+    time_to_right_s: float = math.nan
+    work_J: float = math.nan  # noqa: N815
+    work_to_right_J: float = math.nan  # noqa: N815
+    peak_torque_Nm: float = math.nan  # noqa: N815
+    work_per_righting_J: float = math.nan  # noqa: N815
+
+    def __eq__(self, other: object) -> bool:
+        """Field by field, NaN equal to NaN (a measure undefined in both rows)."""
+        if not isinstance(other, TrialRow):
+            return NotImplemented
+        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(TrialRow))
 
     @property
     def failed(self) -> bool:
@@ -74,13 +95,21 @@ class TrialRow:
         return trial_key(self.leg_cm, self.A_rad, self.xi, self.trial, self.seed)
 
 
+def _same(a: object, b: object) -> bool:
+    """``a == b``, or both are NaN."""
+    both_nan = isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)
+    return a == b or both_nan
+
+
 def trial_key(leg_cm: float, A: float, xi: float, trial: int, seed: int) -> tuple:
     """Key of a trial: leg to 1 µm, angle and ξ to 1e-9, trial index and seed."""
     return (round(leg_cm, 4), round(A, 9), round(xi, 9), int(trial), int(seed))
 
 
 COLUMNS = [f.name for f in fields(TrialRow)]
-DIAGRAM_COLUMNS = [*COLUMNS[:6], "P_sr", *COLUMNS[6:]]
+MEASURES = tuple(name.removeprefix("median_") for name in CELL_MEASURES)  # the rows' fields
+LEGACY_COLUMNS = COLUMNS[: -len(MEASURES)]  # a journal written before the measures
+DIAGRAM_COLUMNS = [*COLUMNS[:6], "P_sr", *COLUMNS[6:], *CELL_MEASURES]
 _TYPES = {f.name: f.type for f in fields(TrialRow)}
 
 
@@ -112,16 +141,17 @@ def _line(data: dict[str, object], columns: list[str] = COLUMNS) -> str:
     return out.getvalue()
 
 
-def _row(fields_: list[str]) -> TrialRow:
-    if len(fields_) != len(COLUMNS):
-        raise ValueError(f"{len(fields_)} fields, expected {len(COLUMNS)}")
-    return TrialRow(**{k: _parse(k, v) for k, v in zip(COLUMNS, fields_, strict=True)})
+def _row(fields_: list[str], columns: list[str] = COLUMNS) -> TrialRow:
+    if len(fields_) != len(columns):
+        raise ValueError(f"{len(fields_)} fields, expected {len(columns)}")
+    return TrialRow(**{k: _parse(k, v) for k, v in zip(columns, fields_, strict=True)})
 
 
 def read_rows(path: Path) -> list[TrialRow]:
     """Rows of a journal, one per key: its first complete row, else its last failed-to-run row.
 
-    A bad last line is dropped (see the module docstring).
+    A bad last line is dropped (see the module docstring); a journal with the
+    :data:`LEGACY_COLUMNS` reads with the measures NaN.
     """
     if not path.exists():
         return []
@@ -130,14 +160,14 @@ def read_rows(path: Path) -> list[TrialRow]:
     if not lines:
         return []
     header = next(csv.reader(lines[:1]))
-    if header != COLUMNS:
+    if header not in (COLUMNS, LEGACY_COLUMNS):
         raise InvalidValue(str(path), header, f"journal columns must be {COLUMNS}")
     rows: dict[tuple, TrialRow] = {}
     for number, text in enumerate(lines[1:], start=2):
         try:
             if not text.endswith("\n"):
                 raise ValueError("no end of line")
-            row = _row(next(csv.reader([text])))
+            row = _row(next(csv.reader([text])), header)
         except (ValueError, TypeError, StopIteration) as err:
             if number == len(lines):
                 break
@@ -193,17 +223,28 @@ def cell_p_sr(rows: Iterable[TrialRow]) -> float:
     return p_sr([r.rolls_per_cycle for r in rows if r.valid])
 
 
+def cell_medians(rows: Iterable[TrialRow]) -> dict[str, float]:
+    """The cell's median of each measure, ``{median_<measure>: value}``, over its valid trials
+    where the measure is defined: for the time and work to right and the work per righting
+    that is over the valid trials that righted; NaN when no trial has a value."""
+    valid = [r for r in rows if r.valid]
+    out = {}
+    for name in MEASURES:
+        values = [v for v in (getattr(r, name) for r in valid) if math.isfinite(v)]
+        out[f"median_{name}"] = float(np.median(values)) if values else math.nan
+    return out
+
+
 def write_diagram(path: Path, rows: list[TrialRow]) -> None:
-    """Write the tidy diagram (sorted, P_sr per cell repeated) atomically."""
+    """Write the tidy diagram (sorted, P_sr and the medians per cell repeated) atomically."""
     rows = sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial))
     cells: dict[tuple, list[TrialRow]] = {}
     for row in rows:
         cells.setdefault(row.key()[:3], []).append(row)
-    values = {key: cell_p_sr(members) for key, members in cells.items()}
+    values = {key: {"P_sr": cell_p_sr(m), **cell_medians(m)} for key, m in cells.items()}
     text = [_header(DIAGRAM_COLUMNS)]
     for row in rows:
-        data = asdict(row)
-        data["P_sr"] = values[row.key()[:3]]
+        data = asdict(row) | values[row.key()[:3]]
         text.append(_line(data, DIAGRAM_COLUMNS))
     write_atomic(path, "".join(text))
 

@@ -168,6 +168,11 @@ def trial_row(job: TrialJob, trial: Trial) -> TrialRow:
         settle_s=trial.settle_time,
         steps=trial.steps,
         wall_s=trial.wall_time,
+        time_to_right_s=trial.time_to_right_s,
+        work_J=trial.work_J,
+        work_to_right_J=trial.work_to_right_J,
+        peak_torque_Nm=trial.peak_torque_Nm,
+        work_per_righting_J=trial.work_per_righting_J,
     )
 
 
