@@ -191,16 +191,16 @@ def print_run(r: dict[str, Any]) -> None:
             f"{t['lateral_bl_per_cycle']:+18.3f}  {t['tracking_error_rad']:14.4f}  "
             f"{t['settle_s']:10.2f}  {t['wall_s']:8.2f}  {t['health']}"
         )
+    print(
+        f"medians: work per righting {r['median_work_per_righting_J']:.3f} J, time to right "
+        f"{r['median_time_to_right_s']:.2f} s (over the trials that righted), work "
+        f"{r['median_work_J']:.3f} J, peak torque {r['median_peak_torque_Nm']:.3f} N·m"
+    )
     verdict = "rights" if r["succeeded"] else "does not right"
     invalid = _states(r["invalid_by_state"], "; invalid: {}")
     print(
         f"P_sr = {r['P_sr']:.2f} over {r['valid_trials']} valid trials "
         f"(class: {verdict}, threshold {SUCCESS_P_SR}){invalid}"
-    )
-    print(
-        f"medians: work per righting {r['median_work_per_righting_J']:.3f} J, time to right "
-        f"{r['median_time_to_right_s']:.2f} s (over the trials that righted), work "
-        f"{r['median_work_J']:.3f} J, peak torque {r['median_peak_torque_Nm']:.3f} N·m"
     )
     if "gif" in r:
         print(f"GIF of trial 0 written to {r['gif']}")

@@ -17,6 +17,7 @@ from reduced.protocol import (
     STANDARD,
     Protocol,
     count_rolls,
+    first_righting_sample,
     p_sr,
     perturbation,
     roll_states,
@@ -164,3 +165,26 @@ def test_bad_start_is_refused(fields: dict) -> None:
     """A start state outside settled|straight, or a non-finite start phase, is InvalidValue."""
     with pytest.raises(InvalidValue, match="start"):
         Protocol(**fields)
+
+
+@pytest.mark.parametrize(
+    ("series", "righted"),
+    [(_clean, True), (_rocking, False), (_startup, True), (_roll_and_back, True)],
+    ids=["clean", "rocking", "startup-three-quarters", "roll-and-back"],
+)
+def test_first_righting_sample_is_where_the_count_first_holds_one(series, righted: bool) -> None:
+    """The first righting sample is the first whose count of γ up to it is non-zero (here
+    found by counting every prefix); none for rocking, and a roll undone later still has it."""
+    gamma = series(PHASE)
+    prefix = [count_rolls(gamma[: i + 1], CYCLES).rightings for i in range(len(gamma))]
+    expected = next((i for i, n in enumerate(prefix) if n != 0), None)
+    assert first_righting_sample(gamma) == expected
+    assert (expected is not None) == righted
+
+
+def test_first_righting_sample_from_upright_needs_a_full_roll() -> None:
+    """From an upright start, passing inverted is no righting; the next upright state is."""
+    gamma = np.linspace(0.0, 2.0 * math.pi, 9)  # states 0, 0, 0, 0, 1, 1, 1, 1, 2 (π/4 bands)
+    assert first_righting_sample(gamma) == 8
+    assert first_righting_sample(-gamma) == 8
+    assert first_righting_sample(gamma[:8]) is None

@@ -8,8 +8,21 @@ from pathlib import Path
 
 import pytest
 
+from reduced.diagram import CELL_MEASURES, Diagram
 from reduced.errors import InvalidValue
-from validation.store import FAILED, JOURNAL, Journal, TrialRow, read_rows
+from validation.store import (
+    COLUMNS,
+    DIAGRAM,
+    FAILED,
+    JOURNAL,
+    LEGACY_COLUMNS,
+    MEASURES,
+    Journal,
+    TrialRow,
+    cell_medians,
+    read_rows,
+    write_diagram,
+)
 
 
 def _row(trial: int, **changes: object) -> TrialRow:
@@ -111,3 +124,85 @@ def test_failed_duplicate_never_hides_a_finished_trial(tmp_path: Path) -> None:
     journal = Journal(path)
     assert journal.rows == [_row(0), _row(1)]
     assert journal.done == {_row(0).key(), _row(1).key()}
+
+
+def _measured(trial: int, time: float, work: float, to_right: float, **changes: object) -> TrialRow:
+    """A trial with its measures: time to right [s], work [J], work to right [J] (peak torque
+    1 N·m + trial/10, one righting unless changed)."""
+    rightings = changes.pop("rightings", -1)
+    per = work / abs(rightings) if rightings else math.nan
+    return _row(
+        trial,
+        rightings=rightings,
+        time_to_right_s=time,
+        work_J=work,
+        work_to_right_J=to_right,
+        peak_torque_Nm=1.0 + trial / 10,
+        work_per_righting_J=per,
+        **changes,
+    )
+
+
+def test_journal_of_an_older_version_reads_with_nan_measures(tmp_path: Path) -> None:
+    """A journal written before the measures (LEGACY_COLUMNS) reads with them NaN, and
+    reopening rewrites it with the full header, the stored values unchanged."""
+    rows = [_row(0), _row(1, health=FAILED, valid=False, error="died")]
+    path = tmp_path / JOURNAL
+    legacy = [dataclasses.asdict(r) for r in rows]
+    path.write_text(
+        ",".join(LEGACY_COLUMNS)
+        + "\n"
+        + "".join(",".join(_cell(d[c]) for c in LEGACY_COLUMNS) + "\n" for d in legacy)
+    )
+    assert LEGACY_COLUMNS + list(MEASURES) == COLUMNS
+    back = read_rows(path)
+    assert back == rows
+    assert all(math.isnan(getattr(r, name)) for r in back for name in MEASURES)
+    journal = Journal(path)
+    assert path.read_text().splitlines()[0] == ",".join(COLUMNS)
+    assert journal.done == {rows[0].key()}
+    assert read_rows(path) == rows
+
+
+def _cell(value: object) -> str:
+    """A value as the journal writes it (bool as 0/1, floats by repr)."""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def test_cell_medians_of_hand_made_trials() -> None:
+    """Medians over the valid trials; the time and work to right and the work per righting
+    over those that righted only; an invalid trial counts in none; NaN when no trial has one."""
+    rows = [
+        _measured(0, 2.0, 4.0, 1.0),
+        _measured(1, 3.0, 6.0, 2.0, rightings=-2),
+        _measured(2, math.nan, 5.0, math.nan, rightings=0),  # valid, never righted
+        _measured(3, 0.1, 100.0, 50.0, valid=False, health="runaway"),
+    ]
+    medians = cell_medians(rows)
+    assert set(medians) == set(CELL_MEASURES)
+    assert medians["median_time_to_right_s"] == 2.5
+    assert medians["median_work_J"] == 5.0
+    assert medians["median_work_to_right_J"] == 1.5
+    assert medians["median_peak_torque_Nm"] == 1.1
+    assert medians["median_work_per_righting_J"] == 3.5  # 4 J / 1 and 6 J / 2
+    none = cell_medians([rows[2]])
+    assert math.isnan(none["median_time_to_right_s"]) and none["median_work_J"] == 5.0
+    assert all(math.isnan(v) for v in cell_medians([rows[3]]).values())
+
+
+def test_diagram_holds_the_cell_medians(tmp_path: Path) -> None:
+    """diagram.csv repeats each cell's medians on its rows, and Diagram reads them back per
+    cell (NaN for a cell whose trials never righted)."""
+    rows = [
+        _measured(0, 2.0, 4.0, 1.0),
+        _measured(1, 3.0, 6.0, 2.0),
+        _measured(0, math.nan, 5.0, math.nan, rightings=0, xi=1.0),
+    ]
+    write_diagram(tmp_path / DIAGRAM, rows)
+    d = Diagram.read_csv(tmp_path)
+    assert set(d.measures) == set(CELL_MEASURES)
+    work = d.measures["median_work_per_righting_J"][0, 0]
+    assert work[0] == 5.0 and math.isnan(work[1])
+    assert d.measures["median_work_J"][0, 0, 1] == 5.0

@@ -17,7 +17,7 @@ from reduced.model import RobotModel
 from reduced.morphology import Morphology
 from reduced.protocol import Grid, Protocol
 from validation import health
-from validation.store import COLUMNS, DIAGRAM, JOURNAL, META, Journal, read_rows
+from validation.store import COLUMNS, DIAGRAM, JOURNAL, LEGACY_COLUMNS, META, Journal, read_rows
 from validation.sweep import sweep
 
 AMPLITUDES = [math.pi / 4]
@@ -175,3 +175,36 @@ def test_start_enters_the_fingerprint_only_when_not_default(
     resumed = Protocol(trials=1, cycles=CYCLES, start="straight")
     with pytest.raises(InvalidValue, match="start"):
         sweep({0.0: limbless}, reference, Grid(tuple(AMPLITUDES), tuple(XIS)), resumed)
+
+
+def test_sweep_of_an_older_version_resumes_with_nan_measures(
+    limbless: RobotModel, reference: Path, tmp_path: Path
+) -> None:
+    """A folder whose trials.csv predates the measures resumes as the same sweep (nothing
+    rerun, not refused as foreign); its diagram holds the trials with the measures NaN."""
+    for name in (META, JOURNAL):
+        (tmp_path / name).write_text((reference / name).read_text())
+    with open(reference / JOURNAL, newline="") as fh:
+        table = list(csv.DictReader(fh))
+    with open(tmp_path / JOURNAL, "w", newline="") as fh:
+        out = csv.DictWriter(fh, LEGACY_COLUMNS, extrasaction="ignore", lineterminator="\n")
+        out.writeheader()
+        out.writerows(table)
+    rows = _run(limbless, tmp_path)
+    assert json.loads((tmp_path / META).read_text())["summary"]["ran"] == 0
+    assert len(rows) == len(AMPLITUDES) * len(XIS)
+    assert all(math.isnan(r.work_J) for r in rows)
+    old = {k: v for k, v in _table(tmp_path / DIAGRAM)[0].items() if k in LEGACY_COLUMNS}
+    assert old == {k: v for k, v in _table(reference / DIAGRAM)[0].items() if k in old}
+    assert _table(tmp_path / DIAGRAM)[0]["median_work_J"] == "nan"
+
+
+def test_diagram_has_the_measures_of_its_trials(reference: Path) -> None:
+    """A new sweep's diagram.csv holds each trial's work and peak torque (finite, > 0) and
+    the cell's medians; a cell of one righting trial has its time to right as the median."""
+    table = _table(reference / DIAGRAM)
+    for row in table:
+        assert float(row["work_J"]) > 0.0 and float(row["peak_torque_Nm"]) > 0.0
+        assert row["median_work_J"] == row["work_J"]  # one trial per cell
+        assert row["median_time_to_right_s"] == row["time_to_right_s"]
+    assert any(int(row["rightings"]) != 0 for row in table)

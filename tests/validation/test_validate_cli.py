@@ -27,6 +27,25 @@ def test_run_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert {"rolls_per_cycle", "valid", "seed"} <= set(data["trials"][0])
 
 
+def test_run_json_has_the_effort_of_each_trial_and_its_medians(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    """``validate run --json`` gives each trial's work, peak torque and time to right and the
+    cell's medians of them; the text output prints the medians before P_sr."""
+    argv = ["run", "--leg", "0", "--amplitude", "pi/4", "--trials", "2", "--cycles", "1"]
+    assert main([*argv, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    measures = ("time_to_right_s", "work_J", "work_to_right_J", "peak_torque_Nm")
+    for trial in data["trials"]:
+        assert all(trial[name] > 0.0 for name in measures)
+        assert trial["work_per_righting_J"] == trial["work_J"]  # one righting in one cycle
+    works = sorted(t["work_per_righting_J"] for t in data["trials"])
+    assert data["median_work_per_righting_J"] == pytest.approx(sum(works) / 2)
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[-2].startswith("medians: work per righting ")
+
+
 def test_run_shows_tracking_failures(capsys: pytest.CaptureFixture[str]) -> None:
     """Servos with almost no position gain miss the gait: each trial row and the count line say
     ``tracking`` and no trial counts towards P_sr."""
@@ -180,6 +199,7 @@ def test_sweep_then_compare_with_itself(tmp_path: Path, capsys: pytest.CaptureFi
     assert {"trials.csv", "diagram.csv", "meta.json", "diagram_leg0cm.png"} <= {
         p.name for p in out.iterdir()
     }
+    assert {"work_leg0cm.png", "time_leg0cm.png"} <= {p.name for p in out.iterdir()}
     capsys.readouterr()
     assert main(["compare", "--predicted", str(out), "--simulated", str(out), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
