@@ -23,20 +23,26 @@ EFFICIENCY_MAPS = (
     ("median_time_to_right_s", "time", "time to right", "median time to right [s]"),
 )
 NO_RIGHTING = "run, no valid trial righted"
+UNMEASURED = "run, no valid trial righted or run before the effort measures"
 
 
 def plot_efficiency(d: Diagram, leg_cm: float, out_dir: str | Path) -> list[Path]:
     """The simulated efficiency maps of one leg (:data:`EFFICIENCY_MAPS`, the diagram's
-    per-cell medians, e.g. ``work_leg11cm.png``), each with the P_sr boundary; their paths."""
+    per-cell medians, e.g. ``work_leg11cm.png``), each with the P_sr boundary; their paths.
+
+    The grey cells' legend says :data:`NO_RIGHTING`, or :data:`UNMEASURED` when some cell that
+    was run has no median work (its trials were journaled before the measures existed).
+    """
     index, paths = d.index(leg_cm), []
     nan = np.full(d.p_sr.shape[1:], np.nan)
+    work = d.measures["median_work_J"][index] if "median_work_J" in d.measures else nan
+    unmeasured = (np.isfinite(d.p_sr[index]) & ~np.isfinite(work)).any()
+    blank = UNMEASURED if unmeasured else NO_RIGHTING
     for column, prefix, what, label in EFFICIENCY_MAPS:
         values = d.measures[column][index] if column in d.measures else nan
         title = f"simulated {what} (PyBullet, median), legs {leg_cm:g} cm"
         path = Path(out_dir) / f"{prefix}_leg{leg_cm:g}cm.png"
-        paths.append(
-            save_heatmap(d, index, path, title, values, label, "plasma", None, NO_RIGHTING)
-        )
+        paths.append(save_heatmap(d, index, path, title, values, label, "plasma", None, blank))
     return paths
 
 
