@@ -10,9 +10,10 @@ The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid 
 Both sides' ``diagram.csv`` are tidy, one row per trial, with at least the columns
 ``leg_cm, A_rad, xi, P_sr`` (the cell's value repeated on each of its rows); that is all
 :meth:`Diagram.read_csv` needs. Floats are written with ``repr`` so they read back bit for bit.
-A file may add per-cell measures (:data:`CELL_MEASURES`: the medians of the trials' time to
-right [s], work [J], work to right [J], peak torque [N·m] and work per righting [J]); they
-are read when present and written only when the diagram holds them.
+A file may add per-trial measures (:data:`TRIAL_MEASURES`: time to right [s], work [J], work
+to right [J], peak torque [N·m], work per righting [J]; the simulated one has them) and a
+``valid`` column (0/1); :meth:`Diagram.read_csv` then gives each cell's medians of them
+(:func:`cell_median` over its valid trials).
 """
 
 from __future__ import annotations
@@ -33,13 +34,23 @@ REQUIRED = ("leg_cm", "A_rad", "xi", "P_sr")
 # release so that existing files and scripts read unchanged; see CHANGELOG).
 CSV_HEADER = ("leg_cm", "A_rad", "xi", "replica", "seed", "rolls_per_cycle", "P_sr")
 MATCH_DIGITS = 9  # A and ξ of two files are matched after rounding to this many decimals
-CELL_MEASURES = (  # optional per-cell columns, in this order after the others
-    "median_time_to_right_s",
-    "median_work_J",
-    "median_work_to_right_J",
-    "median_peak_torque_Nm",
-    "median_work_per_righting_J",
+TRIAL_MEASURES = (  # optional per-trial columns of a diagram.csv
+    "time_to_right_s",
+    "work_J",
+    "work_to_right_J",
+    "peak_torque_Nm",
+    "work_per_righting_J",
 )
+
+
+def cell_median(values: list[float]) -> float:
+    """The median of a cell's trials' values where defined (finite); NaN when none is.
+
+    A trial that never righted has no time or work to right and no work per righting
+    (NaN), so their medians are over the trials that righted.
+    """
+    finite = [v for v in values if math.isfinite(v)]
+    return float(np.median(finite)) if finite else math.nan
 
 
 @dataclass
@@ -54,8 +65,8 @@ class Diagram:
             trial).
         seeds: Trial seeds (L, nA, nX, R), or None when read from a file.
         rolls: Signed rolls per cycle of each trial (L, nA, nX, R), or None.
-        measures: Per-cell measures (L, nA, nX) by their :data:`CELL_MEASURES` name, those
-            known (NaN where a cell has no value).
+        measures: Per-cell medians (L, nA, nX) of the :data:`TRIAL_MEASURES` known, by the
+            measure's name (NaN where a cell has no value).
     """
 
     legs_cm: np.ndarray
@@ -131,14 +142,12 @@ class Diagram:
         )
 
     def write_csv(self, path: str | Path) -> None:
-        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`,
-        then the :attr:`measures` held, in :data:`CELL_MEASURES` order)."""
+        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`)."""
         if self.seeds is None or self.rolls is None:
             raise InvalidValue("diagram", "P_sr only", "has no trials to write")
-        extra = [name for name in CELL_MEASURES if name in self.measures]
         with Path(path).open("w", newline="") as f:
             out = csv.writer(f)
-            out.writerow([*CSV_HEADER, *extra])
+            out.writerow(CSV_HEADER)
             for (i, j, k, r), seed in np.ndenumerate(self.seeds):
                 out.writerow(
                     [
@@ -149,7 +158,6 @@ class Diagram:
                         int(seed),
                         repr(float(self.rolls[i, j, k, r])),
                         repr(float(self.p_sr[i, j, k])),
-                        *(repr(float(self.measures[name][i, j, k])) for name in extra),
                     ]
                 )
 
@@ -157,29 +165,32 @@ class Diagram:
     def read_csv(cls, path: str | Path) -> Diagram:
         """The diagram in a ``diagram.csv`` (or a directory holding one), either side's.
 
-        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr`` and the
-        :data:`CELL_MEASURES` present are read.
+        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr``, the
+        :data:`TRIAL_MEASURES` present (their per-cell medians become :attr:`measures`) and
+        ``valid`` are read.
         """
         path = Path(path)
         if path.is_dir():
             path = path / DIAGRAM_CSV
         values: dict[tuple[float, float, float], float] = {}
-        found: dict[str, dict[tuple[float, float, float], float]] = {}
+        found: dict[str, dict[tuple[float, float, float], list[float]]] = {}
         try:
             with open(path, newline="") as fh:
                 reader = csv.DictReader(fh)
                 missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
                 if missing:
                     raise InvalidValue(str(path), reader.fieldnames, f"lacks columns {missing}")
-                found = {c: {} for c in CELL_MEASURES if c in reader.fieldnames}
+                found = {c: {} for c in TRIAL_MEASURES if c in reader.fieldnames}
                 for line, row in enumerate(reader, start=2):
                     try:
                         leg, A, xi = (float(row[c]) for c in REQUIRED[:3])
                         key = (leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))
-                        for name in ("P_sr", *found):
-                            text = row[name]
-                            value = math.nan if text in ("", "nan") else float(text)
-                            found.get(name, values)[key] = value
+                        values[key] = _number(row["P_sr"])
+                        valid = row.get("valid", "1") == "1"
+                        for name, cells in found.items():
+                            cells.setdefault(key, []).append(
+                                _number(row[name]) if valid else math.nan
+                            )
                     except (TypeError, ValueError) as err:
                         raise InvalidValue(f"{path}:{line}", row, "is not numeric") from err
         except OSError as err:
@@ -187,14 +198,23 @@ class Diagram:
         if not values:
             raise InvalidValue("diagram", str(path), "holds no cell")
         legs, amps, xis = (np.array(sorted({key[n] for key in values})) for n in range(3))
+        medians = {
+            name: {key: cell_median(trials) for key, trials in cells.items()}
+            for name, cells in found.items()
+        }
         grids = {}
-        for name, table in (("P_sr", values), *found.items()):
+        for name, table in (("P_sr", values), *medians.items()):
             grid = np.full((len(legs), len(amps), len(xis)), np.nan)
             for (leg, a, x), v in table.items():
                 at = np.searchsorted(legs, leg), np.searchsorted(amps, a), np.searchsorted(xis, x)
                 grid[at] = v
             grids[name] = grid
         return cls(legs, amps, xis, grids.pop("P_sr"), measures=grids)
+
+
+def _number(text: str) -> float:
+    """A CSV field as a float, NaN when empty."""
+    return math.nan if text in ("", "nan") else float(text)
 
 
 def first_righting(p: np.ndarray, amplitudes: np.ndarray) -> np.ndarray:

@@ -17,10 +17,10 @@ def plot_diagram(d: Diagram, leg_cm: float, path: str | Path) -> Path:
     return save_heatmap(d, d.index(leg_cm), path, f"simulated P_sr (PyBullet), legs {leg_cm:g} cm")
 
 
-# the efficiency maps: diagram.csv column, file prefix, what it shows, colour bar label
+# the efficiency maps: measure (Diagram.measures), file prefix, what it shows, colour bar label
 EFFICIENCY_MAPS = (
-    ("median_work_per_righting_J", "work", "work per righting", "median work per righting [J]"),
-    ("median_time_to_right_s", "time", "time to right", "median time to right [s]"),
+    ("work_per_righting_J", "work", "work per righting", "median work per righting [J]"),
+    ("time_to_right_s", "time", "time to right", "median time to right [s]"),
 )
 NO_RIGHTING = "run, no valid trial righted"
 UNMEASURED = "run, no valid trial righted or run before the effort measures"
@@ -35,7 +35,7 @@ def plot_efficiency(d: Diagram, leg_cm: float, out_dir: str | Path) -> list[Path
     """
     index, paths = d.index(leg_cm), []
     nan = np.full(d.p_sr.shape[1:], np.nan)
-    work = d.measures["median_work_J"][index] if "median_work_J" in d.measures else nan
+    work = d.measures["work_J"][index] if "work_J" in d.measures else nan
     unmeasured = (np.isfinite(d.p_sr[index]) & ~np.isfinite(work)).any()
     blank = UNMEASURED if unmeasured else NO_RIGHTING
     for column, prefix, what, label in EFFICIENCY_MAPS:

@@ -20,9 +20,8 @@
   and is rewritten with the full header when a sweep resumes into it.
 - ``diagram.csv`` — the tidy result, rows sorted by (leg_cm, A_rad, xi, trial), with the
   cell's P_sr repeated on each of its rows (reduced.protocol.p_sr over the cell's valid
-  trials; NaN when none is valid), and after the trial columns the cell's medians of the
-  measures (:func:`cell_medians`, columns ``median_<measure>``), repeated likewise. Written
-  to a temporary file, then renamed.
+  trials; NaN when none is valid). Written to a temporary file, then renamed. Its measure
+  columns give :class:`reduced.diagram.Diagram` the cells' medians (:func:`cell_medians`).
 - ``meta.json`` — robot description hashes, package versions, protocol and settings.
 
 Floats are written with ``repr`` so that they read back bit for bit.
@@ -40,9 +39,7 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from reduced.diagram import CELL_MEASURES
+from reduced.diagram import TRIAL_MEASURES, cell_median
 from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
 
@@ -107,9 +104,9 @@ def trial_key(leg_cm: float, A: float, xi: float, trial: int, seed: int) -> tupl
 
 
 COLUMNS = [f.name for f in fields(TrialRow)]
-MEASURES = tuple(name.removeprefix("median_") for name in CELL_MEASURES)  # the rows' fields
+MEASURES = TRIAL_MEASURES  # the rows' last fields
 LEGACY_COLUMNS = COLUMNS[: -len(MEASURES)]  # a journal written before the measures
-DIAGRAM_COLUMNS = [*COLUMNS[:6], "P_sr", *COLUMNS[6:], *CELL_MEASURES]
+DIAGRAM_COLUMNS = [*COLUMNS[:6], "P_sr", *COLUMNS[6:]]
 _TYPES = {f.name: f.type for f in fields(TrialRow)}
 
 
@@ -225,26 +222,24 @@ def cell_p_sr(rows: Iterable[TrialRow]) -> float:
 
 def cell_medians(rows: Iterable[TrialRow]) -> dict[str, float]:
     """The cell's median of each measure, ``{median_<measure>: value}``, over its valid trials
-    where the measure is defined: for the time and work to right and the work per righting
-    that is over the valid trials that righted; NaN when no trial has a value."""
+    where the measure is defined (reduced.diagram.cell_median): for the time and work to
+    right and the work per righting that is over the valid trials that righted; NaN when no
+    trial has a value."""
     valid = [r for r in rows if r.valid]
-    out = {}
-    for name in MEASURES:
-        values = [v for v in (getattr(r, name) for r in valid) if math.isfinite(v)]
-        out[f"median_{name}"] = float(np.median(values)) if values else math.nan
-    return out
+    return {f"median_{name}": cell_median([getattr(r, name) for r in valid]) for name in MEASURES}
 
 
 def write_diagram(path: Path, rows: list[TrialRow]) -> None:
-    """Write the tidy diagram (sorted, P_sr and the medians per cell repeated) atomically."""
+    """Write the tidy diagram (sorted, P_sr per cell repeated) atomically."""
     rows = sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial))
     cells: dict[tuple, list[TrialRow]] = {}
     for row in rows:
         cells.setdefault(row.key()[:3], []).append(row)
-    values = {key: {"P_sr": cell_p_sr(m), **cell_medians(m)} for key, m in cells.items()}
+    values = {key: cell_p_sr(members) for key, members in cells.items()}
     text = [_header(DIAGRAM_COLUMNS)]
     for row in rows:
-        data = asdict(row) | values[row.key()[:3]]
+        data = asdict(row)
+        data["P_sr"] = values[row.key()[:3]]
         text.append(_line(data, DIAGRAM_COLUMNS))
     write_atomic(path, "".join(text))
 

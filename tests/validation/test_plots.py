@@ -16,9 +16,9 @@ P_SR = np.array([[[0.0, 1.0]]])  # one leg, one amplitude, two ξ: both cells ru
 
 def _diagram(work: list[float]) -> Diagram:
     measures = {
-        "median_work_J": np.array([[work]]),
-        "median_work_per_righting_J": np.array([[[math.nan, 3.0]]]),
-        "median_time_to_right_s": np.array([[[math.nan, 1.5]]]),
+        "work_J": np.array([[work]]),
+        "work_per_righting_J": np.array([[[math.nan, 3.0]]]),
+        "time_to_right_s": np.array([[[math.nan, 1.5]]]),
     }
     return Diagram(
         np.array([11.0]), np.array([math.pi / 4]), np.array([0.0, 0.5]), P_SR, None, None, measures

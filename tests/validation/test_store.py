@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from reduced.diagram import CELL_MEASURES, Diagram
+from reduced.diagram import TRIAL_MEASURES, Diagram
 from reduced.errors import InvalidValue
 from validation.store import (
     COLUMNS,
@@ -181,7 +181,7 @@ def test_cell_medians_of_hand_made_trials() -> None:
         _measured(3, 0.1, 100.0, 50.0, valid=False, health="runaway"),
     ]
     medians = cell_medians(rows)
-    assert set(medians) == set(CELL_MEASURES)
+    assert set(medians) == {f"median_{name}" for name in TRIAL_MEASURES}
     assert medians["median_time_to_right_s"] == 2.5
     assert medians["median_work_J"] == 5.0
     assert medians["median_work_to_right_J"] == 1.5
@@ -192,17 +192,22 @@ def test_cell_medians_of_hand_made_trials() -> None:
     assert all(math.isnan(v) for v in cell_medians([rows[3]]).values())
 
 
-def test_diagram_holds_the_cell_medians(tmp_path: Path) -> None:
-    """diagram.csv repeats each cell's medians on its rows, and Diagram reads them back per
-    cell (NaN for a cell whose trials never righted)."""
+def test_diagram_gives_the_cell_medians(tmp_path: Path) -> None:
+    """diagram.csv holds each trial's measures, and Diagram reads the cells' medians from
+    them, as cell_medians gives them (an invalid trial left out; NaN for a cell whose trials
+    never righted)."""
     rows = [
         _measured(0, 2.0, 4.0, 1.0),
         _measured(1, 3.0, 6.0, 2.0),
+        _measured(2, 0.1, 100.0, 50.0, valid=False, health="runaway"),
         _measured(0, math.nan, 5.0, math.nan, rightings=0, xi=1.0),
     ]
     write_diagram(tmp_path / DIAGRAM, rows)
     d = Diagram.read_csv(tmp_path)
-    assert set(d.measures) == set(CELL_MEASURES)
-    work = d.measures["median_work_per_righting_J"][0, 0]
+    assert set(d.measures) == set(TRIAL_MEASURES)
+    for name in TRIAL_MEASURES:
+        expected = cell_medians(rows[:3])[f"median_{name}"]
+        assert d.measures[name][0, 0, 0] == expected
+    work = d.measures["work_per_righting_J"][0, 0]
     assert work[0] == 5.0 and math.isnan(work[1])
-    assert d.measures["median_work_J"][0, 0, 1] == 5.0
+    assert d.measures["work_J"][0, 0, 1] == 5.0

@@ -8,9 +8,11 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from reduced import protocol
+from reduced.diagram import Diagram
 from reduced.engine import LocalEngine
 from reduced.errors import InvalidValue
 from reduced.model import RobotModel
@@ -196,15 +198,19 @@ def test_sweep_of_an_older_version_resumes_with_nan_measures(
     assert all(math.isnan(r.work_J) for r in rows)
     old = {k: v for k, v in _table(tmp_path / DIAGRAM)[0].items() if k in LEGACY_COLUMNS}
     assert old == {k: v for k, v in _table(reference / DIAGRAM)[0].items() if k in old}
-    assert _table(tmp_path / DIAGRAM)[0]["median_work_J"] == "nan"
+    assert _table(tmp_path / DIAGRAM)[0]["work_J"] == "nan"
+    assert np.isnan(Diagram.read_csv(tmp_path).measures["work_J"]).all()
 
 
 def test_diagram_has_the_measures_of_its_trials(reference: Path) -> None:
-    """A new sweep's diagram.csv holds each trial's work and peak torque (finite, > 0) and
-    the cell's medians; a cell of one righting trial has its time to right as the median."""
+    """A new sweep's diagram.csv holds each trial's work and peak torque (finite, > 0), and
+    its Diagram the cells' medians: with one trial per cell, that trial's values."""
     table = _table(reference / DIAGRAM)
+    d = Diagram.read_csv(reference)
     for row in table:
         assert float(row["work_J"]) > 0.0 and float(row["peak_torque_Nm"]) > 0.0
-        assert row["median_work_J"] == row["work_J"]  # one trial per cell
-        assert row["median_time_to_right_s"] == row["time_to_right_s"]
+        a = int(np.argmin(np.abs(d.amplitudes - float(row["A_rad"]))))
+        at = (0, a, XIS.index(float(row["xi"])))
+        for name in ("work_J", "time_to_right_s"):
+            np.testing.assert_equal(d.measures[name][at], float(row[name]))
     assert any(int(row["rightings"]) != 0 for row in table)
