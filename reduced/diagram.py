@@ -10,13 +10,17 @@ The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid 
 Both sides' ``diagram.csv`` are tidy, one row per trial, with at least the columns
 ``leg_cm, A_rad, xi, P_sr`` (the cell's value repeated on each of its rows); that is all
 :meth:`Diagram.read_csv` needs. Floats are written with ``repr`` so they read back bit for bit.
+A file may add per-trial measures (:data:`TRIAL_MEASURES`: time to right [s], work [J], work
+to right [J], peak torque [N·m], work per righting [J]; the simulated one has them) and a
+``valid`` column (0/1); :meth:`Diagram.read_csv` then gives each cell's medians of them
+(:func:`cell_median` over its valid trials).
 """
 
 from __future__ import annotations
 
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +34,23 @@ REQUIRED = ("leg_cm", "A_rad", "xi", "P_sr")
 # release so that existing files and scripts read unchanged; see CHANGELOG).
 CSV_HEADER = ("leg_cm", "A_rad", "xi", "replica", "seed", "rolls_per_cycle", "P_sr")
 MATCH_DIGITS = 9  # A and ξ of two files are matched after rounding to this many decimals
+TRIAL_MEASURES = (  # optional per-trial columns of a diagram.csv
+    "time_to_right_s",
+    "work_J",
+    "work_to_right_J",
+    "peak_torque_Nm",
+    "work_per_righting_J",
+)
+
+
+def cell_median(values: list[float]) -> float:
+    """The median of a cell's trials' values where defined (finite); NaN when none is.
+
+    A trial that never righted has no time or work to right and no work per righting
+    (NaN), so their medians are over the trials that righted.
+    """
+    finite = [v for v in values if math.isfinite(v)]
+    return float(np.median(finite)) if finite else math.nan
 
 
 @dataclass
@@ -44,6 +65,8 @@ class Diagram:
             trial).
         seeds: Trial seeds (L, nA, nX, R), or None when read from a file.
         rolls: Signed rolls per cycle of each trial (L, nA, nX, R), or None.
+        measures: Per-cell medians (L, nA, nX) of the :data:`TRIAL_MEASURES` known, by the
+            measure's name (NaN where a cell has no value).
     """
 
     legs_cm: np.ndarray
@@ -52,6 +75,7 @@ class Diagram:
     p_sr: np.ndarray
     seeds: np.ndarray | None = None
     rolls: np.ndarray | None = None
+    measures: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def trials(self) -> int | None:
@@ -100,7 +124,10 @@ class Diagram:
         idx = [self.index(leg) for leg in legs_cm]
         pick = None if self.seeds is None else self.seeds[idx]
         rolls = None if self.rolls is None else self.rolls[idx]
-        return Diagram(self.legs_cm[idx], self.amplitudes, self.xis, self.p_sr[idx], pick, rolls)
+        measures = {k: v[idx] for k, v in self.measures.items()}
+        return Diagram(
+            self.legs_cm[idx], self.amplitudes, self.xis, self.p_sr[idx], pick, rolls, measures
+        )
 
     def restrict(self, amplitudes: np.ndarray, xis: np.ndarray) -> Diagram:
         """The diagram on a sub-grid of its amplitudes and ξ (values it holds)."""
@@ -109,8 +136,9 @@ class Diagram:
         sub = np.ix_(range(len(self.legs_cm)), ia, ix)
         seeds = None if self.seeds is None else self.seeds[sub]
         rolls = None if self.rolls is None else self.rolls[sub]
+        measures = {k: v[sub] for k, v in self.measures.items()}
         return Diagram(
-            self.legs_cm, self.amplitudes[ia], self.xis[ix], self.p_sr[sub], seeds, rolls
+            self.legs_cm, self.amplitudes[ia], self.xis[ix], self.p_sr[sub], seeds, rolls, measures
         )
 
     def write_csv(self, path: str | Path) -> None:
@@ -137,35 +165,56 @@ class Diagram:
     def read_csv(cls, path: str | Path) -> Diagram:
         """The diagram in a ``diagram.csv`` (or a directory holding one), either side's.
 
-        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr`` are read.
+        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr``, the
+        :data:`TRIAL_MEASURES` present (their per-cell medians become :attr:`measures`) and
+        ``valid`` are read.
         """
         path = Path(path)
         if path.is_dir():
             path = path / DIAGRAM_CSV
         values: dict[tuple[float, float, float], float] = {}
+        found: dict[str, dict[tuple[float, float, float], list[float]]] = {}
         try:
             with open(path, newline="") as fh:
                 reader = csv.DictReader(fh)
                 missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
                 if missing:
                     raise InvalidValue(str(path), reader.fieldnames, f"lacks columns {missing}")
+                found = {c: {} for c in TRIAL_MEASURES if c in reader.fieldnames}
                 for line, row in enumerate(reader, start=2):
                     try:
                         leg, A, xi = (float(row[c]) for c in REQUIRED[:3])
-                        text = row["P_sr"]
-                        value = math.nan if text in ("", "nan") else float(text)
+                        key = (leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))
+                        values[key] = _number(row["P_sr"])
+                        valid = row.get("valid", "1") == "1"
+                        for name, cells in found.items():
+                            cells.setdefault(key, []).append(
+                                _number(row[name]) if valid else math.nan
+                            )
                     except (TypeError, ValueError) as err:
                         raise InvalidValue(f"{path}:{line}", row, "is not numeric") from err
-                    values[(leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))] = value
         except OSError as err:
             raise InvalidValue("diagram", str(path), f"cannot be read ({err.strerror})") from err
         if not values:
             raise InvalidValue("diagram", str(path), "holds no cell")
         legs, amps, xis = (np.array(sorted({key[n] for key in values})) for n in range(3))
-        grid = np.full((len(legs), len(amps), len(xis)), np.nan)
-        for (leg, a, x), v in values.items():
-            grid[np.searchsorted(legs, leg), np.searchsorted(amps, a), np.searchsorted(xis, x)] = v
-        return cls(legs, amps, xis, grid)
+        medians = {
+            name: {key: cell_median(trials) for key, trials in cells.items()}
+            for name, cells in found.items()
+        }
+        grids = {}
+        for name, table in (("P_sr", values), *medians.items()):
+            grid = np.full((len(legs), len(amps), len(xis)), np.nan)
+            for (leg, a, x), v in table.items():
+                at = np.searchsorted(legs, leg), np.searchsorted(amps, a), np.searchsorted(xis, x)
+                grid[at] = v
+            grids[name] = grid
+        return cls(legs, amps, xis, grids.pop("P_sr"), measures=grids)
+
+
+def _number(text: str) -> float:
+    """A CSV field as a float, NaN when empty."""
+    return math.nan if text in ("", "nan") else float(text)
 
 
 def first_righting(p: np.ndarray, amplitudes: np.ndarray) -> np.ndarray:
