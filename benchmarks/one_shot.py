@@ -137,7 +137,7 @@ def main() -> None:
         for start in STARTS:
             for name, phase in START_PHASES.items():
                 proto = Protocol(cycles=0.5, start=start, start_phase=phase)
-                _, rolls = cell_rolls(model, [cell], proto)
+                rolls = cell_rolls(model, [cell], proto).rolls
                 qs = int(np.sum(rolls != 0))
                 (res,) = run_cells(
                     {REFERENCE_LEG_CM: model}, [(REFERENCE_A, REFERENCE_A, 0.0)], proto, engine

@@ -195,6 +195,14 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
         metavar="DIR",
         help=f"output directory (default ./{DIAGRAM_OUT}, or ./{CHART_OUT} with --leg-sweep)",
     )
+    p.add_argument(
+        "--efficiency",
+        action="store_true",
+        help="also predict each trial's servo work, peak torque and time to right (columns "
+        "time_to_right_s, work_J, work_to_right_J, peak_torque_Nm, work_per_righting_J of "
+        "diagram.csv; work_leg<L>cm.png and time_leg<L>cm.png maps of the cells' medians); "
+        "not with --leg-sweep",
+    )
     engine_arguments(p, default_workers=1)
     quiet_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
@@ -221,6 +229,8 @@ def _sweep_legs(args: argparse.Namespace) -> list[float]:
 
     if args.leg:
         raise UsageError("landscape diagram: use --leg or --leg-sweep, not both")
+    if args.efficiency:
+        raise UsageError("landscape diagram: --efficiency is for a diagram, not with --leg-sweep")
     if args.leg_sweep.min() < 0:
         raise InvalidValue("--leg-sweep", args.leg_sweep.tolist(), "leg lengths must be ≥ 0 cm")
     return [float(v) for v in args.leg_sweep]
@@ -262,7 +272,7 @@ def _run_diagram(
     import time
 
     from landscape.diagram import design_chart, predict_diagram
-    from landscape.diagram_plots import plot_design_chart, plot_heatmap
+    from landscape.diagram_plots import plot_design_chart, plot_efficiency, plot_heatmap
     from reduced.progress import progress_bar, progress_callback
     from reduced.runner import writing
 
@@ -275,7 +285,9 @@ def _run_diagram(
                 robot, legs, grid, protocol, engine, args.steps_per_cycle, report
             )
         else:
-            diagram = predict_diagram(robots, grid, protocol, engine, args.steps_per_cycle, report)
+            diagram = predict_diagram(
+                robots, grid, protocol, engine, args.steps_per_cycle, report, args.efficiency
+            )
     elapsed = time.perf_counter() - start
     files = [out / "diagram.csv"] + [out / f"heatmap_leg{leg:g}cm.png" for leg in diagram.legs_cm]
     if chart is not None:
@@ -287,6 +299,9 @@ def _run_diagram(
         if chart is not None:
             chart.write_csv(files[-2])
             plot_design_chart(chart, files[-1])
+        if args.efficiency:
+            for i in range(len(diagram.legs_cm)):
+                files += plot_efficiency(diagram, i, out)
     result = {
         "robot": "reference" if args.robot is None else str(args.robot),
         "legs_cm": diagram.legs_cm.tolist(),

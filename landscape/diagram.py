@@ -26,7 +26,7 @@ import numpy as np
 
 from landscape.rollout import STEPS_PER_CYCLE
 from landscape.trials import cell_rolls, engine_rolls
-from reduced.diagram import Diagram, first_righting
+from reduced.diagram import TRIAL_MEASURES, Diagram, cell_median, first_righting
 from reduced.engine import Engine
 from reduced.errors import InvalidValue
 from reduced.limits import check_amplitudes
@@ -43,6 +43,7 @@ def predict_diagram(
     engine: Engine | None = None,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
+    efficiency: bool = False,
 ) -> Diagram:
     """The predicted diagram of each robot (leg_cm [cm], model) over the grid.
 
@@ -55,6 +56,9 @@ def predict_diagram(
         steps_per_cycle: Shapes per cycle of the rollout.
         progress: Called as ``progress(done, total)`` (trials over all leg lengths in
             process; cells with an engine).
+        efficiency: Also predict each trial's servo work, peak torque and time to right
+            (:mod:`landscape.efficiency`; :attr:`Diagram.trial_measures` and their per-cell
+            medians in :attr:`Diagram.measures`).
     """
     if not robots:
         raise InvalidValue("robots", robots, "need at least one robot")
@@ -65,10 +69,12 @@ def predict_diagram(
     shape = (len(legs), *grid.shape, protocol.trials)
     if engine is not None:
         models = [model for _, model in robots]
-        seeds, rolls = engine_rolls(engine, models, cells, protocol, steps_per_cycle, progress)
-        seeds, rolls = seeds.reshape(shape), rolls.reshape(shape)
+        trials = engine_rolls(
+            engine, models, cells, protocol, steps_per_cycle, progress, efficiency=efficiency
+        )
+        parts = [trials.seeds, trials.rolls, trials.measures]
     else:
-        seeds, rolls = np.zeros(shape, dtype=np.int64), np.zeros(shape)
+        parts = [[], [], []]
         for i, (_, model) in enumerate(robots):
             report = None
             if progress is not None:
@@ -76,10 +82,20 @@ def predict_diagram(
                 def report(done: int, total: int, i: int = i) -> None:
                     progress(i * total + done, len(robots) * total)
 
-            s, r = cell_rolls(model, cells[i], protocol, steps_per_cycle, report)
-            seeds[i], rolls[i] = s.reshape(shape[1:]), r.reshape(shape[1:])
+            mine = cell_rolls(model, cells[i], protocol, steps_per_cycle, report, efficiency)
+            for part, value in zip(parts, (mine.seeds, mine.rolls, mine.measures), strict=True):
+                part.append(value)
+    seeds, rolls = np.reshape(parts[0], shape), np.reshape(parts[1], shape)
     p = np.apply_along_axis(p_sr, -1, rolls)
-    return Diagram(legs, np.array(grid.amplitudes), np.array(grid.xis), p, seeds, rolls)
+    per_trial, medians = None, {}
+    if efficiency:
+        per_trial = np.reshape(parts[2], (*shape, len(TRIAL_MEASURES)))
+        medians = {
+            name: np.apply_along_axis(lambda v: cell_median(list(v)), -1, per_trial[..., m])
+            for m, name in enumerate(TRIAL_MEASURES)
+        }
+    amps, xis = np.array(grid.amplitudes), np.array(grid.xis)
+    return Diagram(legs, amps, xis, p, seeds, rolls, medians, per_trial)
 
 
 def minimal_righting_amplitude(
@@ -121,9 +137,9 @@ def one_shot_minimal_amplitude(
     cells = [Cell.two_wave(leg_cm, a, 0.0) for a in amps]
     half = replace(protocol, cycles=0.5)
     if engine is None:
-        _, rolls = cell_rolls(model, cells, half, steps_per_cycle, progress)
+        rolls = cell_rolls(model, cells, half, steps_per_cycle, progress).rolls
     else:
-        _, rolls = engine_rolls(engine, [model], [cells], half, steps_per_cycle, progress)
+        rolls = engine_rolls(engine, [model], [cells], half, steps_per_cycle, progress).rolls
         rolls = rolls[0]
     frac = np.mean(rolls != 0, axis=1)
     a = float(first_righting(frac[:, None], np.array(amps))[0])

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 
 from landscape.diagram import DesignChart
 from reduced.diagram import Diagram
-from reduced.heatmap import save_heatmap
+from reduced.heatmap import save_efficiency_maps, save_heatmap
 
 
 def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> Path:
@@ -18,6 +18,13 @@ def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> Path:
     leg = diagram.legs_cm[index]
     title = f"Predicted self-righting (quasi-static), legs {leg:g} cm, {diagram.trials} trials"
     return save_heatmap(diagram, index, path, title)
+
+
+def plot_efficiency(diagram: Diagram, index: int, out_dir: str | Path) -> list[Path]:
+    """Predicted work per righting and time to right of leg ``index`` (the cells' medians,
+    ``work_leg<L>cm.png``, ``time_leg<L>cm.png``); their paths."""
+    side = "predicted (quasi-static, median)"
+    return save_efficiency_maps(diagram, index, out_dir, side, "no trial righted")
 
 
 def plot_design_chart(chart: DesignChart, path: str | Path) -> None:

@@ -82,6 +82,14 @@ class Rollout:
         """Whether the body rolled once per cycle (:meth:`RollCount.succeeded`)."""
         return self.count.succeeded()
 
+    def shapes(self, gait: GaitLike, roles: Sequence[str], phase_offset: float) -> np.ndarray:
+        """Joint angles (T, n) [rad] of the shape at each sample: the gait's at ψ = phase + φ0
+        (``phase_offset``, the trial's), and before it the ramp's s·q(ψ0), s = i/n."""
+        Q = gait.angles_at_phase(self.phase + phase_offset, roles)
+        if self.ramp:
+            Q[: self.ramp] = Q[self.ramp] * (np.arange(self.ramp) / self.ramp)[:, None]
+        return Q
+
 
 # ---- shape tables and the rollout loop --------------------------------------------------------
 @dataclass

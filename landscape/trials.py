@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.rollout import STEPS_PER_CYCLE, Rollout, rollouts
+from reduced.diagram import TRIAL_MEASURES
 from reduced.engine import Engine
 from reduced.model import RobotModel
 from reduced.protocol import Cell, Protocol
@@ -57,19 +58,39 @@ def trial_rollouts(
     return seeds, runs
 
 
+@dataclass
+class CellTrials:
+    """The trials of cells: seeds (..., R), signed rolls per cycle (..., R) and, when asked
+    for, their :data:`reduced.diagram.TRIAL_MEASURES` (..., R, M) (:mod:`landscape.efficiency`)."""
+
+    seeds: np.ndarray
+    rolls: np.ndarray
+    measures: np.ndarray | None = None
+
+
 def cell_rolls(
     model: RobotModel,
     cells: Sequence[Cell],
     protocol: Protocol,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Seeds (C, R) and signed rolls per cycle (C, R) of the trials of each cell."""
+    efficiency: bool = False,
+) -> CellTrials:
+    """Seeds (C, R), signed rolls per cycle (C, R) and, with ``efficiency``, the predicted
+    measures (C, R, M) of the trials of each cell."""
     gaits = [protocol.gait(cell) for cell in cells]
     seeds, runs = trial_rollouts(model, gaits, cells, protocol, steps_per_cycle, progress)
     rolls = np.array([[r.count.rolls_per_cycle for r in cell] for cell in runs], dtype=float)
     shape = (len(cells), protocol.trials)
-    return np.array(seeds, dtype=np.int64).reshape(shape), rolls.reshape(shape)
+    measures = None
+    if efficiency:
+        from landscape.efficiency import cell_measures
+
+        perts = [protocol.perturbations(cell) for cell in cells]
+        measures = cell_measures(model, gaits, perts, runs)
+    return CellTrials(
+        np.array(seeds, dtype=np.int64).reshape(shape), rolls.reshape(shape), measures
+    )
 
 
 @dataclass(frozen=True)
@@ -91,12 +112,15 @@ class CellsJob:
     cells: tuple[Cell, ...]
     protocol: Protocol
     steps_per_cycle: int
+    efficiency: bool = False
 
 
-def run_cells_job(job: CellsJob) -> tuple[int, int, np.ndarray, np.ndarray]:
-    """(robot, start, seeds (C, R), rolls per cycle (C, R)) of one job."""
-    seeds, rolls = cell_rolls(job.model, job.cells, job.protocol, job.steps_per_cycle)
-    return job.robot, job.start, seeds, rolls
+def run_cells_job(job: CellsJob) -> tuple[int, int, CellTrials]:
+    """(robot, start, the trials of the job's cells) of one job."""
+    trials = cell_rolls(
+        job.model, job.cells, job.protocol, job.steps_per_cycle, efficiency=job.efficiency
+    )
+    return job.robot, job.start, trials
 
 
 def engine_rolls(
@@ -107,26 +131,38 @@ def engine_rolls(
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
     cells_per_job: int = CELLS_PER_JOB,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Seeds and rolls per cycle (L, C, R) of every robot's cells, chunked through ``engine``.
+    efficiency: bool = False,
+) -> CellTrials:
+    """The trials (L, C, R) of every robot's cells, chunked through ``engine``.
 
     ``cells[i]`` are the cells of ``models[i]`` (all robots the same number of cells);
     ``progress(done, total)`` counts finished cells. A job that fails raises its error.
     """
     jobs = [
         CellsJob(
-            i, start, model, tuple(mine[start : start + cells_per_job]), protocol, steps_per_cycle
+            i,
+            start,
+            model,
+            tuple(mine[start : start + cells_per_job]),
+            protocol,
+            steps_per_cycle,
+            efficiency,
         )
         for i, (model, mine) in enumerate(zip(models, cells, strict=True))
         for start in range(0, len(mine), cells_per_job)
     ]
     total = sum(len(mine) for mine in cells)
     shape = (len(models), len(cells[0]) if cells else 0, protocol.trials)
-    seeds, rolls = np.zeros(shape, dtype=np.int64), np.zeros(shape)
+    out = CellTrials(np.zeros(shape, dtype=np.int64), np.zeros(shape))
+    if efficiency:
+        out.measures = np.zeros((*shape, len(TRIAL_MEASURES)))
     done = 0
-    for i, start, s, r in engine.map_unordered(run_cells_job, jobs):
-        seeds[i, start : start + len(s)], rolls[i, start : start + len(r)] = s, r
-        done += len(s)
+    for i, start, part in engine.map_unordered(run_cells_job, jobs):
+        at = slice(start, start + len(part.seeds))
+        out.seeds[i, at], out.rolls[i, at] = part.seeds, part.rolls
+        if out.measures is not None:
+            out.measures[i, at] = part.measures
+        done += len(part.seeds)
         if progress is not None:
             progress(done, total)
-    return seeds, rolls
+    return out

@@ -67,6 +67,9 @@ class Diagram:
         rolls: Signed rolls per cycle of each trial (L, nA, nX, R), or None.
         measures: Per-cell medians (L, nA, nX) of the :data:`TRIAL_MEASURES` known, by the
             measure's name (NaN where a cell has no value).
+        trial_measures: Each trial's :data:`TRIAL_MEASURES`, in that order
+            (L, nA, nX, R, len(TRIAL_MEASURES)), when they were computed with the trials
+            (then written as columns of ``diagram.csv``); None otherwise.
     """
 
     legs_cm: np.ndarray
@@ -76,6 +79,7 @@ class Diagram:
     seeds: np.ndarray | None = None
     rolls: np.ndarray | None = None
     measures: dict[str, np.ndarray] = field(default_factory=dict)
+    trial_measures: np.ndarray | None = None
 
     @property
     def trials(self) -> int | None:
@@ -109,10 +113,19 @@ class Diagram:
             for leg, row in zip(self.legs_cm, table, strict=True)
         }
 
-    def cells(self) -> list[dict[str, float]]:
-        """One ``{leg_cm, A, xi, P_sr}`` record per cell that was run."""
+    def cells(self) -> list[dict[str, float | None]]:
+        """One ``{leg_cm, A, xi, P_sr}`` record per cell that was run, with the medians of
+        :attr:`measures` (``median_<measure>``, None where undefined) when there are any."""
         return [
-            {"leg_cm": float(leg), "A": float(a), "xi": float(x), "P_sr": float(self.p_sr[i, j, k])}
+            {
+                "leg_cm": float(leg),
+                "A": float(a),
+                "xi": float(x),
+                "P_sr": float(self.p_sr[i, j, k]),
+                **{
+                    f"median_{name}": _finite(grid[i, j, k]) for name, grid in self.measures.items()
+                },
+            }
             for i, leg in enumerate(self.legs_cm)
             for j, a in enumerate(self.amplitudes)
             for k, x in enumerate(self.xis)
@@ -125,8 +138,16 @@ class Diagram:
         pick = None if self.seeds is None else self.seeds[idx]
         rolls = None if self.rolls is None else self.rolls[idx]
         measures = {k: v[idx] for k, v in self.measures.items()}
+        per_trial = None if self.trial_measures is None else self.trial_measures[idx]
         return Diagram(
-            self.legs_cm[idx], self.amplitudes, self.xis, self.p_sr[idx], pick, rolls, measures
+            self.legs_cm[idx],
+            self.amplitudes,
+            self.xis,
+            self.p_sr[idx],
+            pick,
+            rolls,
+            measures,
+            per_trial,
         )
 
     def restrict(self, amplitudes: np.ndarray, xis: np.ndarray) -> Diagram:
@@ -137,29 +158,40 @@ class Diagram:
         seeds = None if self.seeds is None else self.seeds[sub]
         rolls = None if self.rolls is None else self.rolls[sub]
         measures = {k: v[sub] for k, v in self.measures.items()}
+        per_trial = None if self.trial_measures is None else self.trial_measures[sub]
         return Diagram(
-            self.legs_cm, self.amplitudes[ia], self.xis[ix], self.p_sr[sub], seeds, rolls, measures
+            self.legs_cm,
+            self.amplitudes[ia],
+            self.xis[ix],
+            self.p_sr[sub],
+            seeds,
+            rolls,
+            measures,
+            per_trial,
         )
 
     def write_csv(self, path: str | Path) -> None:
-        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`)."""
+        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`,
+        then the :data:`TRIAL_MEASURES` when :attr:`trial_measures` holds them)."""
         if self.seeds is None or self.rolls is None:
             raise InvalidValue("diagram", "P_sr only", "has no trials to write")
+        extra = self.trial_measures
         with Path(path).open("w", newline="") as f:
             out = csv.writer(f)
-            out.writerow(CSV_HEADER)
+            out.writerow(CSV_HEADER + (() if extra is None else TRIAL_MEASURES))
             for (i, j, k, r), seed in np.ndenumerate(self.seeds):
-                out.writerow(
-                    [
-                        f"{self.legs_cm[i]:g}",
-                        repr(float(self.amplitudes[j])),
-                        f"{self.xis[k]:g}",
-                        r,
-                        int(seed),
-                        repr(float(self.rolls[i, j, k, r])),
-                        repr(float(self.p_sr[i, j, k])),
-                    ]
-                )
+                row = [
+                    f"{self.legs_cm[i]:g}",
+                    repr(float(self.amplitudes[j])),
+                    f"{self.xis[k]:g}",
+                    r,
+                    int(seed),
+                    repr(float(self.rolls[i, j, k, r])),
+                    repr(float(self.p_sr[i, j, k])),
+                ]
+                if extra is not None:
+                    row += [repr(float(v)) for v in extra[i, j, k, r]]
+                out.writerow(row)
 
     @classmethod
     def read_csv(cls, path: str | Path) -> Diagram:
@@ -210,6 +242,11 @@ class Diagram:
                 grid[at] = v
             grids[name] = grid
         return cls(legs, amps, xis, grids.pop("P_sr"), measures=grids)
+
+
+def _finite(value: float) -> float | None:
+    """A JSON-ready number: None for NaN."""
+    return float(value) if math.isfinite(value) else None
 
 
 def _number(text: str) -> float:

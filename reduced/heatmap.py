@@ -202,6 +202,29 @@ def save_heatmap(
     return path
 
 
+# the efficiency maps: measure (Diagram.measures), file prefix, what it shows, colour bar label
+EFFICIENCY_MAPS = (
+    ("work_per_righting_J", "work", "work per righting", "median work per righting [J]"),
+    ("time_to_right_s", "time", "time to right", "median time to right [s]"),
+)
+
+
+def save_efficiency_maps(
+    d: Diagram, index: int, out_dir: str | Path, side: str, blank: str
+) -> list[Path]:
+    """The efficiency maps of leg ``index`` (:data:`EFFICIENCY_MAPS` of the diagram's per-cell
+    medians, ``work_leg<L>cm.png`` and ``time_leg<L>cm.png``), titled "``side`` <what>", each
+    with the P_sr boundary and its grey cells named ``blank``; their paths."""
+    leg, paths = d.legs_cm[index], []
+    nan = np.full(d.p_sr.shape[1:], np.nan)
+    for column, prefix, what, label in EFFICIENCY_MAPS:
+        values = d.measures[column][index] if column in d.measures else nan
+        title = f"{side} {what}, legs {leg:g} cm"
+        path = Path(out_dir) / f"{prefix}_leg{leg:g}cm.png"
+        paths.append(save_heatmap(d, index, path, title, values, label, "plasma", None, blank))
+    return paths
+
+
 def save_comparison(
     predicted: Diagram, simulated: Diagram, leg_cm: float, path: str | Path, title: str
 ) -> Path:

@@ -24,7 +24,13 @@ from validation import cell as cells
 from validation.cell import run_cells
 from validation.compare import compare, invalid_cells
 from validation.health import invalid_by_state
-from validation.plots import plot_comparison, plot_diagram, plot_efficiency, plot_sidewind
+from validation.plots import (
+    plot_comparison,
+    plot_diagram,
+    plot_efficiency,
+    plot_efficiency_comparison,
+    plot_sidewind,
+)
 from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
@@ -304,6 +310,17 @@ def run_compare(predicted: str, simulated: str, out: Path) -> dict[str, Any]:
                 "plot": str(png),
             }
         )
+        if agr.efficiency:
+            scatter = plot_efficiency_comparison(agr, out / f"efficiency_leg{agr.leg_cm:g}cm.png")
+            legs[-1]["efficiency"] = {
+                c.measure: {
+                    "cells": len(c.predicted),
+                    "pearson_r": c.pearson_r,
+                    "spearman_rho": c.spearman_rho,
+                }
+                for c in agr.efficiency
+            }
+            legs[-1]["efficiency_plot"] = str(scatter)
     result = {"predicted": str(predicted), "simulated": str(simulated), "legs": legs}
     write_atomic(out / "agreement.json", json.dumps(json_safe(result), indent=2) + "\n")
     return result
@@ -328,6 +345,12 @@ def print_compare(r: dict[str, Any]) -> None:
             for x, o in zip(leg["xi"], leg["boundary_offset_steps"], strict=True)
         )
         print(f"  boundary offset (simulated − predicted) per ξ: {offsets}")
+        for measure, c in leg.get("efficiency", {}).items():
+            print(
+                f"  {measure}, predicted vs simulated cell medians: {c['cells']} cells, "
+                f"Pearson r {c['pearson_r']:.2f}, Spearman ρ {c['spearman_rho']:.2f}; "
+                f"plot {leg['efficiency_plot']}"
+            )
 
 
 # ---- sidewind -------------------------------------------------------------------------------

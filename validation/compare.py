@@ -11,6 +11,11 @@ Nothing else of either side is imported: the comparison reads the two files.
   with P_sr ≥ SUCCESS_P_SR) on the simulated side minus the predicted side, in grid steps
   (positive: the simulation needs a larger amplitude). ``None`` when either side has no
   righting amplitude at that ξ.
+
+**Efficiency** (when both files hold the trials' measures: ``landscape diagram --efficiency``
+and a ``validate sweep``): per measure of :data:`EFFICIENCY`, the cells where both sides have
+a median, their predicted and simulated medians, and Pearson's r of the two (Spearman's ρ,
+the r of their ranks, beside it); NaN with fewer than three such cells.
 """
 
 from __future__ import annotations
@@ -27,6 +32,40 @@ from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
 from validation.health import state_of
 
+EFFICIENCY = ("work_per_righting_J", "time_to_right_s")  # measures compared per cell
+
+
+@dataclass
+class Correlation:
+    """Predicted against simulated per-cell medians of one measure, for one leg length.
+
+    Attributes:
+        measure: The measure (a :data:`reduced.diagram.TRIAL_MEASURES` name).
+        predicted: Predicted medians of the cells where both sides have one.
+        simulated: Simulated medians of the same cells.
+        pearson_r: Pearson's correlation coefficient (NaN with fewer than 3 cells).
+        spearman_rho: Spearman's rank correlation (NaN with fewer than 3 cells).
+    """
+
+    measure: str
+    predicted: np.ndarray
+    simulated: np.ndarray
+    pearson_r: float
+    spearman_rho: float
+
+
+def correlation(measure: str, predicted: np.ndarray, simulated: np.ndarray) -> Correlation:
+    """:class:`Correlation` of two per-cell grids of one measure (NaN where undefined)."""
+    both = np.isfinite(predicted) & np.isfinite(simulated)
+    x, y = predicted[both], simulated[both]
+    if len(x) < 3:
+        return Correlation(measure, x, y, math.nan, math.nan)
+    from scipy.stats import pearsonr, spearmanr
+
+    return Correlation(
+        measure, x, y, float(pearsonr(x, y).statistic), float(spearmanr(x, y).statistic)
+    )
+
 
 @dataclass
 class Agreement:
@@ -41,6 +80,7 @@ class Agreement:
         xis: The ξ values of ``boundary_offset``.
         predicted: The predicted diagram (this leg) restricted to the common grid.
         simulated: The simulated diagram (this leg) restricted to the common grid.
+        efficiency: One :class:`Correlation` per :data:`EFFICIENCY` measure both files hold.
     """
 
     leg_cm: float
@@ -50,6 +90,7 @@ class Agreement:
     xis: list[float]
     predicted: Diagram = field(repr=False)
     simulated: Diagram = field(repr=False)
+    efficiency: list[Correlation] = field(default_factory=list, repr=False)
 
     def mean_abs_offset(self) -> float:
         """Mean |boundary offset| over the ξ where both sides have a boundary [grid steps]."""
@@ -73,6 +114,11 @@ def agreement(predicted: Diagram, simulated: Diagram) -> Agreement:
         None if p is None or s is None else s - p
         for p, s in zip(pred.boundary(0), sim.boundary(0), strict=True)
     ]
+    efficiency = [
+        correlation(name, pred.measures[name][0], sim.measures[name][0])
+        for name in EFFICIENCY
+        if name in pred.measures and name in sim.measures
+    ]
     return Agreement(
         leg,
         cells,
@@ -81,6 +127,7 @@ def agreement(predicted: Diagram, simulated: Diagram) -> Agreement:
         [float(x) for x in xis],
         pred,
         sim,
+        efficiency,
     )
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from reduced.diagram import Diagram
-from reduced.heatmap import save_comparison, save_heatmap
+from reduced.heatmap import save_comparison, save_efficiency_maps, save_heatmap
 from validation.compare import Agreement
 
 
@@ -17,33 +17,23 @@ def plot_diagram(d: Diagram, leg_cm: float, path: str | Path) -> Path:
     return save_heatmap(d, d.index(leg_cm), path, f"simulated P_sr (PyBullet), legs {leg_cm:g} cm")
 
 
-# the efficiency maps: measure (Diagram.measures), file prefix, what it shows, colour bar label
-EFFICIENCY_MAPS = (
-    ("work_per_righting_J", "work", "work per righting", "median work per righting [J]"),
-    ("time_to_right_s", "time", "time to right", "median time to right [s]"),
-)
 NO_RIGHTING = "run, no valid trial righted"
 UNMEASURED = "run, no valid trial righted or run before the effort measures"
 
 
 def plot_efficiency(d: Diagram, leg_cm: float, out_dir: str | Path) -> list[Path]:
-    """The simulated efficiency maps of one leg (:data:`EFFICIENCY_MAPS`, the diagram's
-    per-cell medians, e.g. ``work_leg11cm.png``), each with the P_sr boundary; their paths.
+    """The simulated efficiency maps of one leg (:func:`reduced.heatmap.save_efficiency_maps`,
+    e.g. ``work_leg11cm.png``), each with the P_sr boundary; their paths.
 
     The grey cells' legend says :data:`NO_RIGHTING`, or :data:`UNMEASURED` when some cell that
     was run has no median work (its trials were journaled before the measures existed).
     """
-    index, paths = d.index(leg_cm), []
+    index = d.index(leg_cm)
     nan = np.full(d.p_sr.shape[1:], np.nan)
     work = d.measures["work_J"][index] if "work_J" in d.measures else nan
     unmeasured = (np.isfinite(d.p_sr[index]) & ~np.isfinite(work)).any()
     blank = UNMEASURED if unmeasured else NO_RIGHTING
-    for column, prefix, what, label in EFFICIENCY_MAPS:
-        values = d.measures[column][index] if column in d.measures else nan
-        title = f"simulated {what} (PyBullet, median), legs {leg_cm:g} cm"
-        path = Path(out_dir) / f"{prefix}_leg{leg_cm:g}cm.png"
-        paths.append(save_heatmap(d, index, path, title, values, label, "plasma", None, blank))
-    return paths
+    return save_efficiency_maps(d, index, out_dir, "simulated (PyBullet, median)", blank)
 
 
 def plot_comparison(agr: Agreement, path: str | Path) -> Path:
@@ -54,6 +44,42 @@ def plot_comparison(agr: Agreement, path: str | Path) -> Path:
         f"cells, mean |boundary offset| {offset:.2f} grid steps"
     )
     return save_comparison(agr.predicted, agr.simulated, agr.leg_cm, path, title)
+
+
+# per measure: what the axes say
+_EFFICIENCY_AXES = {
+    "work_per_righting_J": "median work per righting [J]",
+    "time_to_right_s": "median time to right [s]",
+}
+
+
+def plot_efficiency_comparison(agr: Agreement, path: str | Path) -> Path:
+    """Simulated against predicted per-cell medians, one panel per measure of
+    ``agr.efficiency``, with the line y = x and the correlations; returns the path."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.0 * len(agr.efficiency), 4.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, len(agr.efficiency)))
+    for ax, c in zip(axes, agr.efficiency, strict=True):
+        ax.scatter(c.predicted, c.simulated, s=18, alpha=0.7)
+        both = np.concatenate([c.predicted, c.simulated])
+        if len(both):
+            lo, hi = float(both.min()), float(both.max())
+            ax.plot([lo, hi], [lo, hi], "k--", lw=1, label="simulated = predicted")
+            ax.legend(fontsize=8, loc="upper left")
+        what = _EFFICIENCY_AXES.get(c.measure, c.measure)
+        ax.set_xlabel(f"predicted (quasi-static) {what}")
+        ax.set_ylabel(f"simulated (PyBullet) {what}")
+        ax.set_title(
+            f"{len(c.predicted)} cells: Pearson r {c.pearson_r:.2f}, "
+            f"Spearman ρ {c.spearman_rho:.2f}",
+            fontsize=10,
+        )
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"Efficiency, predicted vs simulated, legs {agr.leg_cm:g} cm")
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    return path
 
 
 def plot_sidewind(curves: list[dict], a_lat: float, a_vert: float, path: str | Path) -> Path:

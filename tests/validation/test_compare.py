@@ -10,8 +10,8 @@ import pytest
 
 from reduced.diagram import Diagram
 from reduced.errors import InvalidValue
-from validation.compare import compare, invalid_cells
-from validation.plots import plot_comparison
+from validation.compare import agreement, compare, correlation, invalid_cells
+from validation.plots import plot_comparison, plot_efficiency_comparison
 
 AMPS = [math.pi / 24 * k for k in (1, 2, 3, 4)]
 XIS = [0.0, 0.1, 0.2]
@@ -119,3 +119,37 @@ def test_a_diagram_without_health_has_no_invalid_trials(dirs: tuple[Path, Path])
     """A predicted diagram, or one without the valid column, reports no invalid trial."""
     assert invalid_cells(dirs[0]) == {}
     assert invalid_cells(dirs[1]) == {}
+
+
+def test_correlation_of_cell_medians() -> None:
+    """Cells defined on both sides only; r = 1 for a linear relation, ρ = 1 for a monotone
+    one; NaN with fewer than three cells."""
+    pred = np.array([[1.0, 2.0, np.nan], [3.0, 4.0, 5.0]])
+    sim = np.array([[2.0, 4.1, 1.0], [np.nan, 8.0, 10.5]])
+    c = correlation("work_per_righting_J", pred, sim)
+    np.testing.assert_array_equal(c.predicted, [1.0, 2.0, 4.0, 5.0])
+    np.testing.assert_array_equal(c.simulated, [2.0, 4.1, 8.0, 10.5])
+    assert c.pearson_r == pytest.approx(1.0, abs=0.01)
+    assert c.spearman_rho == pytest.approx(1.0)
+    few = correlation("time_to_right_s", pred[:1], sim[:1])
+    assert math.isnan(few.pearson_r) and math.isnan(few.spearman_rho)
+
+
+def test_agreement_correlates_the_efficiency_both_sides_hold(tmp_path: Path) -> None:
+    """Diagrams with per-cell medians of work per righting on both sides get one correlation
+    (time to right is on one side only), and its scatter plot is drawn."""
+    amps, xis = np.array([0.5, 0.7]), np.array([0.0, 0.5])
+    p_sr = np.ones((1, 2, 2))
+    work = np.array([[[1.0, 2.0], [3.0, 4.0]]])
+    pred = Diagram(np.array([11.0]), amps, xis, p_sr, measures={"work_per_righting_J": work})
+    sim = Diagram(
+        np.array([11.0]),
+        amps,
+        xis,
+        p_sr,
+        measures={"work_per_righting_J": 1.2 * work, "time_to_right_s": work},
+    )
+    agr = agreement(pred, sim)
+    assert [c.measure for c in agr.efficiency] == ["work_per_righting_J"]
+    assert agr.efficiency[0].pearson_r == pytest.approx(1.0)
+    assert plot_efficiency_comparison(agr, tmp_path / "e.png").stat().st_size > 0

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from reduced import heatmap
 from reduced.diagram import Diagram
 from validation import plots
 
@@ -37,13 +38,13 @@ def test_efficiency_maps_name_their_grey_cells(
     trial righted, or, when a cell run has no work at all, possibly trials from before the
     measures."""
     seen = []
-    original = plots.save_heatmap
+    original = heatmap.save_heatmap
 
     def spy(*args: object) -> Path:
         seen.append(args)
         return original(*args)
 
-    monkeypatch.setattr(plots, "save_heatmap", spy)
+    monkeypatch.setattr(heatmap, "save_heatmap", spy)
     paths = plots.plot_efficiency(_diagram(work), 11.0, tmp_path)
     assert [p.name for p in paths] == ["work_leg11cm.png", "time_leg11cm.png"]
     assert all(p.stat().st_size > 0 for p in paths)
