@@ -112,7 +112,7 @@ def main() -> None:
             ),
         )
         _line(
-            "hull graph (ConvexHull + faces + tipping edges)",
+            "hull graph (compiled quickhull + faces + tipping edges)",
             *_time(lambda s=shapes: hull_graph(s.points[0]), 50),
         )
         _line(
