@@ -45,10 +45,19 @@ SIMULATION_FIELDS = (
     "settle_speed",
     "drop_height",
     "self_collision",
+    "floor_roll",
+    "floor_pitch",
+    "torque_fraction",
 )
 SIMULATION_INTEGERS = ("solver_iterations", "sample_every")
 SIMULATION_SWITCHES = ("self_collision",)
-ANGLE_FIELDS = ("legs.tilt", "module.joint_limit", "start_phase")  # [rad]
+ANGLE_FIELDS = (  # [rad]
+    "legs.tilt",
+    "module.joint_limit",
+    "start_phase",
+    "floor_roll",
+    "floor_pitch",
+)
 TIMING_ONLY = ("period",)  # protocol fields the quasi-static rollout does not depend on
 
 Value = float | int | str | bool | tuple[int, ...] | None

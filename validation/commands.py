@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import time
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -17,6 +18,7 @@ from reduced.errors import InvalidValue
 from reduced.joint_waves import JointWaves
 from reduced.lock import locks_folder
 from reduced.model import RobotModel
+from reduced.progress import progress_bar
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
 from reduced.runner import UsageError
 from reduced.units import format_angle
@@ -26,6 +28,7 @@ from validation.compare import compare, invalid_cells
 from validation.health import invalid_by_state
 from validation.plots import plot_comparison, plot_diagram, plot_sidewind
 from validation.render import HEIGHT, WIDTH
+from validation.robustness import Axis, cell_margin
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
@@ -386,3 +389,74 @@ def print_sidewind(r: dict[str, Any]) -> None:
         )
     if "plot" in r:
         print(f"plot written to {r['plot']}")
+
+
+# ---- robustness -----------------------------------------------------------------------------
+def run_robustness(
+    model: RobotModel,
+    cell: Cell,
+    proto: Protocol,
+    config: SimConfig,
+    axis: Axis,
+    values: tuple[float, ...] | None,
+    engine: Engine,
+    quiet: bool = True,
+) -> dict[str, Any]:
+    """The margin of one cell along ``axis`` (validation.robustness), as plain data with the
+    cell, the protocol, the settings and the wall time [s]."""
+    start = time.perf_counter()
+    expected = len(values) if values is not None else math.ceil(math.log2(len(axis.grid()))) + 2
+    with progress_bar(expected, f"{axis.name} values", quiet, "value") as bar:
+        margin = cell_margin(
+            model, cell, proto, config, axis, values, engine, lambda _: bar.update()
+        )
+    return {
+        **margin.to_dict(),
+        "cell": {"leg_cm": cell.leg_cm, "A_rad": cell.A_lat, "xi": cell.xi},
+        "protocol": proto.constants(),
+        "config": asdict(config),
+        "elapsed_s": time.perf_counter() - start,
+    }
+
+
+def print_robustness(r: dict[str, Any]) -> None:
+    """Readable summary of :func:`run_robustness`."""
+    c, unit = r["cell"], r["unit"]
+    how = (
+        "given values" if r["resolution"] is None else f"bisection, resolution {r['resolution']:g}"
+    )
+    print(
+        f"leg {c['leg_cm']:g} cm, A = {format_angle(c['A_rad'])}, ξ = {c['xi']:g}: "
+        f"{r['axis']} margin ({how}; {r['protocol']['trials']} trials per value)"
+    )
+    print(f"{r['axis'] + ' [' + unit + ']':>24}  P_sr  valid  P_sr(valid)  class")
+    for e in r["evaluated"]:
+        valid = e["p_sr_valid"]
+        valid = "nan" if valid is None or math.isnan(valid) else f"{valid:.2f}"
+        verdict = "rights" if e["rights"] else "does not right"
+        print(
+            f"{e['value']:24g}  {e['p_sr']:.2f}  {e['valid_trials']:>2}/{e['trials']:<2}  "
+            f"{valid:>11}  {verdict}"
+        )
+    print("(P_sr counts an invalid trial as not righting; P_sr(valid) is the diagram's)")
+    if r["margin"] is None:
+        print(f"margin: none (does not right at the mildest value; threshold {SUCCESS_P_SR})")
+    else:
+        beyond = " (rights over the whole range: at least this)" if r["censored"] else ""
+        print(f"margin: {r['margin']:g} {unit}{beyond} — {r['meaning']}")
+    for pair in r["non_monotone"]:
+        print(f"non-monotone: P_sr rises from {pair['milder']:g} to {pair['severer']:g} {unit}")
+    print(f"{r['elapsed_s']:.1f} s")
+
+
+def print_robustness_map(s: dict[str, Any]) -> None:
+    """Readable summary of :func:`validation.robustness_map.robustness_map`."""
+    found = [m for m in s["margins"] if m["margin"] is not None]
+    print(
+        f"{s['axis']} margins of leg {s['leg_cm']:g} cm [{s['unit']}]: {len(s['margins'])}/"
+        f"{s['cells']} cells ({s['ran']} run now, {s['resumed']} resumed, "
+        f"{len(s['failed'])} failed) in {s['run_wall_s']:.1f} s; {len(found)} with a margin; "
+        f"{s['csv']} (no heatmap: reduced.heatmap draws P_sr only)"
+    )
+    for f in s["failed"]:
+        print(f"  failed: A = {format_angle(f['A_rad'])}, ξ = {f['xi']:g}: {f['error']}")

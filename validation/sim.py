@@ -16,7 +16,8 @@ scale. The default μ = 0.4 is a typical sliding friction of acrylic/ABS bracket
 floor (laminate, lab bench).
 
 **Servos.** Every joint is position-controlled with explicit gains, its torque bounded by the
-servo's stall torque (the model's effort limit) and its speed by the no-load speed (the motor's
+servo's stall torque (the model's effort limit) × :attr:`SimConfig.torque_fraction` (1 by
+default; below 1 a sagging battery) and its speed by the no-load speed (the motor's
 ``maxVelocity``; external forces may still back-drive it faster). The command includes the
 gait's velocity as a feed-forward term, so the default gains track the gait closely; the trial
 reports the tracking error :math:`\max_t \max_j |q_{\text{cmd},j}(t) - q_j(t)|`; above
@@ -36,6 +37,13 @@ feed-forward, same gains. The gait then runs for ``cycles`` cycles. γ(t) is sam
 :attr:`SimConfig.sample_every` steps from the URDF link frames (during the ramp too, at
 t < 0) and counted by reduced.protocol.count_rolls from the first sample, so a roll during the
 ramp counts.
+
+**Slope.** A floor tilted by :attr:`SimConfig.floor_roll` about world +x (the body's axis at
+the start, head → tail) and :attr:`SimConfig.floor_pitch` about world +y is simulated by
+tilting gravity instead of the plane (:func:`gravity`): the dynamics depend only on gravity
+relative to the floor, and the floor stays z = 0, so the start placement, the health checks
+(penetration below z = 0) and the roll measure γ (relative to the floor normal) are those of
+the flat floor.
 """
 
 from __future__ import annotations
@@ -45,7 +53,7 @@ import math
 import os
 import tempfile
 import time
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -55,6 +63,8 @@ from reduced.limits import check_reach
 from reduced.model import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, Perturbation, check_start
 from validation.state import SimState, Trial, start_pose
+
+MAX_FLOOR_TILT = math.radians(45.0)  # [rad] steepest floor tilt a SimConfig accepts
 
 
 class SimulationError(SelfRightError):
@@ -85,6 +95,10 @@ class SimConfig:
         settle_speed: At rest when every link frame moves slower than this [m/s].
         drop_height: Gap between the lowest body point and the floor at the start [m].
         self_collision: Collide non-adjacent links with each other.
+        floor_roll: Floor tilt about world +x, the body's axis [rad] (|·| ≤ 45°; see
+            :func:`gravity`).
+        floor_pitch: Floor tilt about world +y, across the body [rad] (|·| ≤ 45°).
+        torque_fraction: The servos' torque limit as a fraction of stall, in (0, 1].
     """
 
     timestep: float = 1.0 / 240.0  # [s]
@@ -97,6 +111,9 @@ class SimConfig:
     settle_speed: float = 0.005  # [m/s]
     drop_height: float = 0.002  # [m]
     self_collision: bool = True
+    floor_roll: float = 0.0  # [rad]
+    floor_pitch: float = 0.0  # [rad]
+    torque_fraction: float = 1.0
 
     def __post_init__(self) -> None:
         positive = ("timestep", "friction", "position_gain", "settle_max", "settle_speed")
@@ -112,6 +129,36 @@ class SimConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise InvalidValue(name, value, "must be an integer ≥ 1")
+        for name in ("floor_roll", "floor_pitch"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and abs(value) <= MAX_FLOOR_TILT):
+                raise InvalidValue(name, value, "must be a tilt within ±45° (±0.785 rad)")
+        fraction = self.torque_fraction
+        if not (isinstance(fraction, int | float) and 0.0 < fraction <= 1.0):
+            raise InvalidValue("torque_fraction", fraction, "must be within (0, 1]")
+
+    def fingerprint(self) -> dict[str, float | int | bool]:
+        """The settings as a dict, without the robustness fields (floor tilt, torque fraction)
+        while at their defaults, so a folder written before they existed still resumes."""
+        data = asdict(self)
+        for name in ("floor_roll", "floor_pitch", "torque_fraction"):
+            if data[name] == getattr(SimConfig, name):
+                del data[name]
+        return data
+
+
+def gravity(config: SimConfig) -> tuple[float, float, float]:
+    r"""Gravity [m/s²] in the floor's frame for the floor tilt of ``config``.
+
+    The floor, tilted by :math:`R = R_x(\theta_x) R_y(\theta_y)` (θx = ``floor_roll``,
+    θy = ``floor_pitch``) under gravity −g ẑ, sees gravity :math:`-g R^\top \hat z`: a
+    positive ``floor_roll`` puts the body's −y side downhill, a positive ``floor_pitch``
+    its tail (+x).
+    """
+    sx, cx = math.sin(config.floor_roll), math.cos(config.floor_roll)
+    sy, cy = math.sin(config.floor_pitch), math.cos(config.floor_pitch)
+    up = (-sy * cx, sx, cy * cx)  # Rᵀ ẑ
+    return (-GRAVITY * up[0], -GRAVITY * up[1], -GRAVITY * up[2])
 
 
 class Simulator:
@@ -146,7 +193,7 @@ class Simulator:
         """Empty the world and load the floor and the robot (base pose set later) [μ]."""
         p, cid, cfg = self.p, self.client, self.config
         p.resetSimulation(physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=cid)
+        p.setGravity(*gravity(cfg), physicsClientId=cid)
         p.setPhysicsEngineParameter(
             fixedTimeStep=cfg.timestep,
             numSolverIterations=cfg.solver_iterations,
@@ -192,7 +239,7 @@ class Simulator:
                 j,
                 p.POSITION_CONTROL,
                 targetPosition=0.0,
-                force=float(force),
+                force=float(force * cfg.torque_fraction),
                 maxVelocity=float(vmax),
                 physicsClientId=cid,
             )
@@ -244,7 +291,7 @@ class Simulator:
         self.state.place(rotation, position, q_rest)
         self.state.exclude_overlaps(gait, q_rest)
         joints = list(range(model.n_joints))
-        forces = model.effort_limit.tolist()
+        forces = (model.effort_limit * cfg.torque_fraction).tolist()
         kps = [cfg.position_gain] * model.n_joints
         kds = [cfg.velocity_gain] * model.n_joints
         zeros = [0.0] * model.n_joints

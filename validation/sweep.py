@@ -17,7 +17,7 @@ import platform
 import sys
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
@@ -301,7 +301,7 @@ def sweep(
     out_dir.mkdir(parents=True, exist_ok=True)
     fingerprint = {
         "robots": {repr(float(leg)): robot_hash(m) for leg, m in sorted(models.items())},
-        "config": asdict(config),
+        "config": config.fingerprint(),
         "seed": proto.seed,
         "cycles": proto.cycles,
         "period_s": proto.period,

@@ -1,0 +1,258 @@
+"""Robustness margins: the search on hand-made P_sr, the axes in PyBullet, the command."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reduced.errors import InvalidValue
+from reduced.gait import Gait
+from reduced.model import GRAVITY
+from reduced.protocol import Cell, Perturbation, Protocol
+from reduced.robot import load_robot
+from validation.cli import main
+from validation.robustness import (
+    AXES,
+    Evaluation,
+    axis_jobs,
+    evaluate_value,
+    jitter_offsets,
+    search_margin,
+)
+from validation.sim import SimConfig, Simulator, gravity
+from validation.state import quat_matrices
+from validation.sweep import cell_jobs, run_job
+
+ATOL_TILT = math.radians(1.0)  # [rad] a body at rest on the floor, its up vs the floor normal
+RTOL_SLIDE = 0.02  # sliding acceleration on a frictionless floor vs g sin θ
+FRICTIONLESS = 1e-4  # floor μ
+STUCK = 1e-3  # [m] drift of a body held by friction over the run
+FAST = Protocol(trials=2, cycles=1)
+CELL = Cell.two_wave(0.0, math.pi / 4, 0.0)
+
+
+@pytest.fixture(scope="module")
+def limbless():
+    return load_robot(None, 0.0)
+
+
+def _fake(axis_name: str, p_of: object, calls: list[float]) -> object:
+    """An evaluator of the hand-made P_sr ``p_of(value)`` that records the values asked."""
+
+    def evaluate(value: float) -> Evaluation:
+        calls.append(value)
+        p = float(p_of(value))
+        return Evaluation(value, p, p, 5, 5, [p] * 5)
+
+    return evaluate
+
+
+# ---- the search, physics-free -----------------------------------------------------------------
+@pytest.mark.parametrize("name", list(AXES))
+@pytest.mark.parametrize("where", [0.13, 0.5, 0.71, 0.97])
+def test_bisection_brackets_a_step_threshold(name: str, where: float) -> None:
+    """With P_sr = 1 up to a threshold and 0 beyond (in severity), the bisection's margin is the
+    last grid value before it: the threshold lies within one resolution on its severe side, in
+    at most ⌈log2 n⌉ + 2 evaluations, none of them non-monotone."""
+    axis = AXES[name]
+    threshold = axis.lo + where * (axis.hi - axis.lo)
+    severity = axis.severe
+    calls: list[float] = []
+    result = search_margin(axis, _fake(name, lambda v: severity * (threshold - v) >= 0, calls))
+    assert result.margin is not None and not result.censored
+    beyond = severity * (threshold - result.margin)
+    assert 0.0 <= beyond < axis.resolution + 1e-9
+    assert len(calls) <= math.ceil(math.log2(len(axis.grid()))) + 2
+    assert result.resolution == axis.resolution
+    assert result.non_monotone == []
+
+
+@pytest.mark.parametrize("name", ["slope", "torque"])
+def test_margins_are_monotone_in_the_perturbation(name: str) -> None:
+    """A cell whose smooth P_sr falls off earlier in severity has a margin no larger (in
+    severity): margins order like the hand-made P_sr curves they come from."""
+    axis = AXES[name]
+    mild, severe = axis.grid()[0], axis.grid()[-1]
+    margins = []
+    for where in np.linspace(0.1, 0.9, 9):  # the fall-off moves from mild to severe
+        centre = mild + where * (severe - mild)
+        width = 0.05 * (axis.hi - axis.lo)
+        curve = lambda v, c=centre, w=width: 1.0 / (1.0 + math.exp(axis.severe * (v - c) / w))  # noqa: E731
+        margins.append(search_margin(axis, _fake(name, curve, [])).margin)
+    severities = [axis.severe * m for m in margins]
+    assert severities == sorted(severities)
+    assert len(set(severities)) > 5
+
+
+def test_whole_range_righting_is_censored_and_failing_start_has_no_margin() -> None:
+    """Righting over the whole range gives the range end, marked censored; a cell that does not
+    right at the mildest value has no margin and costs one evaluation."""
+    axis = AXES["slope"]
+    assert search_margin(axis, _fake("slope", lambda v: 1.0, [])).margin == axis.hi
+    assert search_margin(axis, _fake("slope", lambda v: 1.0, [])).censored
+    calls: list[float] = []
+    none = search_margin(axis, _fake("slope", lambda v: 0.2, calls))
+    assert none.margin is None and not none.censored and calls == [axis.lo]
+
+
+def test_given_values_report_non_monotone_pairs() -> None:
+    """Among given values the margin stops at the first failing one in severity, and a P_sr that
+    rises with the severity is reported as a (milder, severer) pair."""
+    table = {0.0: 1.0, 5.0: 0.8, 10.0: 0.2, 20.0: 0.7}
+    result = search_margin(AXES["slope"], _fake("slope", table.__getitem__, []), [20, 0, 10, 5])
+    assert result.margin == 5.0
+    assert result.non_monotone == [(10.0, 20.0)]
+    assert [e.value for e in result.evaluated] == [0.0, 5.0, 10.0, 20.0]
+    assert result.resolution is None
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [("slope", 45.5), ("slope-across", 60.0), ("friction", 0.0), ("friction", -0.1),
+     ("torque", 0.0), ("torque", 1.01), ("phase", -0.1), ("roll", math.nan)],
+)  # fmt: skip
+def test_values_outside_an_axis_are_refused(name: str, value: float) -> None:
+    """A slope beyond 45°, μ ≤ 0, a torque fraction ≤ 0 or > 1 (and the like) raise InvalidValue
+    carrying the value, before anything is evaluated."""
+    calls: list[float] = []
+    with pytest.raises(InvalidValue) as err:
+        search_margin(AXES[name], _fake(name, lambda v: 1.0, calls), [value])
+    assert calls == []
+    assert err.value.value == value or math.isnan(value)
+
+
+def test_jitter_scales_one_draw_per_trial() -> None:
+    """The phase jitter of a trial is one seeded draw in ±J per joint, scaled by J: zero at
+    J = 0, the same direction at every J, and another draw for another seed."""
+    half, full = jitter_offsets(7, 19, 0.5), jitter_offsets(7, 19, 1.0)
+    np.testing.assert_allclose(np.asarray(full), 2 * np.asarray(half), rtol=1e-12)
+    assert max(abs(x) for x in full) <= 1.0 and max(abs(x) for x in full) > 0.5
+    assert jitter_offsets(7, 19, 0.0) == (0.0,) * 19
+    assert jitter_offsets(8, 19, 1.0) != full
+
+
+def test_sim_config_refuses_steep_floors_and_bad_torque_fractions() -> None:
+    """SimConfig refuses a floor tilt beyond 45° and a torque fraction outside (0, 1], and its
+    fingerprint names the robustness fields only when they are set (old sweeps resume)."""
+    for fields in ({"floor_roll": math.radians(46)}, {"floor_pitch": -1.0},
+                   {"torque_fraction": 0.0}, {"torque_fraction": 1.5}):  # fmt: skip
+        with pytest.raises(InvalidValue):
+            SimConfig(**fields)
+    assert "torque_fraction" not in SimConfig().fingerprint()
+    assert set(asdict(SimConfig())) - set(SimConfig().fingerprint()) == {
+        "floor_roll",
+        "floor_pitch",
+        "torque_fraction",
+    }
+    assert SimConfig(torque_fraction=0.5).fingerprint()["torque_fraction"] == 0.5
+
+
+# ---- the axes in PyBullet ---------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("name", "mild"),
+    [("slope", 0.0), ("slope-across", 0.0), ("roll", 0.0), ("torque", 1.0), ("phase", 0.0),
+     ("friction", SimConfig().friction)],
+)  # fmt: skip
+def test_unperturbed_value_is_the_plain_cell(limbless, name: str, mild: float) -> None:
+    """At the unperturbed value (0° slope or roll, full torque, no jitter, the default μ) every
+    trial is the plain cell's trial with the same seed: same rolls, tracking, settling and
+    steps."""
+    axis = AXES[name]
+    plain = [asdict(run_job(j)) for j in cell_jobs(limbless, CELL, FAST, SimConfig())]
+    perturbed = [
+        asdict(run_job(j)) for j in axis_jobs(limbless, CELL, FAST, SimConfig(), axis, mild)
+    ]
+    for row in plain + perturbed:
+        row.pop("wall_s")
+    assert perturbed == plain
+    evaluation = evaluate_value(limbless, CELL, FAST, SimConfig(), axis, mild)
+    assert evaluation.rolls_per_cycle == [r["rolls_per_cycle"] for r in plain]
+    assert evaluation.p_sr == evaluation.p_sr_valid
+
+
+@pytest.mark.parametrize(
+    ("field", "horizontal", "downhill"), [("floor_roll", 1, -1), ("floor_pitch", 0, 1)]
+)
+def test_tilted_floor_is_tilted(limbless, field: str, horizontal: int, downhill: int) -> None:
+    """A straight body on a floor tilted by 20°: its up makes 20° with the up of gravity and its
+    roll γ (measured from the floor) stays 0; with μ = 1 > tan 20° it stays put, on a frictionless
+    floor it slides downhill (−y for a roll-wise tilt, +x for a pitch-wise one) at g sin θ."""
+    theta = math.radians(20.0)
+    for mu in (1.0, FRICTIONLESS):
+        config = replace(SimConfig(settle_max=0.5), friction=mu, **{field: theta})
+        with Simulator(limbless, config) as sim:
+            trial = sim.trial(Gait(0.0, 0.0), Perturbation.none(), cycles=0.25, inverted=False)
+            _, orientation = sim.p.getBasePositionAndOrientation(
+                sim.body, physicsClientId=sim.client
+            )
+        up = quat_matrices(np.asarray(orientation))[:, 2]
+        g_up = -np.asarray(gravity(config)) / GRAVITY
+        assert math.acos(float(np.clip(up @ g_up, -1, 1))) == pytest.approx(theta, abs=ATOL_TILT)
+        path = trial.com[:, horizontal]
+        if mu == 1.0:
+            assert np.ptp(path) < STUCK
+            assert np.abs(trial.gamma).max() < ATOL_TILT
+        else:
+            accel = 2 * np.polyfit(trial.t, path, 2)[0]  # [m/s²]
+            assert accel == pytest.approx(downhill * GRAVITY * math.sin(theta), rel=RTOL_SLIDE)
+
+
+# ---- the command ------------------------------------------------------------------------------
+TINY = ["--leg", "0", "--amplitude", "pi/4", "--trials", "1", "--cycles", "1", "--workers", "1"]
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [["--axis", "slope", "--values", "50"], ["--axis", "friction", "--values", "0"],
+     ["--axis", "torque", "--values", "0"], ["--axis", "torque", "--values", "1.5"],
+     ["--axis", "wind"], ["--axis", "slope", "--values", "46", "--map", "--out", "maps"]],
+)  # fmt: skip
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], extra
+) -> None:
+    """A slope beyond 45°, μ ≤ 0, a torque fraction ≤ 0 or > 1, an unknown axis: exit status 2,
+    one line on stderr, no file or folder made."""
+    monkeypatch.chdir(tmp_path)
+    argv = ["robustness", *TINY, *extra]
+    if "--map" in extra:
+        argv = [a for a in argv if a not in ("--amplitude", "pi/4")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("error:")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_json_fields(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--json`` prints the axis, unit, margin, resolution, the evaluated values with P_sr and
+    trials, the cell and the protocol."""
+    assert main(["robustness", *TINY, "--axis", "torque", "--values", "1,0.6", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert {"axis", "unit", "margin", "evaluated", "resolution", "cell", "protocol"} <= set(data)
+    assert (data["axis"], data["unit"], data["resolution"]) == ("torque", "fraction of stall", None)
+    assert [e["value"] for e in data["evaluated"]] == [0.6, 1.0]
+    assert all({"value", "p_sr", "trials"} <= set(e) for e in data["evaluated"])
+    assert data["cell"] == {"leg_cm": 0.0, "A_rad": math.pi / 4, "xi": 0.0}
+    assert data["protocol"]["trials"] == 1
+    assert data["margin"] in (None, 0.6, 1.0)
+
+
+def test_map_writes_the_csv_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--map`` writes one CSV row per cell with its margin; a rerun with the same settings runs
+    nothing and writes the same CSV."""
+    argv = ["robustness", "--leg", "0", "--axis", "roll", "--values", "0,30", "--map"]
+    argv += ["--amplitudes", "pi/6,pi/4", "--xis", "0", "--trials", "1", "--cycles", "1"]
+    argv += ["--workers", "1", "--out", str(tmp_path), "--json", "--quiet"]
+    assert main(argv) == 0
+    first = json.loads(capsys.readouterr().out)
+    csv = (tmp_path / "robustness_roll.csv").read_text().splitlines()
+    assert csv[0].startswith("leg_cm,A_rad,xi,axis,unit,margin")
+    assert len(csv) == 3 and first["ran"] == 2
+    assert main(argv) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert (again["ran"], again["resumed"]) == (0, 2)
+    assert (tmp_path / "robustness_roll.csv").read_text().splitlines() == csv
