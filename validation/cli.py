@@ -448,8 +448,9 @@ def _add_robustness(sub: argparse._SubParsersAction) -> None:
         help="robustness margin of a cell along one perturbation axis",
         description="The margin of one cell: the most severe value of one perturbation, added "
         "to the protocol's, at which P_sr stays ≥ 0.5 (every milder evaluated value righting "
-        "too), by bisection on the axis's range assuming monotonicity (non-monotone evaluated "
-        f"neighbours are reported), or among --values. Axes: {axes}. Slopes tilt gravity "
+        "too; an invalid trial counts as not righting), by bisection on the axis's range "
+        "assuming monotonicity (non-monotone evaluated neighbours are reported), or among "
+        f"--values. Axes: {axes}. Slopes tilt gravity "
         "relative to the floor (slope: about the body axis, its −y side downhill; "
         "slope-across: the tail downhill); the phase jitter shifts joint j's wave by J·u_j, "
         "u_j uniform in ±1 from the trial's seed. --map does every cell of a grid, resumably, "
