@@ -391,53 +391,45 @@ def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
 
 
 # ---- validate robustness ------------------------------------------------------------------
-ROBUSTNESS_OUT = "robustness"
-
-
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from validation.robustness import axis_named
-    from validation.robustness_map import robustness_map
+    from validation.robustness_map import DEFAULT_OUT, robustness_map
 
     axis = axis_named(args.axis)
     values = None if args.values is None else tuple(axis.check(float(v)) for v in args.values)
-    if values is not None and not values:
-        raise UsageError("--values is empty")
-    model = robot_from_args(args)
-    proto, config = protocol_from_args(args), sim_config(args)
+    model, proto, config = robot_from_args(args), protocol_from_args(args), sim_config(args)
     if args.map:
         if args.amplitude is not None or args.xi is not None:
             raise UsageError("--map runs the cells of --amplitudes/--xis, not --amplitude/--xi")
-        out = output_folder(args.out or ROBUSTNESS_OUT)
-        grid = grid_from_args(args)
+        out, grid = output_folder(args.out or DEFAULT_OUT), grid_from_args(args)
         check_sweep({model.leg_cm: model}, grid, proto, args.allow_overspeed, "--amplitudes")
         with engine_from_args(args) as engine:
             result = robustness_map(
                 model, out, grid, proto, config, axis.name, values, engine, args.quiet
             )
-        if args.json:
-            _print_json(result)
-        else:
-            commands.print_robustness_map(result)
-        return 0
-    if args.amplitude is None:
-        raise UsageError("give --amplitude (one cell) or --map (every cell of a grid)")
-    if args.amplitudes is not None or args.xis is not None or args.out is not None:
-        raise UsageError("--amplitudes, --xis and --out apply with --map only")
-    cell = Cell.two_wave(model.leg_cm, args.amplitude, 0.0 if args.xi is None else args.xi)
-    check_gait(model, proto.gait(cell), args.allow_overspeed)
-    with engine_from_args(args) as engine:
-        result = commands.run_robustness(
-            model, cell, proto, config, axis, values, engine, args.quiet
-        )
+        show = commands.print_robustness_map
+    else:
+        if args.amplitude is None:
+            raise UsageError("give --amplitude (one cell) or --map (every cell of a grid)")
+        if args.amplitudes is not None or args.xis is not None or args.out is not None:
+            raise UsageError("--amplitudes, --xis and --out apply with --map only")
+        cell = Cell.two_wave(model.leg_cm, args.amplitude, 0.0 if args.xi is None else args.xi)
+        check_gait(model, proto.gait(cell), args.allow_overspeed)
+        with engine_from_args(args) as engine:
+            result = commands.run_robustness(
+                model, cell, proto, config, axis, values, engine, args.quiet
+            )
+        show = commands.print_robustness
     if args.json:
         _print_json(result)
     else:
-        commands.print_robustness(result)
+        show(result)
     return 0
 
 
 def _add_robustness(sub: argparse._SubParsersAction) -> None:
     from validation.robustness import AXES
+    from validation.robustness_map import DEFAULT_OUT
 
     axes = "; ".join(
         f"{a.name} [{a.unit}] {a.lo:g} … {a.hi:g} step {a.resolution:g}: {a.meaning}"
@@ -450,11 +442,8 @@ def _add_robustness(sub: argparse._SubParsersAction) -> None:
         "to the protocol's, at which P_sr stays ≥ 0.5 (every milder evaluated value righting "
         "too; an invalid trial counts as not righting), by bisection on the axis's range "
         "assuming monotonicity (non-monotone evaluated neighbours are reported), or among "
-        f"--values. Axes: {axes}. Slopes tilt gravity "
-        "relative to the floor (slope: about the body axis, its −y side downhill; "
-        "slope-across: the tail downhill); the phase jitter shifts joint j's wave by J·u_j, "
-        "u_j uniform in ±1 from the trial's seed. --map does every cell of a grid, resumably, "
-        "into DIR/robustness_<axis>.csv. " + UNITS,
+        f"--values. Axes: {axes}. Slopes tilt gravity against the floor. --map does every "
+        "cell of a grid, resumably, into DIR/robustness_<axis>.csv. " + UNITS,
     )
     robot_arguments(p)
     p.add_argument("--axis", required=True, choices=tuple(AXES), help="the perturbation axis")
@@ -473,22 +462,10 @@ def _add_robustness(sub: argparse._SubParsersAction) -> None:
         metavar="A",
         help="the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
     )
-    p.add_argument(
-        "--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0: rolling)"
-    )
-    p.add_argument(
-        "--map",
-        action="store_true",
-        help="the margin of every cell of --amplitudes × --xis (default the full grid), one "
-        "resumable job per cell",
-    )
+    p.add_argument("--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0)")
+    p.add_argument("--map", action="store_true", help="every cell of --amplitudes × --xis")
     grid_arguments(p)
-    p.add_argument(
-        "--out",
-        default=None,
-        metavar="DIR",
-        help=f"with --map: output directory (default ./{ROBUSTNESS_OUT})",
-    )
+    p.add_argument("--out", default=None, metavar="DIR", help=f"--map's folder (./{DEFAULT_OUT})")
     sim_arguments(p, TRIALS)
     engine_arguments(p, default_workers=None)
     quiet_argument(p)

@@ -116,9 +116,9 @@ AXES = {
     a.name: a
     for a in (
         Axis("slope", "deg", 0.0, 30.0, 1.0, 1, (0.0, MAX_SLOPE_DEG), False,
-             "steepest floor tilt about the body axis that rights"),
+             "steepest floor tilt about the body axis (its −y side downhill) that rights"),
         Axis("slope-across", "deg", 0.0, 30.0, 1.0, 1, (0.0, MAX_SLOPE_DEG), False,
-             "steepest floor tilt across the body that rights"),
+             "steepest floor tilt across the body (its tail downhill) that rights"),
         Axis("roll", "deg", 0.0, 90.0, 2.0, 1, (0.0, 180.0), False,
              "largest initial roll offset that rights"),
         Axis("friction", "mu", 0.1, 1.0, 0.05, -1, (0.0, math.inf), True,
@@ -126,7 +126,7 @@ AXES = {
         Axis("torque", "fraction of stall", 0.3, 1.0, 0.05, -1, (0.0, 1.0), True,
              "lowest servo torque limit that rights (smaller = more robust)"),
         Axis("phase", "rad", 0.0, 1.5, 0.05, 1, (0.0, math.pi), False,
-             "largest per-joint gait phase jitter amplitude that rights"),
+             "largest phase jitter J that rights (joint j shifted by J·u_j, u_j in ±1 seeded)"),
     )
 }  # fmt: skip
 

@@ -28,6 +28,7 @@ from validation.sim import SimConfig
 from validation.store import check_meta, json_safe, write_atomic
 from validation.sweep import robot_hash
 
+DEFAULT_OUT = "robustness"  # the map's folder when --out is not given
 CSV_COLUMNS = (
     "leg_cm",
     "A_rad",
