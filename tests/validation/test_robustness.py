@@ -19,6 +19,7 @@ from validation.cli import main
 from validation.robustness import (
     AXES,
     Evaluation,
+    JitteredGait,
     axis_jobs,
     evaluate_value,
     jitter_offsets,
@@ -28,6 +29,7 @@ from validation.sim import SimConfig, Simulator, gravity
 from validation.state import quat_matrices
 from validation.sweep import cell_jobs, run_job
 
+ATOL_ANGLE = 1e-12  # [rad] (and [rad/s]) the same waves evaluated two ways
 ATOL_TILT = math.radians(1.0)  # [rad] a body at rest on the floor, its up vs the floor normal
 RTOL_SLIDE = 0.02  # sliding acceleration on a frictionless floor vs g sin θ
 FRICTIONLESS = 1e-4  # floor μ
@@ -150,6 +152,22 @@ def test_sim_config_refuses_steep_floors_and_bad_torque_fractions() -> None:
         "torque_fraction",
     }
     assert SimConfig(torque_fraction=0.5).fingerprint()["torque_fraction"] == 0.5
+
+
+def test_equal_jitter_offsets_are_a_phase_shift(limbless) -> None:
+    """A jittered gait whose joints are all shifted by the same c plays the plain gait of phase
+    offset c: the offsets enter each joint's wave argument, angles and velocities alike."""
+    roles = limbless.roles
+    c, t = 0.3, np.linspace(0.0, 4.0, 17)
+    jittered = JitteredGait(math.pi / 4, math.pi / 4, 0.5, offsets=(c,) * len(roles))
+    shifted = Gait(math.pi / 4, math.pi / 4, 0.5, phase=c)
+    np.testing.assert_allclose(jittered.angles(t, roles), shifted.angles(t, roles), atol=ATOL_ANGLE)
+    np.testing.assert_allclose(
+        jittered.velocities(t, roles), shifted.velocities(t, roles), atol=ATOL_ANGLE
+    )
+    assert not np.allclose(
+        jittered.angles(t, roles), Gait(math.pi / 4, math.pi / 4, 0.5).angles(t, roles)
+    )
 
 
 # ---- the axes in PyBullet ---------------------------------------------------------------------
