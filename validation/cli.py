@@ -29,8 +29,8 @@ from reduced.options import (
 )
 from reduced.protocol import GRID_XIS, TRIALS, Cell
 from reduced.robot import load_robot
-from reduced.runner import OneLineParser, UsageError, output_folder, run_main, writing
-from validation import commands
+from reduced.runner import OneLineParser, UsageError, output_folder, run_main
+from validation import cli_studies, commands
 from validation.options import UNITS, image_size, sim_arguments, sim_config, writable
 from validation.render import HEIGHT, WIDTH
 from validation.store import json_safe
@@ -299,98 +299,6 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_sidewind)
 
 
-# ---- validate sensitivity -----------------------------------------------------------------
-SENSITIVITY_OUT = "sensitivity-sim"
-
-
-def _cmd_sensitivity(args: argparse.Namespace) -> int:
-    import time
-
-    from reduced.sensitivity import report_lines, write_outputs
-    from validation.sensitivity import plan, read_predicted, simulate_sensitivity
-
-    out = output_folder(args.out)
-    grid, protocol, config = grid_from_args(args), protocol_from_args(args), sim_config(args)
-    robots = robots_from_args(args)
-    plan(args.param, robots, grid, protocol, config, args.allow_overspeed)  # before any file
-    predicted = None if args.boundary is None else read_predicted(Path(args.boundary))
-    start = time.perf_counter()
-    with engine_from_args(args) as engine:
-        study = simulate_sensitivity(
-            args.param,
-            robots,
-            out,
-            grid,
-            protocol,
-            config,
-            engine,
-            predicted,
-            args.quiet,
-            args.allow_overspeed,
-        )
-    extra = {
-        "side": "simulated",
-        "robot": "reference" if args.robot is None else str(args.robot),
-        "protocol": protocol.constants(),
-        "config": config.__dict__,
-        "boundary": args.boundary,
-        "elapsed_s": time.perf_counter() - start,
-    }
-    with writing(out):
-        result = write_outputs(study, out, json_safe(extra))
-    if args.json:
-        _print_json(result)
-    else:
-        print("\n".join(report_lines(result)))
-    return 0
-
-
-def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
-    from reduced.options import typed
-    from reduced.params import parse_param
-
-    p = sub.add_parser(
-        "sensitivity",
-        help="how the simulated diagram's boundary moves with each parameter",
-        description="The simulated counterpart of landscape sensitivity: one resumable sweep "
-        "per --param value (DIR/<param>=<value>/, the baseline in DIR/baseline/), summarised "
-        "against the baseline as A*(ξ), the largest righting ξ, fractional cells and the "
-        "boundary shift in grid steps; same files (sensitivity.csv, sensitivity.json, "
-        "overlay_<param>.png, tornado.png). Keep it to minutes with --amplitudes/--xis or "
-        "--boundary. " + UNITS,
-    )
-    robots_arguments(p)
-    p.add_argument(
-        "--param",
-        type=typed(parse_param, "parameter"),
-        action="append",
-        required=True,
-        metavar="NAME=V1,V2,…",
-        help="parameter and its values, repeatable: as landscape sensitivity's (morphology "
-        "TOML keys, protocol fields such as perturbation_scale or period [s]) plus the "
-        "simulation fields (friction, position_gain, velocity_gain, timestep [s], …)",
-    )
-    grid_arguments(p)
-    p.add_argument(
-        "--boundary",
-        default=None,
-        metavar="PREDICTED_DIR",
-        help="run only the cells within one grid step of A of each value's predicted "
-        "boundary, read from the sensitivity.json that landscape sensitivity wrote there with "
-        "the same --param options",
-    )
-    sim_arguments(p, TRIALS)
-    engine_arguments(p, default_workers=None)
-    p.add_argument(
-        "--out",
-        default=SENSITIVITY_OUT,
-        metavar="DIR",
-        help=f"study directory (default ./{SENSITIVITY_OUT})",
-    )
-    quiet_argument(p)
-    p.set_defaults(func=_cmd_sensitivity)
-
-
 # ---- validate robustness ------------------------------------------------------------------
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from validation.robustness import axis_named
@@ -485,8 +393,9 @@ def get_argument_parser() -> argparse.ArgumentParser:
     _add_sweep(sub)
     _add_compare(sub)
     _add_sidewind(sub)
-    _add_sensitivity(sub)
+    cli_studies.add_sensitivity(sub)
     _add_robustness(sub)
+    cli_studies.add_recommend(sub)
     return parser
 
 
