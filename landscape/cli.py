@@ -101,6 +101,7 @@ def _cmd_compute(args: argparse.Namespace) -> int:
 
     from landscape.compute import compute
     from landscape.outputs import write_outputs
+    from landscape.plot_process import PlotProcess
     from reduced.gait import Gait
     from reduced.options import conventions_from_args, robot_from_args
     from reduced.runner import output_folder, writing
@@ -108,9 +109,10 @@ def _cmd_compute(args: argparse.Namespace) -> int:
     out = output_folder(args.out)
     model = robot_from_args(args)
     gait = Gait.two_wave(args.amplitude, args.xi, **conventions_from_args(args))
-    report = compute(model, gait, args.phases, args.grid)
-    with writing(out):
-        paths = write_outputs(report, out)
+    with PlotProcess() as plots:  # matplotlib loads in a child while this one computes
+        report = compute(model, gait, args.phases, args.grid)
+        with writing(out):
+            paths = write_outputs(report, out, plots)
     info = report.summary()
     if args.json:
         print(json.dumps(info))

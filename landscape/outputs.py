@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from landscape.compute import LandscapeReport
+from landscape.plot_process import PlotProcess
 
 
 def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
@@ -19,11 +20,17 @@ def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
         writer.writerows(rows)
 
 
-def write_outputs(report: LandscapeReport, out: Path) -> list[Path]:
-    """Write the CSV files, ``summary.json`` and the PNG plots to ``out``; return the paths."""
-    from landscape.plots import plot_all  # matplotlib only when plots are written
+def write_outputs(
+    report: LandscapeReport, out: Path, plots: PlotProcess | None = None
+) -> list[Path]:
+    """Write the CSV files, ``summary.json`` and the PNG plots to ``out``; return the paths.
+
+    The plots are drawn by ``plots`` (a :class:`landscape.plot_process.PlotProcess` made
+    before the computation) while the files are written, or in this process without one."""
 
     out.mkdir(parents=True, exist_ok=True)
+    if plots is not None:
+        plots.start(report, out)
     rows = [
         ["straight", "", g, u, p]
         for g, u, p in zip(
@@ -74,4 +81,8 @@ def write_outputs(report: LandscapeReport, out: Path) -> list[Path]:
     )
     paths.append(out / "summary.json")
     paths[-1].write_text(json.dumps(report.summary(), indent=2) + "\n")
-    return paths + plot_all(report, out)
+    if plots is None:
+        from landscape.plots import plot_all  # matplotlib only when plots are written
+
+        return paths + plot_all(report, out)
+    return paths + plots.wait()
