@@ -8,6 +8,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from landscape.robustness_cli import add_robustness
 from reduced.options import (
     angle,
     convention_arguments,
@@ -43,6 +44,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     _add_compute(sub)
     _add_diagram(sub)
     _add_sensitivity(sub)
+    add_robustness(sub)
     return parser
 
 

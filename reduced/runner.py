@@ -8,6 +8,7 @@ one line on stderr and exit status 2.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from collections.abc import Iterator
@@ -63,3 +64,14 @@ def writing(out: Path) -> Iterator[Path]:
         yield out
     except OSError as err:
         raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
+
+
+def json_safe(value: object) -> object:
+    """``value`` with non-finite floats replaced by ``None`` (strict JSON)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return value

@@ -393,7 +393,7 @@ def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
 
 # ---- validate robustness ------------------------------------------------------------------
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from validation.robustness import axis_named
+    from reduced.robustness import axis_named
     from validation.robustness_map import DEFAULT_OUT, robustness_map
 
     axis = axis_named(args.axis)
@@ -429,7 +429,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _add_robustness(sub: argparse._SubParsersAction) -> None:
-    from validation.robustness import AXES
+    from reduced.robustness import AXES
     from validation.robustness_map import DEFAULT_OUT
 
     axes = "; ".join(

@@ -20,6 +20,8 @@ from reduced.lock import locks_folder
 from reduced.model import RobotModel
 from reduced.progress import progress_bar
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
+from reduced.robustness import Axis
+from reduced.robustness_report import map_lines, margin_lines
 from reduced.runner import UsageError
 from reduced.units import format_angle
 from validation import cell as cells
@@ -34,7 +36,7 @@ from validation.plots import (
     plot_sidewind,
 )
 from validation.render import HEIGHT, WIDTH
-from validation.robustness import Axis, cell_margin
+from validation.robustness import cell_margin
 from validation.sim import SimConfig
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
@@ -454,42 +456,9 @@ def run_robustness(
 
 def print_robustness(r: dict[str, Any]) -> None:
     """Readable summary of :func:`run_robustness`."""
-    c, unit = r["cell"], r["unit"]
-    how = (
-        "given values" if r["resolution"] is None else f"bisection, resolution {r['resolution']:g}"
-    )
-    print(
-        f"leg {c['leg_cm']:g} cm, A = {format_angle(c['A_rad'])}, ξ = {c['xi']:g}: "
-        f"{r['axis']} margin ({how}; {r['protocol']['trials']} trials per value)"
-    )
-    print(f"{r['axis'] + ' [' + unit + ']':>24}  P_sr  valid  P_sr(valid)  class")
-    for e in r["evaluated"]:
-        valid = e["p_sr_valid"]
-        valid = "nan" if valid is None or math.isnan(valid) else f"{valid:.2f}"
-        verdict = "rights" if e["rights"] else "does not right"
-        print(
-            f"{e['value']:24g}  {e['p_sr']:.2f}  {e['valid_trials']:>2}/{e['trials']:<2}  "
-            f"{valid:>11}  {verdict}"
-        )
-    print("(P_sr counts an invalid trial as not righting; P_sr(valid) is the diagram's)")
-    if r["margin"] is None:
-        print(f"margin: none (does not right at the mildest value; threshold {SUCCESS_P_SR})")
-    else:
-        beyond = " (rights over the whole range: at least this)" if r["censored"] else ""
-        print(f"margin: {r['margin']:g} {unit}{beyond} — {r['meaning']}")
-    for pair in r["non_monotone"]:
-        print(f"non-monotone: P_sr rises from {pair['milder']:g} to {pair['severer']:g} {unit}")
-    print(f"{r['elapsed_s']:.1f} s")
+    print("\n".join(margin_lines(r)))
 
 
 def print_robustness_map(s: dict[str, Any]) -> None:
     """Readable summary of :func:`validation.robustness_map.robustness_map`."""
-    found = [m for m in s["margins"] if m["margin"] is not None]
-    print(
-        f"{s['axis']} margins of leg {s['leg_cm']:g} cm [{s['unit']}]: {len(s['margins'])}/"
-        f"{s['cells']} cells ({s['ran']} run now, {s['resumed']} resumed, "
-        f"{len(s['failed'])} failed) in {s['run_wall_s']:.1f} s; {len(found)} with a margin; "
-        f"{s['csv']} (no heatmap: reduced.heatmap draws P_sr only)"
-    )
-    for f in s["failed"]:
-        print(f"  failed: A = {format_angle(f['A_rad'])}, ξ = {f['xi']:g}: {f['error']}")
+    print("\n".join(map_lines(s)))

@@ -4,7 +4,8 @@ One job is one cell's whole margin search (:func:`validation.robustness.cell_mar
 trials run serially in the worker), so the cells run in parallel. Each finished cell is
 journaled the moment it arrives as one JSON line of ``DIR/robustness_<axis>.jsonl``; a rerun
 with the same settings (checked against ``DIR/robustness_<axis>.meta.json``) skips the
-journaled cells, and ``DIR/robustness_<axis>.csv`` is rewritten from the journal at the end.
+journaled cells, and ``DIR/robustness_<axis>.csv`` (:mod:`reduced.robustness_report`) and the
+heatmap ``DIR/robustness_<axis>_leg<L>cm.png`` are rewritten from the journal at the end.
 A cell whose job fails is not journaled (a rerun tries it again) and is listed as failed.
 """
 
@@ -23,25 +24,14 @@ from reduced.lock import locks_folder
 from reduced.model import RobotModel
 from reduced.progress import progress_bar
 from reduced.protocol import Cell, Grid, Protocol
-from validation.robustness import axis_named, cell_margin
+from reduced.robustness import axis_named
+from reduced.robustness_report import map_csv, save_margin_heatmap
+from validation.robustness import cell_margin
 from validation.sim import SimConfig
 from validation.store import check_meta, json_safe, write_atomic
 from validation.sweep import robot_hash
 
 DEFAULT_OUT = "robustness"  # the map's folder when --out is not given
-CSV_COLUMNS = (
-    "leg_cm",
-    "A_rad",
-    "xi",
-    "axis",
-    "unit",
-    "margin",
-    "censored",
-    "resolution",
-    "evaluations",
-    "non_monotone",
-    "P_sr_mildest",
-)
 
 
 @dataclass(frozen=True)
@@ -100,26 +90,6 @@ def _append(path: Path, record: dict[str, Any]) -> None:
         os.fsync(fh.fileno())
 
 
-def _csv_line(leg_cm: float, record: dict[str, Any], severe: int) -> str:
-    """One CSV row of a journal record (``severe`` as :attr:`Axis.severe`)."""
-    evaluated = record["evaluated"]  # ascending value: the mildest is first or last
-    mildest = evaluated[0 if severe > 0 else -1]
-    cells = [
-        f"{leg_cm:g}",
-        repr(float(record["A_rad"])),
-        repr(float(record["xi"])),
-        record["axis"],
-        record["unit"],
-        "" if record["margin"] is None else repr(float(record["margin"])),
-        str(bool(record["censored"])).lower(),
-        "" if record["resolution"] is None else repr(float(record["resolution"])),
-        str(len(evaluated)),
-        str(len(record["non_monotone"])),
-        "" if mildest["p_sr"] is None else repr(float(mildest["p_sr"])),
-    ]
-    return ",".join(cells)
-
-
 @locks_folder("out")
 def robustness_map(
     model: RobotModel,
@@ -132,11 +102,12 @@ def robustness_map(
     engine: Engine | None = None,
     quiet: bool = True,
 ) -> dict[str, Any]:
-    """Run (or resume) the margins of every cell of ``grid`` along ``axis``; write the CSV.
+    """Run (or resume) the margins of every cell of ``grid`` along ``axis``; write the CSV and
+    the heatmap.
 
     Args:
         model: The robot (its leg label enters the seeds).
-        out: Output folder (``robustness_<axis>.{jsonl,meta.json,csv}``).
+        out: Output folder (``robustness_<axis>.{jsonl,meta.json,csv}``, the PNG).
         grid: The cells (amplitudes [rad] within the robot's joint limits, ξ).
         proto: The protocol.
         config: Simulation settings.
@@ -195,17 +166,16 @@ def robustness_map(
                 cell = outcome.job.cell
                 failed.append({"A_rad": cell.A_lat, "xi": cell.xi, "error": outcome.error})
             bar.update()
-    lines = [",".join(CSV_COLUMNS)]
-    lines += [
-        _csv_line(model.leg_cm, done[k], spec.severe)
-        for k in (_key(c.A_lat, c.xi) for c in cells)
-        if k in done
-    ]
+    records = [done[k] for k in (_key(c.A_lat, c.xi) for c in cells) if k in done]
     csv = out / f"{stem}.csv"
-    write_atomic(csv, "\n".join(lines) + "\n")
+    write_atomic(csv, map_csv(model.leg_cm, records, spec.severe))
+    png = out / f"{stem}_leg{model.leg_cm:g}cm.png"
+    grid_axes = (grid.amplitudes, grid.xis)
+    save_margin_heatmap(records, model.leg_cm, spec, grid_axes, png, "simulated (PyBullet)")
     return {
         "out": str(out),
         "csv": str(csv),
+        "png": str(png),
         "axis": axis,
         "unit": spec.unit,
         "meaning": spec.meaning,
@@ -214,16 +184,7 @@ def robustness_map(
         "ran": len(jobs) - len(failed),
         "resumed": len(cells) - len(jobs),
         "failed": failed,
-        "margins": [
-            {
-                "A_rad": done[k]["A_rad"],
-                "xi": done[k]["xi"],
-                "margin": done[k]["margin"],
-                "censored": done[k]["censored"],
-            }
-            for k in (_key(c.A_lat, c.xi) for c in cells)
-            if k in done
-        ],
+        "margins": [{k: r[k] for k in ("A_rad", "xi", "margin", "censored")} for r in records],
         "protocol": proto.constants(),
         "config": asdict(config),
         "run_wall_s": time.perf_counter() - wall0,

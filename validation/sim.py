@@ -70,10 +70,11 @@ from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, Perturbation, check_start
+from reduced.robustness import MAX_SLOPE_DEG
 from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose
 
-MAX_FLOOR_TILT = math.radians(45.0)  # [rad] steepest floor tilt a SimConfig accepts
+MAX_FLOOR_TILT = math.radians(MAX_SLOPE_DEG)  # [rad] steepest floor tilt a SimConfig accepts
 
 
 class SimulationError(SelfRightError):

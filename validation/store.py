@@ -42,6 +42,7 @@ from typing import Any
 from reduced.diagram import TRIAL_MEASURES, cell_median
 from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
+from reduced.runner import json_safe as json_safe  # re-exported: validation reads it here
 
 JOURNAL = "trials.csv"
 DIAGRAM = "diagram.csv"
@@ -269,14 +270,3 @@ def check_meta(path: Path, fingerprint: dict[str, Any]) -> None:
         raise InvalidValue(
             "--out", str(path.parent), f"holds a sweep with other settings ({', '.join(changed)})"
         )
-
-
-def json_safe(value: object) -> object:
-    """``value`` with non-finite floats replaced by ``None`` (strict JSON)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_safe(v) for v in value]
-    return value

@@ -1,0 +1,199 @@
+"""``landscape robustness``: the quasi-static margins of a cell or of a grid (parse, run, print)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from typing import Any
+
+from reduced.options import (
+    angle,
+    grid_arguments,
+    grid_from_args,
+    number,
+    number_list,
+    protocol_arguments,
+    protocol_from_args,
+    quiet_argument,
+    robots_arguments,
+    robots_from_args,
+)
+
+DEFAULT_OUT = "robustness-predicted"  # --map's folder when --out is not given
+SIDE = "predicted (quasi-static)"
+
+
+def add_robustness(sub: argparse._SubParsersAction) -> None:
+    """The ``robustness`` subcommand of ``landscape``."""
+    from landscape.robustness import AXES, UNSUPPORTED
+    from landscape.rollout import STEPS_PER_CYCLE
+    from reduced.options import int_within
+    from reduced.protocol import TRIALS
+    from reduced.robustness import AXES as ALL_AXES
+
+    axes = "; ".join(
+        f"{a.name} [{a.unit}] {a.lo:g} … {a.hi:g} step {a.resolution:g}: {a.meaning}"
+        for a in ALL_AXES.values()
+        if a.name in AXES
+    )
+    p = sub.add_parser(
+        "robustness",
+        help="quasi-static robustness margin of a cell along one perturbation axis",
+        description="The predicted margin of one cell: the most severe value of one "
+        "perturbation, added to the protocol's, at which the rollout's P_sr stays ≥ 0.5 (every "
+        "milder evaluated value righting too), by bisection on the axis's range or among "
+        f"--values, as validate robustness does. Axes: {axes}. A trial counts at torque "
+        "fraction f only while its rest states' joint torques stay within f × stall. Not "
+        f"here: {', '.join(UNSUPPORTED)} (level floor, no sliding). --map does every cell of "
+        "a grid into DIR/robustness_<axis>.csv and robustness_<axis>_leg<L>cm.png. Legs in "
+        "centimetres, amplitudes in radians (pi/4, 45deg).",
+    )
+    robots_arguments(p)
+    p.add_argument("--axis", required=True, help=f"the perturbation axis ({', '.join(AXES)})")
+    p.add_argument(
+        "--values",
+        type=number_list("--values"),
+        default=None,
+        metavar="LIST",
+        help="evaluate exactly these values, in the axis's unit (a,b,c or START:STOP:STEP; "
+        "roll 0 … 180 deg, jitter 0 … π rad, torque fraction in (0, 1]) instead of the bisection",
+    )
+    p.add_argument(
+        "--amplitude",
+        type=angle("--amplitude"),
+        default=None,
+        metavar="A",
+        help="the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
+    )
+    p.add_argument("--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0)")
+    p.add_argument(
+        "--map",
+        action="store_true",
+        help="every cell of --amplitudes × --xis, for each --leg (default 0 and 11)",
+    )
+    grid_arguments(p)
+    p.add_argument("--out", default=None, metavar="DIR", help=f"--map's folder (./{DEFAULT_OUT})")
+    protocol_arguments(p, TRIALS)
+    p.add_argument(
+        "--steps-per-cycle",
+        type=int_within(4),
+        default=STEPS_PER_CYCLE,
+        metavar="M",
+        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
+    )
+    quiet_argument(p)
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=_cmd_robustness)
+
+
+def _cmd_robustness(args: argparse.Namespace) -> int:
+    from landscape.robustness import quasi_static_axis
+    from reduced.limits import check_amplitudes
+    from reduced.runner import UsageError, json_safe, output_folder
+
+    axis = quasi_static_axis(args.axis)
+    values = None if args.values is None else tuple(axis.check(float(v)) for v in args.values)
+    proto = protocol_from_args(args)
+    if args.map:
+        if args.amplitude is not None or args.xi is not None:
+            raise UsageError("--map runs the cells of --amplitudes/--xis, not --amplitude/--xi")
+        out, grid = output_folder(args.out or DEFAULT_OUT), grid_from_args(args)
+        robots = robots_from_args(args)
+        for _, model in robots:
+            check_amplitudes(model, grid.amplitudes, "--amplitudes")
+        result = _run_map(robots, out, grid, proto, axis, values, args)
+    else:
+        if args.amplitude is None:
+            raise UsageError("give --amplitude (one cell) or --map (every cell of a grid)")
+        if args.amplitudes is not None or args.xis is not None or args.out is not None:
+            raise UsageError("--amplitudes, --xis and --out apply with --map only")
+        if args.leg and len(args.leg) > 1:
+            raise UsageError("one --leg for one cell (--map takes several)")
+        default_leg = None if args.leg or args.robot is not None else [0.0]
+        model = robots_from_args(args, default_leg)[0][1]
+        check_amplitudes(model, [args.amplitude], "--amplitude")
+        result = _run_cell(model, args, proto, axis, values)
+    if args.json:
+        print(json.dumps(json_safe(result)))
+    else:
+        _print(result, args.map)
+    return 0
+
+
+def _run_cell(model: Any, args: argparse.Namespace, proto: Any, axis: Any, values: Any) -> dict:
+    from landscape.robustness import cell_margins
+    from reduced.protocol import Cell
+
+    start = time.perf_counter()
+    cell = Cell.two_wave(model.leg_cm, args.amplitude, 0.0 if args.xi is None else args.xi)
+    (margin,) = cell_margins(model, [cell], proto, axis, values, args.steps_per_cycle)
+    return {
+        **margin.to_dict(),
+        "side": "predicted",
+        "cell": {"leg_cm": cell.leg_cm, "A_rad": cell.A_lat, "xi": cell.xi},
+        "protocol": proto.constants(),
+        "steps_per_cycle": args.steps_per_cycle,
+        "elapsed_s": time.perf_counter() - start,
+    }
+
+
+def _run_map(
+    robots: list, out: Any, grid: Any, proto: Any, axis: Any, values: Any, args: Any
+) -> dict:
+    """Every leg's map: one CSV of all legs' rows, one heatmap per leg."""
+    from landscape.robustness import margin_map
+    from reduced.lock import folder_lock
+    from reduced.progress import progress_bar
+    from reduced.robustness_report import CSV_COLUMNS, csv_line, save_margin_heatmap
+    from reduced.runner import writing
+
+    start = time.perf_counter()
+    maps, rows = [], [",".join(CSV_COLUMNS)]
+    csv = out / f"robustness_{axis.name}.csv"
+    with folder_lock(out), progress_bar(len(robots), "legs", args.quiet, "leg") as bar:
+        for leg, model in robots:
+            records, wall = margin_map(model, grid, proto, axis, values, args.steps_per_cycle)
+            rows += [csv_line(leg, r, axis.severe) for r in records]
+            png = out / f"robustness_{axis.name}_leg{leg:g}cm.png"
+            with writing(out):
+                save_margin_heatmap(records, leg, axis, (grid.amplitudes, grid.xis), png, SIDE)
+            maps.append(
+                {
+                    "out": str(out),
+                    "csv": str(csv),
+                    "png": str(png),
+                    "axis": axis.name,
+                    "unit": axis.unit,
+                    "meaning": axis.meaning,
+                    "leg_cm": leg,
+                    "cells": len(records),
+                    "ran": len(records),
+                    "resumed": 0,
+                    "failed": [],
+                    "margins": [
+                        {"leg_cm": leg, **{k: r[k] for k in ("A_rad", "xi", "margin", "censored")}}
+                        for r in records
+                    ],
+                    "protocol": proto.constants(),
+                    "steps_per_cycle": args.steps_per_cycle,
+                    "run_wall_s": wall,
+                }
+            )
+            bar.update()
+        with writing(out):
+            csv.write_text("\n".join(rows) + "\n")
+    return {"side": "predicted", "maps": maps, "elapsed_s": time.perf_counter() - start}
+
+
+def _print(result: dict, is_map: bool) -> None:
+    from landscape.robustness import NOTE, NOTE_ALL_VALID
+    from reduced.robustness_report import map_lines, margin_lines
+
+    if is_map:
+        for summary in result["maps"]:
+            print("\n".join(map_lines(summary)))
+        print(f"{result['elapsed_s']:.1f} s")
+    else:
+        note = NOTE if result["axis"] == "torque" else NOTE_ALL_VALID
+        print("\n".join(margin_lines(result, note)))
