@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from reduced.errors import InvalidValue
-from reduced.robustness import AXES, Evaluation, jitter_offsets, search_margin
+from reduced.robustness import AXES, Evaluation, jitter_offsets, search_margin, search_margins
 
 
 def _fake(axis_name: str, p_of: object, calls: list[float]) -> object:
@@ -104,3 +104,31 @@ def test_jitter_scales_one_draw_per_trial() -> None:
     assert max(abs(x) for x in full) <= 1.0 and max(abs(x) for x in full) > 0.5
     assert jitter_offsets(7, 19, 0.0) == (0.0,) * 19
     assert jitter_offsets(8, 19, 1.0) != full
+
+
+@pytest.mark.parametrize("values", [None, [0.0, 10.0, 20.0, 30.0]])
+def test_lockstep_searches_match_one_at_a_time(values: list[float] | None) -> None:
+    """Searches run in lockstep find, cell for cell, the margins and evaluations of the
+    searches run one at a time, each round asking every unfinished search's values at once."""
+    axis = AXES["slope"]
+    thresholds = [3.0, 17.5, 29.0, -1.0, 40.0]  # a failing start, a censored end among them
+
+    def curve(i: int, v: float) -> float:
+        return 1.0 if v <= thresholds[i] else 0.0
+
+    single = [search_margin(axis, _fake("slope", lambda v, i=i: curve(i, v), []), values)
+              for i in range(len(thresholds))]  # fmt: skip
+    rounds: list[list[tuple[int, float]]] = []
+
+    def evaluate(asked: list[tuple[int, float]]) -> list[Evaluation]:
+        rounds.append(asked)
+        return [Evaluation(v, curve(i, v), curve(i, v), 5, 5) for i, v in asked]
+
+    together = search_margins(axis, evaluate, len(thresholds), values)
+    assert [m.margin for m in together] == [m.margin for m in single]
+    assert [m.censored for m in together] == [m.censored for m in single]
+    for a, b in zip(together, single, strict=True):
+        assert [e.value for e in a.evaluated] == [e.value for e in b.evaluated]
+    longest = max(len(m.evaluated) for m in single)
+    assert len(rounds) == (1 if values is not None else longest)
+    assert len(rounds[0]) == len(thresholds) * (1 if values is None else len(values))

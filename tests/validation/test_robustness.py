@@ -158,8 +158,8 @@ def test_json_fields(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_map_writes_the_csv_and_resumes(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """``--map`` writes one CSV row per cell with its margin; a rerun with the same settings runs
-    nothing and writes the same CSV."""
+    """``--map`` writes one CSV row per cell with its margin and the margin heatmap; a rerun
+    with the same settings runs nothing and writes the same CSV."""
     argv = ["robustness", "--leg", "0", "--axis", "roll", "--values", "0,30", "--map"]
     argv += ["--amplitudes", "pi/6,pi/4", "--xis", "0", "--trials", "1", "--cycles", "1"]
     argv += ["--workers", "1", "--out", str(tmp_path), "--json", "--quiet"]
@@ -168,6 +168,10 @@ def test_map_writes_the_csv_and_resumes(tmp_path: Path, capsys: pytest.CaptureFi
     csv = (tmp_path / "robustness_roll.csv").read_text().splitlines()
     assert csv[0].startswith("leg_cm,A_rad,xi,axis,unit,margin")
     assert len(csv) == 3 and first["ran"] == 2
+    assert (
+        Path(first["png"]) == tmp_path / "robustness_roll_leg0cm.png"
+        and Path(first["png"]).stat().st_size
+    )
     assert main(argv) == 0
     again = json.loads(capsys.readouterr().out)
     assert (again["ran"], again["resumed"]) == (0, 2)
