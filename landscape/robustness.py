@@ -56,10 +56,7 @@ UNSUPPORTED = {
     "friction": "the quasi-static rollout has no sliding (a body at rest never slips)",
 }
 NOTE_ALL_VALID = "(quasi-static rollout: every trial is valid, P_sr(valid) = P_sr)"
-NOTE = (
-    "(quasi-static rollout; P_sr counts a trial over the torque limit as not righting, "
-    "P_sr(valid) is over the trials within it)"
-)
+NOTE = "(rollout: a trial over the torque limit counts as not righting; P_sr(valid) is within it)"
 
 
 def quasi_static_axis(name: str) -> Axis:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -148,3 +150,13 @@ def test_map_writes_the_csv_and_the_heatmaps(
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [len(m["margins"]) for m in r["maps"]] == [4, 4]
     assert r["maps"][1]["png"].endswith("robustness_roll_leg11cm.png")
+
+
+def test_unsupported_axis_as_a_subprocess(tmp_path: Path) -> None:
+    """Run as a real program, an axis the rollout cannot express exits 2 with one line on
+    stderr naming the axis, and writes nothing."""
+    argv = [sys.executable, "-m", "landscape", "robustness", "--map", "--axis", "slope"]
+    done = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, check=False)
+    assert done.returncode == 2 and done.stdout == ""
+    assert len(done.stderr.strip().splitlines()) == 1 and "'slope'" in done.stderr
+    assert list(tmp_path.iterdir()) == []
