@@ -31,6 +31,7 @@ from landscape.maps import (
 )
 from landscape.outputs import write_outputs
 from landscape.rest import RestState
+from landscape.robustness import cell_margins, margin_map
 from landscape.rollout import Rollout, rollouts
 from landscape.sphere import GridPass, grid_pass
 
@@ -51,6 +52,7 @@ __all__ = [
     "analyse",
     "analyse_all",
     "barrier_path",
+    "cell_margins",
     "compute",
     "descend",
     "design_chart",
@@ -61,6 +63,7 @@ __all__ = [
     "height",
     "hull_graph",
     "hull_graphs",
+    "margin_map",
     "minimal_righting_amplitude",
     "one_shot_minimal_amplitude",
     "predict_diagram",

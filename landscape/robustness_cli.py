@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from reduced.options import (
     angle,
@@ -19,6 +20,13 @@ from reduced.options import (
     robots_arguments,
     robots_from_args,
 )
+
+if TYPE_CHECKING:
+    from reduced.model import RobotModel
+    from reduced.protocol import Grid, Protocol
+    from reduced.robustness import Axis
+
+Values = tuple[float, ...] | None  # --values [axis unit], None for the bisection
 
 DEFAULT_OUT = "robustness-predicted"  # --map's folder when --out is not given
 SIDE = "predicted (quasi-static)"
@@ -121,7 +129,10 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_cell(model: Any, args: argparse.Namespace, proto: Any, axis: Any, values: Any) -> dict:
+def _run_cell(
+    model: RobotModel, args: argparse.Namespace, proto: Protocol, axis: Axis, values: Values
+) -> dict[str, Any]:
+    """One cell's margin as plain data (the JSON)."""
     from landscape.robustness import cell_margins
     from reduced.protocol import Cell
 
@@ -139,8 +150,14 @@ def _run_cell(model: Any, args: argparse.Namespace, proto: Any, axis: Any, value
 
 
 def _run_map(
-    robots: list, out: Any, grid: Any, proto: Any, axis: Any, values: Any, args: Any
-) -> dict:
+    robots: list[tuple[float, RobotModel]],
+    out: Path,
+    grid: Grid,
+    proto: Protocol,
+    axis: Axis,
+    values: Values,
+    args: argparse.Namespace,
+) -> dict[str, Any]:
     """Every leg's map: one CSV of all legs' rows, one heatmap per leg."""
     from landscape.robustness import margin_map
     from reduced.lock import folder_lock
@@ -186,7 +203,7 @@ def _run_map(
     return {"side": "predicted", "maps": maps, "elapsed_s": time.perf_counter() - start}
 
 
-def _print(result: dict, is_map: bool) -> None:
+def _print(result: dict[str, Any], is_map: bool) -> None:
     from landscape.robustness import NOTE, NOTE_ALL_VALID
     from reduced.robustness_report import map_lines, margin_lines
 
