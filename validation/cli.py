@@ -301,7 +301,7 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
 
 # ---- validate robustness ------------------------------------------------------------------
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from validation.robustness import axis_named
+    from reduced.robustness import axis_named
     from validation.robustness_map import DEFAULT_OUT, robustness_map
 
     axis = axis_named(args.axis)
@@ -337,7 +337,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _add_robustness(sub: argparse._SubParsersAction) -> None:
-    from validation.robustness import AXES
+    from reduced.robustness import AXES
     from validation.robustness_map import DEFAULT_OUT
 
     axes = "; ".join(
