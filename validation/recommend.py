@@ -23,7 +23,7 @@ from pathlib import Path
 from reduced.diagram import MATCH_DIGITS, Diagram
 from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
-from validation.robustness import axis_named
+from reduced.robustness import axis_named
 
 ROBUST_AXES = ("slope", "torque")  # the axes of "most robust", in order of precedence
 
