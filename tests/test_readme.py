@@ -70,6 +70,10 @@ def test_the_table_runs_top_to_bottom(tmp_path: Path) -> None:
         "run.gif",
         "simulated/diagram.csv",
         "simulated/agreement.json",
+        "simulated/efficiency_leg11cm.png",
+        "robustness/robustness_torque.csv",
+        "simulated/recommended_leg11cm.json",
+        "robustness-predicted/robustness_torque.csv",
         "optimal-gait/gait.json",
     ):
         assert (tmp_path / made).exists(), made
