@@ -158,7 +158,7 @@ def rollouts(
     per_chunk = max(1, _CHUNK_SHAPES // M)
     total = sum(len(p) for p in perturbations)
     starts = range(0, len(gaits), per_chunk)
-    threads = min(len(starts), os.cpu_count() or 1)
+    threads = max(1, min(len(starts), os.cpu_count() or 1))
     out: list[list[Rollout]] = []
     with ThreadPoolExecutor(threads) as pool:  # the kernels release the GIL
         batches = pool.map(

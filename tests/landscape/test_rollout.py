@@ -261,3 +261,9 @@ def test_start_phase_shifts_the_gait_phase_of_the_rollout(limbless) -> None:
     np.testing.assert_allclose(shifted.t[at], base.t[last] - gait.period / 4, atol=ATOL_SHIFT)
     turn = np.angle(np.exp(1j * (shifted.gamma[at] - base.gamma[last])))
     np.testing.assert_allclose(turn, 0.0, atol=ATOL_SHIFT)
+
+
+def test_no_gaits_or_no_trials_give_empty_rollouts(limbless) -> None:
+    """No gait gives no rollouts; a gait without trials gives an empty list for it."""
+    assert rollouts(limbless, [], []) == []
+    assert rollouts(limbless, [Gait.two_wave(0.3)], [[]]) == [[]]
