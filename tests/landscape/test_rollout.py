@@ -267,3 +267,18 @@ def test_no_gaits_or_no_trials_give_empty_rollouts(limbless) -> None:
     """No gait gives no rollouts; a gait without trials gives an empty list for it."""
     assert rollouts(limbless, [], []) == []
     assert rollouts(limbless, [Gait.two_wave(0.3)], [[]]) == [[]]
+
+
+def test_shapes_of_a_straight_start_ramp_from_the_straight_body(legged) -> None:
+    """Rollout.shapes: the ramp's samples are s·q(ψ0), s = i/n, from the straight body up to
+    the gait's first shape; after it the gait's shapes at ψ = ωt + φ0."""
+    gait, pert = Gait.two_wave(math.pi / 4, 0.3), perturbation(7)
+    run = rollout(legged, gait, perturbation=pert, start="straight", start_phase=1.0)
+    Q = run.shapes(gait, legged.roles, pert.phase_offset)
+    assert run.ramp > 1 and len(Q) == len(run.t)
+    np.testing.assert_array_equal(Q[0], 0.0)
+    q0 = gait.angles_at_phase(1.0 + pert.phase_offset, legged.roles)[0]
+    np.testing.assert_allclose(Q[run.ramp], q0, atol=1e-12)
+    np.testing.assert_allclose(Q[run.ramp // 2], q0 * (run.ramp // 2) / run.ramp, atol=1e-12)
+    later = gait.angles_at_phase(run.phase[-1] + pert.phase_offset, legged.roles)[0]
+    np.testing.assert_allclose(Q[-1], later, atol=1e-12)
