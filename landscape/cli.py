@@ -192,7 +192,7 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
     )
     protocol_arguments(p, TRIALS)
     grid_arguments(p)
-    _steps_argument(p)
+    steps_argument(p)
     p.add_argument(
         "--out",
         default=None,
@@ -213,7 +213,7 @@ def _add_diagram(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_cmd_diagram)
 
 
-def _steps_argument(parser: argparse.ArgumentParser) -> None:
+def steps_argument(parser: argparse.ArgumentParser) -> None:
     """``--steps-per-cycle``: the rollout's shapes per gait cycle."""
     from landscape.rollout import STEPS_PER_CYCLE
 
@@ -398,7 +398,7 @@ def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
     )
     protocol_arguments(p, TRIALS)
     grid_arguments(p)
-    _steps_argument(p)
+    steps_argument(p)
     p.add_argument(
         "--out",
         default=SENSITIVITY_OUT,

@@ -9,11 +9,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from reduced.options import (
-    angle,
-    grid_arguments,
     grid_from_args,
-    number,
-    number_list,
+    margin_arguments,
+    margin_values,
     protocol_arguments,
     protocol_from_args,
     quiet_argument,
@@ -34,17 +32,13 @@ SIDE = "predicted (quasi-static)"
 
 def add_robustness(sub: argparse._SubParsersAction) -> None:
     """The ``robustness`` subcommand of ``landscape``."""
+    from landscape.cli import steps_argument
     from landscape.robustness import AXES, UNSUPPORTED
-    from landscape.rollout import STEPS_PER_CYCLE
-    from reduced.options import int_within
     from reduced.protocol import TRIALS
     from reduced.robustness import AXES as ALL_AXES
+    from reduced.robustness import describe
 
-    axes = "; ".join(
-        f"{a.name} [{a.unit}] {a.lo:g} … {a.hi:g} step {a.resolution:g}: {a.meaning}"
-        for a in ALL_AXES.values()
-        if a.name in AXES
-    )
+    axes = describe([a for a in ALL_AXES.values() if a.name in AXES])
     p = sub.add_parser(
         "robustness",
         help="quasi-static robustness margin of a cell along one perturbation axis",
@@ -58,38 +52,15 @@ def add_robustness(sub: argparse._SubParsersAction) -> None:
         "centimetres, amplitudes in radians (pi/4, 45deg).",
     )
     robots_arguments(p)
-    p.add_argument("--axis", required=True, help=f"the perturbation axis ({', '.join(AXES)})")
-    p.add_argument(
-        "--values",
-        type=number_list("--values"),
-        default=None,
-        metavar="LIST",
-        help="evaluate exactly these values, in the axis's unit (a,b,c or START:STOP:STEP; "
-        "roll 0 … 180 deg, jitter 0 … π rad, torque fraction in (0, 1]) instead of the bisection",
+    margin_arguments(
+        p,
+        None,  # the refused axes get their reason from the command
+        DEFAULT_OUT,
+        "roll 0 … 180 deg, jitter 0 … π rad, torque fraction in (0, 1]",
+        "every cell of --amplitudes × --xis, for each --leg (default 0 and 11)",
     )
-    p.add_argument(
-        "--amplitude",
-        type=angle("--amplitude"),
-        default=None,
-        metavar="A",
-        help="the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
-    )
-    p.add_argument("--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0)")
-    p.add_argument(
-        "--map",
-        action="store_true",
-        help="every cell of --amplitudes × --xis, for each --leg (default 0 and 11)",
-    )
-    grid_arguments(p)
-    p.add_argument("--out", default=None, metavar="DIR", help=f"--map's folder (./{DEFAULT_OUT})")
     protocol_arguments(p, TRIALS)
-    p.add_argument(
-        "--steps-per-cycle",
-        type=int_within(4),
-        default=STEPS_PER_CYCLE,
-        metavar="M",
-        help=f"rollout shapes per gait cycle (default {STEPS_PER_CYCLE})",
-    )
+    steps_argument(p)
     quiet_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func=_cmd_robustness)
@@ -101,21 +72,15 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from reduced.runner import UsageError, json_safe, output_folder
 
     axis = quasi_static_axis(args.axis)
-    values = None if args.values is None else tuple(axis.check(float(v)) for v in args.values)
+    values = margin_values(args, axis.check)
     proto = protocol_from_args(args)
     if args.map:
-        if args.amplitude is not None or args.xi is not None:
-            raise UsageError("--map runs the cells of --amplitudes/--xis, not --amplitude/--xi")
         out, grid = output_folder(args.out or DEFAULT_OUT), grid_from_args(args)
         robots = robots_from_args(args)
         for _, model in robots:
             check_amplitudes(model, grid.amplitudes, "--amplitudes")
         result = _run_map(robots, out, grid, proto, axis, values, args)
     else:
-        if args.amplitude is None:
-            raise UsageError("give --amplitude (one cell) or --map (every cell of a grid)")
-        if args.amplitudes is not None or args.xis is not None or args.out is not None:
-            raise UsageError("--amplitudes, --xis and --out apply with --map only")
         if args.leg and len(args.leg) > 1:
             raise UsageError("one --leg for one cell (--map takes several)")
         default_leg = None if args.leg or args.robot is not None else [0.0]

@@ -382,3 +382,55 @@ def engine_from_args(args: argparse.Namespace) -> Engine:
         raise UsageError("--workers does not apply with --scheduler")
     workers = args.workers if args.workers is not None else args.default_workers
     return make_engine(None if args.scheduler is not None else workers, args.scheduler)
+
+
+# ---- a robustness margin (validate robustness, landscape robustness) ------------------------
+def margin_arguments(
+    parser: argparse.ArgumentParser,
+    axes: Sequence[str] | None,
+    default_out: str,
+    values_note: str,
+    map_help: str,
+) -> None:
+    """``--axis`` (one of ``axes``; any name when None, for the command to refuse with its own
+    reason), ``--values``, the one cell (``--amplitude``, ``--xi``) or ``--map`` over the grid
+    (:func:`grid_arguments`) into ``--out``."""
+    if axes is None:
+        parser.add_argument("--axis", required=True, help="the perturbation axis")
+    else:
+        parser.add_argument("--axis", required=True, choices=tuple(axes), help="the axis")
+    parser.add_argument(
+        "--values",
+        type=number_list("--values"),
+        default=None,
+        metavar="LIST",
+        help="evaluate exactly these values, in the axis's unit (a,b,c or START:STOP:STEP; "
+        f"{values_note}) instead of the bisection",
+    )
+    parser.add_argument(
+        "--amplitude",
+        type=angle("--amplitude"),
+        default=None,
+        metavar="A",
+        help="the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
+    )
+    parser.add_argument("--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0)")
+    parser.add_argument("--map", action="store_true", help=map_help)
+    grid_arguments(parser)
+    parser.add_argument(
+        "--out", default=None, metavar="DIR", help=f"--map's folder (./{default_out})"
+    )
+
+
+def margin_values(args: argparse.Namespace, check: Callable[[float], float]) -> Any:
+    """The ``--values`` of :func:`margin_arguments`, each through the axis's ``check`` (None
+    for the bisection), once the one-cell and ``--map`` options are known not to be mixed."""
+    if args.map and (args.amplitude is not None or args.xi is not None):
+        raise UsageError("--map runs the cells of --amplitudes/--xis, not --amplitude/--xi")
+    if not args.map and args.amplitude is None:
+        raise UsageError("give --amplitude (one cell) or --map (every cell of a grid)")
+    if not args.map and (
+        args.amplitudes is not None or args.xis is not None or args.out is not None
+    ):
+        raise UsageError("--amplitudes, --xis and --out apply with --map only")
+    return None if args.values is None else tuple(check(float(v)) for v in args.values)

@@ -122,6 +122,13 @@ AXES = {
 }  # fmt: skip
 
 
+def describe(axes: Sequence[Axis]) -> str:
+    """One line per axis for a ``--help``: name, unit, range, step and what the margin is."""
+    return "; ".join(
+        f"{a.name} [{a.unit}] {a.lo:g} … {a.hi:g} step {a.resolution:g}: {a.meaning}" for a in axes
+    )
+
+
 def axis_named(name: str) -> Axis:
     """The axis called ``name``, else :class:`InvalidValue`."""
     if name not in AXES:

@@ -17,8 +17,9 @@ from reduced.options import (
     engine_from_args,
     grid_arguments,
     grid_from_args,
+    margin_arguments,
+    margin_values,
     number,
-    number_list,
     positive_int,
     protocol_from_args,
     quiet_argument,
@@ -305,11 +306,9 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from validation.robustness_map import DEFAULT_OUT, robustness_map
 
     axis = axis_named(args.axis)
-    values = None if args.values is None else tuple(axis.check(float(v)) for v in args.values)
+    values = margin_values(args, axis.check)
     model, proto, config = robot_from_args(args), protocol_from_args(args), sim_config(args)
     if args.map:
-        if args.amplitude is not None or args.xi is not None:
-            raise UsageError("--map runs the cells of --amplitudes/--xis, not --amplitude/--xi")
         out, grid = output_folder(args.out or DEFAULT_OUT), grid_from_args(args)
         check_sweep({model.leg_cm: model}, grid, proto, args.allow_overspeed, "--amplitudes")
         with engine_from_args(args) as engine:
@@ -318,10 +317,6 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
             )
         show = commands.print_robustness_map
     else:
-        if args.amplitude is None:
-            raise UsageError("give --amplitude (one cell) or --map (every cell of a grid)")
-        if args.amplitudes is not None or args.xis is not None or args.out is not None:
-            raise UsageError("--amplitudes, --xis and --out apply with --map only")
         cell = Cell.two_wave(model.leg_cm, args.amplitude, 0.0 if args.xi is None else args.xi)
         check_gait(model, proto.gait(cell), args.allow_overspeed)
         with engine_from_args(args) as engine:
@@ -337,13 +332,9 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _add_robustness(sub: argparse._SubParsersAction) -> None:
-    from reduced.robustness import AXES
+    from reduced.robustness import AXES, describe
     from validation.robustness_map import DEFAULT_OUT
 
-    axes = "; ".join(
-        f"{a.name} [{a.unit}] {a.lo:g} … {a.hi:g} step {a.resolution:g}: {a.meaning}"
-        for a in AXES.values()
-    )
     p = sub.add_parser(
         "robustness",
         help="robustness margin of a cell along one perturbation axis",
@@ -351,30 +342,17 @@ def _add_robustness(sub: argparse._SubParsersAction) -> None:
         "to the protocol's, at which P_sr stays ≥ 0.5 (every milder evaluated value righting "
         "too; an invalid trial counts as not righting), by bisection on the axis's range "
         "assuming monotonicity (non-monotone evaluated neighbours are reported), or among "
-        f"--values. Axes: {axes}. Slopes tilt gravity against the floor. --map does every "
-        "cell of a grid, resumably, into DIR/robustness_<axis>.csv. " + UNITS,
+        f"--values. Axes: {describe(AXES.values())}. Slopes tilt gravity against the floor. "
+        "--map does every cell of a grid, resumably, into DIR/robustness_<axis>.csv. " + UNITS,
     )
     robot_arguments(p)
-    p.add_argument("--axis", required=True, choices=tuple(AXES), help="the perturbation axis")
-    p.add_argument(
-        "--values",
-        type=number_list("--values"),
-        default=None,
-        metavar="LIST",
-        help="evaluate exactly these values, in the axis's unit (a,b,c or START:STOP:STEP; "
-        "slopes ≤ 45 deg, μ > 0, torque fraction in (0, 1]) instead of the bisection",
+    margin_arguments(
+        p,
+        tuple(AXES),
+        DEFAULT_OUT,
+        "slopes ≤ 45 deg, μ > 0, torque fraction in (0, 1]",
+        "every cell of --amplitudes × --xis",
     )
-    p.add_argument(
-        "--amplitude",
-        type=angle("--amplitude"),
-        default=None,
-        metavar="A",
-        help="the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
-    )
-    p.add_argument("--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0)")
-    p.add_argument("--map", action="store_true", help="every cell of --amplitudes × --xis")
-    grid_arguments(p)
-    p.add_argument("--out", default=None, metavar="DIR", help=f"--map's folder (./{DEFAULT_OUT})")
     sim_arguments(p, TRIALS)
     engine_arguments(p, default_workers=None)
     quiet_argument(p)
