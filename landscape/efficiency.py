@@ -30,12 +30,21 @@ from reduced.model import RobotModel
 from reduced.protocol import Perturbation, first_righting_sample
 
 
+def holding_torques(
+    model: RobotModel, gait: GaitLike, run: Rollout, perturbation: Perturbation
+) -> tuple[np.ndarray, np.ndarray]:
+    """A rollout's shapes, joint angles (T, n) [rad] (:meth:`Rollout.shapes`), and the joint
+    torques (T, n) [N·m] that hold its rest state at each sample
+    (:func:`landscape.statics.rest_torques`)."""
+    Q = run.shapes(gait, model.roles, perturbation.phase_offset)
+    return Q, rest_torques(model, Q, run.up)
+
+
 def trial_measures(
     model: RobotModel, gait: GaitLike, run: Rollout, perturbation: Perturbation
 ) -> dict[str, float]:
     """The :data:`reduced.diagram.TRIAL_MEASURES` of one rollout (module docstring)."""
-    Q = run.shapes(gait, model.roles, perturbation.phase_offset)
-    tau = rest_torques(model, Q, run.up)  # (T, n) [N·m]
+    Q, tau = holding_torques(model, gait, run, perturbation)
     steps = np.abs(0.5 * (tau[1:] + tau[:-1]) * np.diff(Q, axis=0)).sum(axis=1)  # [J]
     work = float(steps.sum())
     first = first_righting_sample(run.gamma)

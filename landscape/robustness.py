@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
+from landscape.efficiency import holding_torques
 from landscape.rollout import STEPS_PER_CYCLE, Rollout, rollouts
-from landscape.statics import rest_torques
 from reduced.errors import InvalidValue
 from reduced.model import RobotModel
 from reduced.protocol import Cell, Grid, Protocol, p_sr
@@ -88,13 +88,11 @@ def _evaluation(value: float, rolls: Sequence[float], within: Sequence[bool]) ->
 def peak_torques(
     model: RobotModel, gait: object, runs: Sequence[Rollout], protocol: Protocol, cell: Cell
 ) -> np.ndarray:
-    """Per trial, the largest |τ_j| [N·m] of each joint over its rest states (R, n): the
-    joint-torque model of :mod:`landscape.efficiency` on the trial's shapes."""
+    """Per trial, the largest |τ_j| [N·m] of each joint over its rest states (R, n)
+    (:func:`landscape.efficiency.holding_torques`)."""
     return np.array(
         [
-            np.abs(rest_torques(model, run.shapes(gait, model.roles, p.phase_offset), run.up)).max(
-                axis=0
-            )
+            np.abs(holding_torques(model, gait, run, p)[1]).max(axis=0)
             for run, p in zip(runs, protocol.perturbations(cell), strict=True)
         ]
     )

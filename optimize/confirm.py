@@ -47,8 +47,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from landscape.efficiency import holding_torques
 from landscape.rollout import Rollout
-from landscape.statics import rest_torques
 from landscape.trials import trial_rollouts
 from reduced.gait import GaitLike
 from reduced.model import RobotModel
@@ -139,17 +139,15 @@ def trial_torques(
 ) -> np.ndarray:
     """Largest |τ_j| [N·m] per joint over the rest states of a gait's trials.
 
-    Trial k's shapes are the gait's at ψ = ωt + φ0 (its perturbation's phase offset); the
-    torques are :func:`landscape.statics.rest_torques` of each sampled rest state.
+    Trial k's shapes are the rollout's (:meth:`landscape.rollout.Rollout.shapes`: the gait's
+    at ψ = ωt + φ0, its perturbation's phase offset, after a straight start's ramp); the
+    torques are :func:`landscape.efficiency.holding_torques` of each sampled rest state.
     """
-    Q = np.concatenate(
-        [
-            gait.angles_at_phase(run.phase + perturbation(s).phase_offset, model.roles)
-            for s, run in zip(seeds, runs, strict=True)
-        ]
-    )
-    up = np.concatenate([run.up for run in runs])
-    return np.abs(rest_torques(model, Q, up)).max(axis=0)
+    peaks = [
+        np.abs(holding_torques(model, gait, run, perturbation(s))[1]).max(axis=0)
+        for s, run in zip(seeds, runs, strict=True)
+    ]
+    return np.max(peaks, axis=0)
 
 
 @dataclass
