@@ -49,7 +49,6 @@ from reduced.protocol import CYCLES, Perturbation, RollCount, check_start, count
 from reduced.roll import held_roll, roll_frame, unwrap_roll, up_direction
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
-_CHUNK = 20_000  # samples per batch of the roll measure
 # shapes per table: cells are rolled out in batches this size, one thread per core (a small
 # working set is faster than one table of every cell; trials do not interact, so the results
 # are the same whatever the batches and threads)
@@ -234,13 +233,7 @@ def _batch(
     d, tri = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0)
     downs[:, 0] = d
     follow(table.points, rows, d, tri, downs)
-    flat = rows.reshape(-1)
-    gamma = np.concatenate(
-        [
-            table.roll(flat[i : i + _CHUNK], -downs.reshape(-1, 3)[i : i + _CHUNK])
-            for i in range(0, len(flat), _CHUNK)
-        ]
-    ).reshape(N, length)
+    gamma = table.roll(rows.reshape(-1), -downs.reshape(-1, 3)).reshape(N, length)
     gamma = unwrap_roll(gamma.T).T
 
     vmax = np.asarray(model.velocity_limit, dtype=float)

@@ -31,7 +31,6 @@ import numpy as np
 from reduced.compiled import kernel
 
 VERTICAL_TOLERANCE = math.sin(math.radians(1.0))  # |ẑ − (ẑ·a)a| below this: a is vertical
-_UP = np.array([0.0, 0.0, 1.0])
 
 
 @kernel
