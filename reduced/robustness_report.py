@@ -9,6 +9,7 @@ robustness --map``; so is the printout of one cell's margin (:func:`margin_lines
 
 from __future__ import annotations
 
+import csv
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -16,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from reduced.diagram import Diagram
+from reduced.diagram import MATCH_DIGITS, Diagram
 from reduced.heatmap import save_heatmap
 from reduced.protocol import SUCCESS_P_SR
 from reduced.robustness import Axis
@@ -67,6 +68,28 @@ def map_csv(leg_cm: float, records: Sequence[dict[str, Any]], severe: int) -> st
     """The map's CSV text: the header and one row per record, in the records' order."""
     lines = [",".join(CSV_COLUMNS), *(csv_line(leg_cm, r, severe) for r in records)]
     return "\n".join(lines) + "\n"
+
+
+def margin_key(amplitude: float, xi: float) -> tuple[float, float]:
+    """A cell's (A, ξ) as the map files match it (rounded to MATCH_DIGITS decimals)."""
+    return round(float(amplitude), MATCH_DIGITS), round(float(xi), MATCH_DIGITS)
+
+
+def read_margins(folder: str | Path, leg_cm: float) -> dict[str, dict[tuple, dict[str, object]]]:
+    """The margins of leg ``leg_cm`` in every ``robustness_<axis>.csv`` of ``folder``, by axis
+    and cell; {} when the folder holds none."""
+    out: dict[str, dict[tuple, dict[str, object]]] = {}
+    for path in sorted(Path(folder).glob("robustness_*.csv")):
+        with path.open(newline="") as fh:
+            for row in csv.DictReader(fh):
+                if abs(float(row["leg_cm"]) - leg_cm) > 1e-9 or row["margin"] == "":
+                    continue
+                out.setdefault(row["axis"], {})[margin_key(row["A_rad"], row["xi"])] = {
+                    "margin": float(row["margin"]),
+                    "unit": row["unit"],
+                    "censored": row["censored"] == "true",
+                }
+    return out
 
 
 def _position(values: np.ndarray, value: float) -> int:

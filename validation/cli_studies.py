@@ -117,7 +117,8 @@ def add_sensitivity(sub: argparse._SubParsersAction) -> None:
 # ---- validate recommend -------------------------------------------------------------------
 def _cmd_recommend(args: argparse.Namespace) -> int:
     from reduced.diagram import Diagram
-    from validation.recommend import choices, read_margins, recommend
+    from reduced.robustness_report import read_margins
+    from validation.recommend import choices, recommend
     from validation.store import write_atomic
 
     leg = float(args.leg)

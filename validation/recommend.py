@@ -15,15 +15,14 @@ P_sr, medians and margins.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
-from reduced.diagram import MATCH_DIGITS, Diagram
+from reduced.diagram import Diagram
 from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
 from reduced.robustness import axis_named
+from reduced.robustness_report import margin_key
 
 ROBUST_AXES = ("slope", "torque")  # the axes of "most robust", in order of precedence
 
@@ -57,27 +56,6 @@ class Choice:
         }
 
 
-def _key(amplitude: float, xi: float) -> tuple[float, float]:
-    return round(float(amplitude), MATCH_DIGITS), round(float(xi), MATCH_DIGITS)
-
-
-def read_margins(folder: str | Path, leg_cm: float) -> dict[str, dict[tuple, dict[str, object]]]:
-    """The margins of leg ``leg_cm`` in every ``robustness_<axis>.csv`` of ``folder``, by axis
-    and cell; {} when the folder holds none."""
-    out: dict[str, dict[tuple, dict[str, object]]] = {}
-    for path in sorted(Path(folder).glob("robustness_*.csv")):
-        with path.open(newline="") as fh:
-            for row in csv.DictReader(fh):
-                if abs(float(row["leg_cm"]) - leg_cm) > 1e-9 or row["margin"] == "":
-                    continue
-                out.setdefault(row["axis"], {})[_key(row["A_rad"], row["xi"])] = {
-                    "margin": float(row["margin"]),
-                    "unit": row["unit"],
-                    "censored": row["censored"] == "true",
-                }
-    return out
-
-
 def choices(diagram: Diagram, leg_cm: float, margins: dict) -> list[Choice]:
     """The cells of leg ``leg_cm`` that right and have medians of work and time to right."""
     i = diagram.index(leg_cm)
@@ -92,7 +70,7 @@ def choices(diagram: Diagram, leg_cm: float, margins: dict) -> list[Choice]:
             if diagram.p_sr[i, j, k] >= SUCCESS_P_SR and all(
                 math.isfinite(medians[m]) for m in need
             ):
-                key = _key(a, x)
+                key = margin_key(a, x)
                 cell_margins = {ax: cells[key] for ax, cells in margins.items() if key in cells}
                 out.append(
                     Choice(float(a), float(x), float(diagram.p_sr[i, j, k]), medians, cell_margins)

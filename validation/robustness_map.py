@@ -25,7 +25,7 @@ from reduced.model import RobotModel
 from reduced.progress import progress_bar
 from reduced.protocol import Cell, Grid, Protocol
 from reduced.robustness import axis_named
-from reduced.robustness_report import map_csv, save_margin_heatmap
+from reduced.robustness_report import map_csv, margin_key, save_margin_heatmap
 from validation.robustness import cell_margin
 from validation.sim import SimConfig
 from validation.store import check_meta, json_safe, write_atomic
@@ -66,10 +66,6 @@ def run_margin_job(job: MarginJob) -> dict[str, Any]:
     return {"A_rad": job.cell.A_lat, "xi": job.cell.xi, **margin.to_dict()}
 
 
-def _key(amplitude: float, xi: float) -> tuple[float, float]:
-    return round(amplitude, 9), round(xi, 9)
-
-
 def _journaled(path: Path) -> dict[tuple[float, float], dict[str, Any]]:
     """Records of the journal by cell; a torn last line (a killed run) is ignored."""
     records: dict[tuple[float, float], dict[str, Any]] = {}
@@ -79,7 +75,7 @@ def _journaled(path: Path) -> dict[tuple[float, float], dict[str, Any]]:
                 record = json.loads(line)
             except json.JSONDecodeError:
                 continue
-            records[_key(record["A_rad"], record["xi"])] = record
+            records[margin_key(record["A_rad"], record["xi"])] = record
     return records
 
 
@@ -153,7 +149,7 @@ def robustness_map(
     jobs = [
         MarginJob(model.urdf, roles, model.chain.base_link, c, proto, config, axis, values)
         for c in cells
-        if _key(c.A_lat, c.xi) not in done
+        if margin_key(c.A_lat, c.xi) not in done
     ]
     failed = []
     wall0 = time.perf_counter()
@@ -161,12 +157,12 @@ def robustness_map(
         for outcome in (engine or LocalEngine()).outcomes(run_margin_job, jobs):
             if outcome.ok:
                 _append(journal, outcome.result)
-                done[_key(outcome.result["A_rad"], outcome.result["xi"])] = outcome.result
+                done[margin_key(outcome.result["A_rad"], outcome.result["xi"])] = outcome.result
             else:
                 cell = outcome.job.cell
                 failed.append({"A_rad": cell.A_lat, "xi": cell.xi, "error": outcome.error})
             bar.update()
-    records = [done[k] for k in (_key(c.A_lat, c.xi) for c in cells) if k in done]
+    records = [done[k] for k in (margin_key(c.A_lat, c.xi) for c in cells) if k in done]
     csv = out / f"{stem}.csv"
     write_atomic(csv, map_csv(model.leg_cm, records, spec.severe))
     png = out / f"{stem}_leg{model.leg_cm:g}cm.png"

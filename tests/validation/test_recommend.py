@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from reduced.diagram import Diagram
+from reduced.robustness_report import read_margins
 from validation.cli import main
-from validation.recommend import choices, read_margins, recommend
+from validation.recommend import choices, recommend
 
 AMPS, XIS = np.array([0.5, 0.7]), np.array([0.0, 0.5])
 
