@@ -75,7 +75,7 @@ def bench_case(leg_m: float, amplitude: float, xi: float) -> None:
             frame = roll_frame(R, o[0], o[-1])
             for gamma0 in STARTS:
                 pts = model.body_points(q) - model.com(q)
-                d, _ = descend(pts[None], -up_direction(gamma0, 0.0, frame)[None])
+                d, _, _ = descend(pts[None], -up_direction(gamma0, 0.0, frame)[None])
                 up = -d[0]
                 held = hold(sim, q, up)
                 if np.linalg.norm(held.up - up) > MOVED or held.speed > SimConfig().settle_speed:

@@ -28,6 +28,24 @@ from that triangle's normal in the new shape (the contact held until some instan
 step; the start is that instant's nearest sample). Points inside their own link's hull can
 never touch down and are dropped (:attr:`reduced.model.RobotModel.extreme_points`).
 
+**Tilted floor** (:mod:`reduced.floor`). On a floor tilted by θ the state also carries the
+tilt τ: the in-floor component of gravity per unit of its normal component (|τ| = tan θ,
+pointing downhill, in the head frame), which turns with the body like d. When the body tips
+about an axis in the floor plane, its CoM moves downhill at h times its turning rate whatever
+the pivot, so the energy rate of a tip δ (the rate of d) is, per m g cos θ,
+:math:`\max_i (t_i - h\tau)\cdot\delta`, t_i the contacts' components across d: the descent
+is the level floor's with the CoM's foot moved to the gravity line's foot h·τ. The steepest
+tip is −g with g the minimum-norm point of the hull of the t_i − hτ, and the body rests where
+that foot lies inside its contacts' hull. On a level floor every arc is the exact path of
+steepest descent; on a tilted one the foot moves as h changes, and each arc keeps the axis it
+started about up to the next touch-down (a tip about a fixed axis, as a rigid body falls
+over), its energy falling all along (its lowest point would put the CoM below the floor).
+Between shapes the body's yaw keeps its contact triangle's place on the floor as nearly as
+the triangle's change of shape allows (no slip: the best-fitting rotation of its corners). A
+body may roll away down a slope (a hexagonal prism beyond 30°): a descent that does not
+settle within :data:`MAX_EVENTS` touch-downs is then reported, not raised. The model has no
+sliding: whether tan θ ≤ μ holds is the caller's question.
+
 **Compiled.** The descent and the following of rest states are :func:`reduced.compiled.kernel`
 functions: one trial at a time, event after event, in machine code (written with explicit
 loops and comparisons rather than NumPy calls, slice assignments and min/max, which cost
@@ -120,10 +138,23 @@ def _contact_triangle(t: np.ndarray, k: int, cols: np.ndarray, tri: np.ndarray) 
 
 
 @kernel
-def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scratch) -> bool:
-    """One arc of the exact descent of shape X (3, P) from the down direction d (3,), in
-    place; True when d is at rest (its contact triangle then in ``tri``, −1 if none found)."""
+def _orthogonalise(tau: np.ndarray, d: np.ndarray) -> None:
+    """Remove from τ (3,) its component along the unit d (3,), in place (rounding drift)."""
+    c = tau[0] * d[0] + tau[1] * d[1] + tau[2] * d[2]
+    tau[0] -= c * d[0]
+    tau[1] -= c * d[1]
+    tau[2] -= c * d[2]
+
+
+@kernel
+def _descent_step(
+    X: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, scratch: _Scratch
+) -> bool:
+    """One arc of the descent of shape X (3, P) from the down direction d (3,) under the tilt
+    τ (3,) (zero: a level floor), both in place; True when d is at rest (its contact triangle
+    then in ``tri``, −1 if none found)."""
     v, cols, ts = scratch
+    tilted = tau[0] != 0.0 or tau[1] != 0.0 or tau[2] != 0.0
     x, y, z = X[0], X[1], X[2]
     P = len(x)
     for p in range(P):
@@ -161,6 +192,13 @@ def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scrat
         c = cols[i]
         t[i, 0] = x[c] * e10 + y[c] * e11 + z[c] * e12
         t[i, 1] = x[c] * e20 + y[c] * e21 + z[c] * e22
+    f0 = f1 = 0.0  # the gravity line's foot, h·τ, in the tangent basis
+    if tilted:
+        f0 = h * (tau[0] * e10 + tau[1] * e11 + tau[2] * e12)
+        f1 = h * (tau[0] * e20 + tau[1] * e21 + tau[2] * e22)
+        for i in range(k):
+            t[i, 0] -= f0
+            t[i, 1] -= f1
     g0, g1, inside = _min_norm(t, k)
     gnorm = math.sqrt(g0 * g0 + g1 * g1)
     if inside or gnorm < GRAD_TOL:
@@ -169,6 +207,8 @@ def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scrat
     e0 = -(g0 * e10 + g1 * e20) / gnorm
     e1 = -(g0 * e11 + g1 * e21) / gnorm
     e2 = -(g0 * e12 + g1 * e22) / gnorm
+    # −q: the pivot's (the highest contacts') e-component, −|g| on a level floor
+    q = gnorm + (f0 * g0 + f1 * g1) / gnorm if tilted else gnorm
     # the first touch-down, min atan2(y, x) over low points (y > 0), is at the largest x / y:
     # atan2 is taken only where x / y is within rounding of it (the same minimum)
     cot = ts[:, 0]  # the contacts' projections are used up: reuse the scratch
@@ -176,52 +216,118 @@ def _descent_step(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scrat
     for p in range(P):
         cot[p] = -np.inf
         if v[p] < low:
-            cot[p] = (x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm) / (h - v[p])
+            cot[p] = (x[p] * e0 + y[p] * e1 + z[p] * e2 + q) / (h - v[p])
             if cot[p] > best:
                 best = cot[p]
     near = best - 1e-9 * (abs(best) + 1.0)
     rise = np.inf
     for p in range(P):
         if cot[p] >= near and v[p] < low:
-            angle = math.atan2(h - v[p], x[p] * e0 + y[p] * e1 + z[p] * e2 + gnorm)
+            angle = math.atan2(h - v[p], x[p] * e0 + y[p] * e1 + z[p] * e2 + q)
             if angle < rise:
                 rise = angle
-    bottom = math.pi - math.atan2(gnorm, h)  # past here h would rise again
+    bottom = math.pi - math.atan2(q, h)  # past here h would rise again
     s = rise if rise < bottom else bottom
     cs, sn = math.cos(s), math.sin(s)
+    if tilted:  # τ turns with d: its e-component into −d, its component along d × e kept
+        te = (tau[0] * e0 + tau[1] * e1 + tau[2] * e2) * (cs - 1.0)
+        td = (tau[0] * e0 + tau[1] * e1 + tau[2] * e2) * sn
+        tau[0] += te * e0 - td * d[0]
+        tau[1] += te * e1 - td * d[1]
+        tau[2] += te * e2 - td * d[2]
     n0, n1, n2 = d[0] * cs + e0 * sn, d[1] * cs + e1 * sn, d[2] * cs + e2 * sn
     norm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
     d[0], d[1], d[2] = n0 / norm, n1 / norm, n2 / norm
+    if tilted:
+        _orthogonalise(tau, d)
     return False
 
 
 @kernel
-def _descend_one(X: np.ndarray, d: np.ndarray, tri: np.ndarray, scratch: _Scratch) -> bool:
-    """Descend from d (3,) to rest on shape X (3, P), in place; False if it did not settle
-    within :data:`MAX_EVENTS` arcs."""
+def _descend_one(
+    X: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, scratch: _Scratch
+) -> bool:
+    """Descend from d (3,) to rest on shape X (3, P) under the tilt τ (3,), both in place;
+    False if it did not settle within :data:`MAX_EVENTS` arcs."""
     for _ in range(MAX_EVENTS):  # noqa: SIM110 (a compiled loop, not a generator)
-        if _descent_step(X, d, tri, scratch):
+        if _descent_step(X, d, tau, tri, scratch):
             return True
     return False
 
 
 @kernel
-def _descend(points: np.ndarray, d: np.ndarray, tri: np.ndarray) -> bool:
-    """:func:`_descend_one` for every row of (n, 3, P) points, in place; False if one is stuck."""
+def _descend(
+    points: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, ok: np.ndarray
+) -> None:
+    """:func:`_descend_one` for every row of (n, 3, P) points, in place; ``ok`` (n,) says
+    which settled."""
     scratch = _scratch(points.shape[2])
-    for r in range(len(d)):  # noqa: SIM110 (a compiled loop, not a generator)
-        if not _descend_one(points[r], d[r], tri[r], scratch):
-            return False
-    return True
+    for r in range(len(d)):
+        ok[r] = _descend_one(points[r], d[r], tau[r], tri[r], scratch)
 
 
 @kernel
-def _keep_contact(X: np.ndarray, tri: np.ndarray, d: np.ndarray) -> bool:
-    """Whether the contact triangle ``tri`` is still a hull face of X (3, P) holding the CoM's
-    foot. Where the triangle exists, d becomes the outward normal of its plane: when the
-    contact does not hold any more, the descent starts from there (the body rested on it up
-    to some instant of the last step, and this is the closest sample of that instant, within
-    one step like every other event)."""
+def _carry_tilt(
+    before: np.ndarray,
+    X: np.ndarray,
+    tri: np.ndarray,
+    d: np.ndarray,
+    n: np.ndarray,
+    tau: np.ndarray,
+) -> None:
+    """Turn τ (3,) in place from the rest state d (3,) of the shape ``before`` (3, P) to the
+    contact triangle ``tri``'s unit normal n (3,) in X (3, P): by the minimal rotation taking
+    d to n, then about n by the angle that best maps the triangle's corners (about their
+    centroid, across n) in ``before`` onto those in X — a rotation of the whole triangle, so it
+    does not depend on the order of its corners and mirrors with the body."""
+    c = d[0] * n[0] + d[1] * n[1] + d[2] * n[2]
+    if not c > -0.5:  # a rest state's contact face turns little in one step: not this one
+        _orthogonalise(tau, n)
+        return
+    k0, k1, k2 = d[1] * n[2] - d[2] * n[1], d[2] * n[0] - d[0] * n[2], d[0] * n[1] - d[1] * n[0]
+    inv = 1.0 / (1.0 + c)
+    b0 = (before[0, tri[0]] + before[0, tri[1]] + before[0, tri[2]]) / 3.0
+    b1 = (before[1, tri[0]] + before[1, tri[1]] + before[1, tri[2]]) / 3.0
+    b2 = (before[2, tri[0]] + before[2, tri[1]] + before[2, tri[2]]) / 3.0
+    x0 = (X[0, tri[0]] + X[0, tri[1]] + X[0, tri[2]]) / 3.0
+    x1 = (X[1, tri[0]] + X[1, tri[1]] + X[1, tri[2]]) / 3.0
+    x2 = (X[2, tri[0]] + X[2, tri[1]] + X[2, tri[2]]) / 3.0
+    dot, cross = 0.0, 0.0
+    for m in range(3):
+        i = tri[m]
+        w0, w1, w2 = before[0, i] - b0, before[1, i] - b1, before[2, i] - b2
+        kw = (k0 * w0 + k1 * w1 + k2 * w2) * inv  # w turned by the minimal rotation d → n
+        p0 = c * w0 + (k1 * w2 - k2 * w1) + k0 * kw
+        p1 = c * w1 + (k2 * w0 - k0 * w2) + k1 * kw
+        p2 = c * w2 + (k0 * w1 - k1 * w0) + k2 * kw
+        q0, q1, q2 = X[0, i] - x0, X[1, i] - x1, X[2, i] - x2
+        dot += p0 * q0 + p1 * q1 + p2 * q2
+        cross += (
+            n[0] * (p1 * q2 - p2 * q1) + n[1] * (p2 * q0 - p0 * q2) + n[2] * (p0 * q1 - p1 * q0)
+        )
+    kt = (k0 * tau[0] + k1 * tau[1] + k2 * tau[2]) * inv
+    t0 = c * tau[0] + (k1 * tau[2] - k2 * tau[1]) + k0 * kt
+    t1 = c * tau[1] + (k2 * tau[0] - k0 * tau[2]) + k1 * kt
+    t2 = c * tau[2] + (k0 * tau[1] - k1 * tau[0]) + k2 * kt
+    norm = math.sqrt(dot * dot + cross * cross)
+    cs, sn = (dot / norm, cross / norm) if norm > 0.0 else (1.0, 0.0)
+    tau[0] = t0 * cs + (n[1] * t2 - n[2] * t1) * sn
+    tau[1] = t1 * cs + (n[2] * t0 - n[0] * t2) * sn
+    tau[2] = t2 * cs + (n[0] * t1 - n[1] * t0) * sn
+    _orthogonalise(tau, n)
+
+
+@kernel
+def _keep_contact(
+    before: np.ndarray, X: np.ndarray, tri: np.ndarray, d: np.ndarray, tau: np.ndarray
+) -> bool:
+    """Whether the contact triangle ``tri`` is still a hull face of X (3, P) holding the foot
+    of the gravity line (the CoM's foot h·d plus h·τ). Where the triangle exists, d becomes the
+    outward normal of its plane: when the contact does not hold any more, the descent starts
+    from there (the body rested on it up to some instant of the last step, and this is the
+    closest sample of that instant, within one step like every other event). On a tilted
+    floor τ turns with it (:func:`_carry_tilt`: the contact triangle keeps its place on the
+    floor, no slip, as nearly as its change of shape since ``before`` allows)."""
     if tri[0] < 0:
         return False
     x, y, z = X[0], X[1], X[2]
@@ -236,6 +342,11 @@ def _keep_contact(X: np.ndarray, tri: np.ndarray, d: np.ndarray) -> bool:
     h = n0 * x[a] + n1 * y[a] + n2 * z[a]
     if h < 0.0:
         n0, n1, n2, h = -n0, -n1, -n2, -h
+    f0, f1, f2 = h * n0, h * n1, h * n2
+    if tau[0] != 0.0 or tau[1] != 0.0 or tau[2] != 0.0:
+        normal = np.array((n0, n1, n2))
+        _carry_tilt(before, X, tri, d, normal, tau)
+        f0, f1, f2 = h * (n0 + tau[0]), h * (n1 + tau[1]), h * (n2 + tau[2])
     d[0], d[1], d[2] = n0, n1, n2
     lim = h + ACTIVE_TOL
     above = False
@@ -243,7 +354,6 @@ def _keep_contact(X: np.ndarray, tri: np.ndarray, d: np.ndarray) -> bool:
         above |= x[p] * n0 + y[p] * n1 + z[p] * n2 > lim
     if above:
         return False
-    f0, f1, f2 = h * n0, h * n1, h * n2
     positive, negative = True, True
     for i, j in ((a, b), (b, c), (c, a)):
         q0, q1, q2 = x[j] - x[i], y[j] - y[i], z[j] - z[i]
@@ -256,46 +366,89 @@ def _keep_contact(X: np.ndarray, tri: np.ndarray, d: np.ndarray) -> bool:
 
 @kernel
 def _follow(
-    points: np.ndarray, rows: np.ndarray, d: np.ndarray, tri: np.ndarray, downs: np.ndarray
-) -> bool:
+    points: np.ndarray,
+    rows: np.ndarray,
+    d: np.ndarray,
+    tau: np.ndarray,
+    tri: np.ndarray,
+    downs: np.ndarray,
+    ok: np.ndarray,
+) -> None:
     """Follow each trial's rest state through its shapes ``rows`` (n, L), in place (see
-    :func:`follow`); False if a descent did not settle."""
+    :func:`follow`); a trial whose descent does not settle keeps its last down direction."""
     scratch = _scratch(points.shape[2])
     for r in range(rows.shape[0]):
-        dr, tr = d[r], tri[r]
+        dr, tr, gr = d[r], tri[r], tau[r]
         for at in range(1, rows.shape[1]):
-            X = points[rows[r, at]]
-            if not _keep_contact(X, tr, dr) and not _descend_one(X, dr, tr, scratch):
-                return False
+            if ok[r]:
+                X = points[rows[r, at]]
+                if not _keep_contact(points[rows[r, at - 1]], X, tr, dr, gr):
+                    ok[r] = _descend_one(X, dr, gr, tr, scratch)
             downs[r, at, 0], downs[r, at, 1], downs[r, at, 2] = dr[0], dr[1], dr[2]
-    return True
 
 
-def descend(points: np.ndarray, down: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Steepest descent of h(d) = max_i d·p_i on the sphere to the rest state of each row.
+def _tilts(tilt: np.ndarray | None, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The tilt vectors τ (n, 3) to update in place (zeros for ``None``: a level floor), and
+    which rows are level."""
+    if tilt is None:
+        return np.zeros((n, 3)), np.ones(n, dtype=bool)
+    if not (
+        isinstance(tilt, np.ndarray)
+        and tilt.shape == (n, 3)
+        and tilt.dtype == np.float64
+        and tilt.flags.c_contiguous
+    ):
+        raise RolloutError(f"the tilt must be a C-contiguous float array of shape ({n}, 3)")
+    return tilt, ~np.any(tilt != 0.0, axis=1)
+
+
+def _check_settled(settled: np.ndarray, level: np.ndarray) -> None:
+    """Raise if a descent on a level floor did not settle: there it always comes to rest
+    (h is bounded below and falls at every touch-down), so that is a fault, not physics."""
+    if np.any(level & ~settled):
+        raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
+
+
+def descend(
+    points: np.ndarray, down: np.ndarray, tilt: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quasi-static descent of each row to its rest state (see the module docstring).
 
     Args:
         points: Bounding points relative to the CoM (n, P, 3) [m].
-        down: Starting down directions (n, 3) [unit].
+        down: Starting down directions, the floor's inward normal (n, 3) [unit].
+        tilt: The floor's tilt τ (n, 3), across ``down`` (``None``: a level floor); turned
+            with the body to the rest states, in place.
 
     Returns:
-        Down directions at rest (n, 3), and per row three contact point indices whose
-        triangle holds the CoM's foot (−1 when none was found among the first eight).
+        Down directions at rest (n, 3); per row three contact point indices whose triangle
+        holds the gravity line's foot (−1 when none was found among the first eight); and
+        whether each row settled within :data:`MAX_EVENTS` touch-downs (on a tilted floor a
+        body may roll away down the slope).
 
     Raises:
-        RolloutError: a descent took more than :data:`MAX_EVENTS` touch-downs.
+        RolloutError: a descent on a level floor did not settle.
     """
     d = np.array(down, dtype=float)
     d /= np.linalg.norm(d, axis=1, keepdims=True)
+    tau, level = _tilts(tilt, len(d))
     tri = np.full((len(d), 3), -1, dtype=np.int64)
-    if not _descend(np.ascontiguousarray(np.swapaxes(points, 1, 2), dtype=float), d, tri):
-        raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
-    return d, tri
+    settled = np.ones(len(d), dtype=bool)
+    X = np.ascontiguousarray(np.swapaxes(points, 1, 2), dtype=float)
+    _descend(X, d, tau, tri, settled)
+    _check_settled(settled, level)
+    return d, tri, settled
 
 
 def follow(
-    points: np.ndarray, rows: np.ndarray, d: np.ndarray, tri: np.ndarray, downs: np.ndarray
-) -> None:
+    points: np.ndarray,
+    rows: np.ndarray,
+    d: np.ndarray,
+    tri: np.ndarray,
+    downs: np.ndarray,
+    tilt: np.ndarray | None = None,
+    settled: np.ndarray | None = None,
+) -> np.ndarray:
     """Follow every trial's rest state through its sequence of shapes, in place.
 
     At each shape a trial keeps its contact triangle when it still holds; otherwise it
@@ -308,12 +461,22 @@ def follow(
         d: Down directions (N, 3) [unit] at rest in each trial's first shape; updated.
         tri: Contact triangles (N, 3) of those rest states (:func:`descend`); updated.
         downs: Filled with the down direction at rest in every shape after the first
-            (N, L, 3) [unit].
+            (N, L, 3) [unit]; a trial that did not settle keeps its last one.
+        tilt: The floor's tilt τ (N, 3) at those rest states (``None``: level floors);
+            turned with the body, in place.
+        settled: Whether each trial's first descent settled (N,) (:func:`descend`; ``None``:
+            all did); a trial that did not is not followed.
+
+    Returns:
+        Whether each trial settled at every shape (N,).
 
     Raises:
-        RolloutError: a descent took more than :data:`MAX_EVENTS` touch-downs.
+        RolloutError: a descent on a level floor did not settle.
     """
     points = np.ascontiguousarray(points, dtype=float)
     rows = np.ascontiguousarray(rows, dtype=np.int64)
-    if not _follow(points, rows, d, tri, downs):
-        raise RolloutError(f"descent did not settle after {MAX_EVENTS} touch-downs")
+    tau, level = _tilts(tilt, len(d))
+    ok = np.ones(len(d), dtype=bool) if settled is None else np.array(settled, dtype=bool)
+    _follow(points, rows, d, tau, tri, downs, ok)
+    _check_settled(ok, level)
+    return ok

@@ -42,10 +42,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.descent import RolloutError, descend, follow
+from reduced.floor import gravity_direction
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import RobotModel
 from reduced.protocol import CYCLES, Perturbation, RollCount, check_start, count_rolls
+from reduced.robustness import MAX_SLOPE_DEG
 from reduced.roll import held_roll, roll_frame, unwrap_roll, up_direction
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
@@ -68,6 +70,9 @@ class Rollout:
         count: The rolls counted from γ by :func:`reduced.protocol.count_rolls`.
         ramp: Leading samples that are a straight start's ramp (shapes s·q(ψ0), not the
             gait's at ``phase``); 0 for a settled start.
+        runaway: On a tilted floor, whether a descent did not come to rest within
+            :data:`landscape.descent.MAX_EVENTS` touch-downs (the body rolls away down the
+            slope); the samples after it repeat its last orientation.
     """
 
     t: np.ndarray
@@ -76,6 +81,7 @@ class Rollout:
     up: np.ndarray
     count: RollCount
     ramp: int = 0
+    runaway: bool = False
 
     def rights(self) -> bool:
         """Whether the body rolled once per cycle (:meth:`RollCount.succeeded`)."""
@@ -128,6 +134,7 @@ def rollouts(
     progress: Callable[[int, int], None] | None = None,
     start: str = "settled",
     start_phase: float = 0.0,
+    tilts: Sequence[tuple[float, float]] | None = None,
 ) -> list[list[Rollout]]:
     """Quasi-static rollouts of many trials at once (see the module docstring).
 
@@ -140,12 +147,22 @@ def rollouts(
         progress: Called as ``progress(done, total)`` (trials) after each batch of gaits.
         start: Start state, ``settled`` or ``straight`` (reduced.protocol.STARTS).
         start_phase: Gait phase ωt at which the run begins [rad].
+        tilts: For each gait, the floor's tilt (``floor_roll``, ``floor_pitch``) [rad] of
+            :mod:`reduced.floor`, each within ±:data:`reduced.robustness.MAX_SLOPE_DEG`
+            (``None``: level floors). No slip is assumed: the friction cone is the caller's.
 
     Returns:
         For each gait, one :class:`Rollout` per perturbation.
     """
     if len(gaits) != len(perturbations):
         raise RolloutError("one list of perturbations per gait is needed")
+    tilts = [(0.0, 0.0)] * len(gaits) if tilts is None else [tuple(t) for t in tilts]
+    if len(tilts) != len(gaits):
+        raise RolloutError("one floor tilt per gait is needed")
+    limit = math.radians(MAX_SLOPE_DEG)
+    for tilt in tilts:
+        if not all(abs(a) <= limit for a in tilt):
+            raise RolloutError(f"floor tilts must be within ±{MAX_SLOPE_DEG:g}°, got {tilt} rad")
     for gait in gaits:
         check_reach(model, gait)
     if not (cycles > 0 and math.isfinite(cycles)):
@@ -169,6 +186,7 @@ def rollouts(
                 M,
                 start,
                 start_phase,
+                tilts[a : a + per_chunk],
             ),
             starts,
         )
@@ -187,6 +205,7 @@ def _batch(
     M: int,
     start: str,
     start_phase: float,
+    tilts: Sequence[tuple[float, float]],
 ) -> list[list[Rollout]]:
     """:func:`rollouts` of one batch of gaits (arguments checked), in one shape table."""
     step = 2.0 * math.pi / M
@@ -230,9 +249,10 @@ def _batch(
     roll0 = np.array([math.pi + p.roll_offset for p in reps])
     up0 = up_direction(roll0, np.array([p.pitch_offset for p in reps]), frame)
     downs = np.empty((N, length, 3))
-    d, tri = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0)
+    tau0 = _tilt_vectors(up0, frame[0], [tilts[c] for c in cell])
+    d, tri, settled = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0, tau0)
     downs[:, 0] = d
-    follow(table.points, rows, d, tri, downs)
+    settled = follow(table.points, rows, d, tri, downs, tau0, settled)
     gamma = table.roll(rows.reshape(-1), -downs.reshape(-1, 3)).reshape(N, length)
     gamma = unwrap_roll(gamma.T).T
 
@@ -249,8 +269,29 @@ def _batch(
         if nr:
             t_ramp = float(np.max(np.abs(ends[r, 0]) / vmax))  # [s] at the servos' speed
             t[:nr] = -t_ramp * (1.0 - np.arange(nr) / nr)
-        out[cell[r]].append(Rollout(t, ph, g, -downs[r, :T], count_rolls(g, cycles), nr))
+        run = Rollout(t, ph, g, -downs[r, :T], count_rolls(g, cycles), nr, not settled[r])
+        out[cell[r]].append(run)
     return out
+
+
+def _tilt_vectors(
+    up: np.ndarray, axis: np.ndarray, tilts: Sequence[tuple[float, float]]
+) -> np.ndarray | None:
+    r"""The floor's tilt τ (N, 3) in the head frame at each trial's start, or ``None`` when
+    every floor is level.
+
+    The world frame at the start is the dynamic side's (validation.state.start_pose): z = up,
+    x = the body axis ``axis`` (roll_frame's x_B) made horizontal, y = z × x. With g the unit
+    gravity of the tilted floor (:func:`reduced.floor.gravity_direction`, z its normal),
+    τ = (g_x x + g_y y) / (−g_z): the foot of the gravity line lies h·τ from the CoM's foot,
+    h the CoM height; |τ| = tan θ."""
+    if not any(r or p for r, p in tilts):
+        return None
+    g = np.array([gravity_direction(*t) for t in tilts])  # (N, 3), floor frame
+    x = axis - np.sum(axis * up, axis=1, keepdims=True) * up
+    x /= np.linalg.norm(x, axis=1, keepdims=True)
+    y = np.cross(up, x)
+    return (g[:, :1] * x + g[:, 1:2] * y) / -g[:, 2:]
 
 
 def _ramps(
@@ -281,6 +322,7 @@ def rollout(
     steps_per_cycle: int = STEPS_PER_CYCLE,
     start: str = "settled",
     start_phase: float = 0.0,
+    tilt: tuple[float, float] = (0.0, 0.0),
 ) -> Rollout:
     """The quasi-static rollout of one trial (see the module docstring).
 
@@ -292,7 +334,10 @@ def rollout(
         steps_per_cycle: Shapes per cycle M.
         start: Start state, ``settled`` or ``straight``.
         start_phase: Gait phase ωt at which the run begins [rad].
+        tilt: The floor's tilt (``floor_roll``, ``floor_pitch``) [rad] (:mod:`reduced.floor`).
     """
     pert = Perturbation.none() if perturbation is None else perturbation
-    runs = rollouts(model, [gait], [[pert]], cycles, steps_per_cycle, None, start, start_phase)
+    runs = rollouts(
+        model, [gait], [[pert]], cycles, steps_per_cycle, None, start, start_phase, [tilt]
+    )
     return runs[0][0]

@@ -66,6 +66,7 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from reduced.errors import InvalidValue, SelfRightError
+from reduced.floor import FLOOR_FRICTION, gravity_direction
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
 from reduced.model import GRAVITY, RobotModel
@@ -112,7 +113,7 @@ class SimConfig:
     """
 
     timestep: float = 1.0 / 240.0  # [s]
-    friction: float = 0.4
+    friction: float = FLOOR_FRICTION
     position_gain: float = 0.5
     velocity_gain: float = 1.0
     solver_iterations: int = 10
@@ -158,17 +159,11 @@ class SimConfig:
 
 
 def gravity(config: SimConfig) -> tuple[float, float, float]:
-    r"""Gravity [m/s²] in the floor's frame for the floor tilt of ``config``.
-
-    The floor, tilted by :math:`R = R_x(\theta_x) R_y(\theta_y)` (θx = ``floor_roll``,
-    θy = ``floor_pitch``) under gravity −g ẑ, sees gravity :math:`-g R^\top \hat z`: a
-    positive ``floor_roll`` puts the body's −y side downhill, a positive ``floor_pitch``
-    its tail (+x).
-    """
-    sx, cx = math.sin(config.floor_roll), math.cos(config.floor_roll)
-    sy, cy = math.sin(config.floor_pitch), math.cos(config.floor_pitch)
-    up = (-sy * cx, sx, cy * cx)  # Rᵀ ẑ
-    return (-GRAVITY * up[0], -GRAVITY * up[1], -GRAVITY * up[2])
+    """Gravity [m/s²] in the floor's frame for the floor tilt of ``config``
+    (:func:`reduced.floor.gravity_direction`: a positive ``floor_roll`` puts the body's −y side
+    downhill, a positive ``floor_pitch`` its tail (+x))."""
+    down = gravity_direction(config.floor_roll, config.floor_pitch)
+    return (GRAVITY * down[0], GRAVITY * down[1], GRAVITY * down[2])
 
 
 class Simulator:

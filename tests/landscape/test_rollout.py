@@ -173,7 +173,7 @@ def test_descend_from_the_top_reaches_a_lower_rest_state(legged) -> None:
     d0 = rng.normal(size=(32, 3))
     d0 /= np.linalg.norm(d0, axis=1, keepdims=True)
     pts = np.repeat(shapes.points, len(d0), axis=0)
-    d, tri = descend(pts, d0)
+    d, tri, _ = descend(pts, d0)
     h_start = height(shapes.points, -d0)[0]
     h_end = height(shapes.points, -d)[0]
     assert np.all(h_end <= h_start + 1e-12)

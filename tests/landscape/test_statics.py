@@ -32,7 +32,7 @@ def model(request: pytest.FixtureRequest) -> RobotModel:
 def _rest(model: RobotModel, q: np.ndarray, up0: np.ndarray) -> np.ndarray:
     """World up (head frame) of the rest state the shape q descends to from ``up0``."""
     pts = model.body_points(q) - model.com(q)
-    d, _ = descend(pts[None], -up0[None])
+    d, _, _ = descend(pts[None], -up0[None])
     return -d[0]
 
 
