@@ -14,14 +14,18 @@ the trials' rolls per cycle. The axes the rollout expresses (:data:`AXES`):
   (:func:`landscape.statics.rest_torques`, the model of ``peak_torque_Nm`` in
   :mod:`landscape.efficiency`) stay within f × the stall torque, joint by joint
   (``model.effort_limit``, compared as :mod:`optimize.confirm` does); a trial over the limit
-  counts 0 rolls and is reported as not valid (``p_sr_valid`` is over the trials within it).
+  counts 0 rolls and is reported as not valid (``p_sr_valid`` is over the trials within it);
+- ``slope`` and ``slope-across`` [deg]: the rollout on the tilted floor
+  (:mod:`landscape.descent`, tilted as PyBullet's by :mod:`reduced.floor`); the model has no
+  sliding, so a trial counts its rolls only inside the friction cone, tan θ ≤ μ (μ the floor's
+  nominal :data:`reduced.floor.FLOOR_FRICTION` × the trial's seeded friction scale, as on the
+  dynamic side), and only if it does not roll away down the slope; otherwise 0 rolls and not
+  valid.
 
 Every other trial is valid, and the mildest value is the plain rollout, trial for trial.
 
-The rollout cannot express the other axes (:data:`UNSUPPORTED`): its floor is level and
-gravity along its normal, and a body at rest never slides. A slope would need the rest
-states on an inclined plane — the descent towards a tilted gravity, with a contact that holds
-only while the friction cone does — and friction the same cone; neither is in the model.
+The rollout cannot express ``friction`` (:data:`UNSUPPORTED`): a body at rest on a level floor
+never slides, whatever μ, and on a slope μ enters only through the cone above.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ import numpy as np
 from landscape.efficiency import holding_torques
 from landscape.rollout import STEPS_PER_CYCLE, Rollout, rollouts
 from reduced.errors import InvalidValue
+from reduced.floor import FLOOR_FRICTION, slides
 from reduced.model import RobotModel
 from reduced.protocol import Cell, Grid, Protocol, p_sr
 from reduced.robustness import (
@@ -49,14 +54,32 @@ from reduced.robustness import (
     search_margins,
 )
 
-AXES = ("roll", "phase", "torque")  # the axes the rollout expresses
+AXES = ("slope", "slope-across", "roll", "phase", "torque")  # the axes the rollout expresses
 UNSUPPORTED = {
-    "slope": "the quasi-static rollout has a level floor with gravity along its normal",
-    "slope-across": "the quasi-static rollout has a level floor with gravity along its normal",
-    "friction": "the quasi-static rollout has no sliding (a body at rest never slips)",
+    "friction": "a body at rest on the rollout's level floor never slides, whatever μ (on a "
+    "slope μ enters through the friction cone: see --axis slope)",
+}
+SLOPES = {"slope": 0, "slope-across": 1}  # axis → index of its tilt in (floor_roll, floor_pitch)
+NOTES = {
+    "torque": "(rollout: a trial over the torque limit counts as not righting; P_sr(valid) "
+    "is within it)",
+    "slope": "(rollout: a trial outside the friction cone (tan θ > μ) or rolling away counts "
+    "as not righting; P_sr(valid) is over the others)",
 }
 NOTE_ALL_VALID = "(quasi-static rollout: every trial is valid, P_sr(valid) = P_sr)"
-NOTE = "(rollout: a trial over the torque limit counts as not righting; P_sr(valid) is within it)"
+
+
+def note(axis: str) -> str:
+    """The line printed under a margin's table of ``axis``: which trials count."""
+    return NOTES.get("slope" if axis in SLOPES else axis, NOTE_ALL_VALID)
+
+
+def tilt_of(axis: str, value: float) -> tuple[float, float]:
+    """The floor tilt (``floor_roll``, ``floor_pitch``) [rad] of a value [deg] of a slope
+    axis, as :mod:`validation.robustness` sets it."""
+    tilt = [0.0, 0.0]
+    tilt[SLOPES[axis]] = math.radians(value)
+    return tilt[0], tilt[1]
 
 
 def quasi_static_axis(name: str) -> Axis:
@@ -120,10 +143,11 @@ class Evaluator:
         self.steps_per_cycle = steps_per_cycle
         self._plain: dict[Cell, tuple[list[float], np.ndarray]] = {}  # torque: rolls, peaks
 
-    def _run(self, gaits: list, perturbations: list) -> list[list[Rollout]]:
-        p = self.protocol
-        M = self.steps_per_cycle
-        return rollouts(self.model, gaits, perturbations, p.cycles, M, None, p.start, p.start_phase)
+    def _run(self, gaits: list, perturbations: list, tilts=None) -> list[list[Rollout]]:
+        p, M = self.protocol, self.steps_per_cycle
+        return rollouts(
+            self.model, gaits, perturbations, p.cycles, M, None, p.start, p.start_phase, tilts
+        )
 
     def __call__(self, pairs: Sequence[tuple[Cell, float]]) -> list[Evaluation]:
         """The evaluation of each (cell, value [axis unit]) pair, in one batch of rollouts."""
@@ -131,6 +155,8 @@ class Evaluator:
         cells = [c for c, _ in pairs]
         if self.axis.name == "torque":
             return self._torque(cells, values)
+        if self.axis.name in SLOPES:
+            return self._slope(cells, values)
         p, n = self.protocol, self.model.n_joints
         if self.axis.name == "roll":
             gaits = [p.gait(c) for c in cells]
@@ -157,6 +183,20 @@ class Evaluator:
             _evaluation(v, [r.count.rolls_per_cycle for r in rs], [True] * len(rs))
             for v, rs in zip(values, runs, strict=True)
         ]
+
+    def _slope(self, cells: list[Cell], values: list[float]) -> list[Evaluation]:
+        p = self.protocol
+        tilts = [tilt_of(self.axis.name, v) for v in values]
+        perts = [p.perturbations(c) for c in cells]
+        runs = self._run([p.gait(c) for c in cells], perts, tilts)
+        out = []
+        for v, tilt, rs, qs in zip(values, tilts, runs, perts, strict=True):
+            within = [
+                not r.runaway and not slides(*tilt, FLOOR_FRICTION * q.friction_scale)
+                for r, q in zip(rs, qs, strict=True)
+            ]
+            out.append(_evaluation(v, [r.count.rolls_per_cycle for r in rs], within))
+        return out
 
     def _torque(self, cells: list[Cell], values: list[float]) -> list[Evaluation]:
         new = list(dict.fromkeys(c for c in cells if c not in self._plain))

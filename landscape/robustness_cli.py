@@ -46,9 +46,12 @@ def add_robustness(sub: argparse._SubParsersAction) -> None:
         "perturbation, added to the protocol's, at which the rollout's P_sr stays ≥ 0.5 (every "
         "milder evaluated value righting too), by bisection on the axis's range or among "
         f"--values, as validate robustness does. Axes: {axes}. A trial counts at torque "
-        "fraction f only while its rest states' joint torques stay within f × stall. Not "
-        f"here: {', '.join(UNSUPPORTED)} (level floor, no sliding). --map does every cell of "
-        "a grid into DIR/robustness_<axis>.csv and robustness_<axis>_leg<L>cm.png. Legs in "
+        "fraction f only while its rest states' joint torques stay within f × stall, on a "
+        "slope θ only inside the friction cone tan θ ≤ μ (the floor's nominal μ × the trial's "
+        "friction scale) and if it does not roll away. Not here: "
+        f"{', '.join(UNSUPPORTED)} (a body at rest on a level floor never slides). --map does "
+        "every cell of a grid into DIR/robustness_<axis>.csv and robustness_<axis>_leg<L>cm.png. "
+        "Legs in "
         "centimetres, amplitudes in radians (pi/4, 45deg).",
     )
     robots_arguments(p)
@@ -56,7 +59,7 @@ def add_robustness(sub: argparse._SubParsersAction) -> None:
         p,
         None,  # the refused axes get their reason from the command
         DEFAULT_OUT,
-        "roll 0 … 180 deg, jitter 0 … π rad, torque fraction in (0, 1]",
+        "slopes ≤ 45 deg, roll 0 … 180 deg, jitter 0 … π rad, torque fraction in (0, 1]",
         "every cell of --amplitudes × --xis, for each --leg (default 0 and 11)",
     )
     protocol_arguments(p, TRIALS)
@@ -169,7 +172,7 @@ def _run_map(
 
 
 def _print(result: dict[str, Any], is_map: bool) -> None:
-    from landscape.robustness import NOTE, NOTE_ALL_VALID
+    from landscape.robustness import note
     from reduced.robustness_report import map_lines, margin_lines
 
     if is_map:
@@ -177,5 +180,4 @@ def _print(result: dict[str, Any], is_map: bool) -> None:
             print("\n".join(map_lines(summary)))
         print(f"{result['elapsed_s']:.1f} s")
     else:
-        note = NOTE if result["axis"] == "torque" else NOTE_ALL_VALID
-        print("\n".join(margin_lines(result, note)))
+        print("\n".join(margin_lines(result, note(result["axis"]))))

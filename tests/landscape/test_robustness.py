@@ -16,6 +16,7 @@ from landscape.cli import main
 from landscape.efficiency import trial_measures
 from landscape.robustness import Evaluator, cell_margins, peak_torques
 from landscape.trials import cell_rolls, trial_rollouts
+from reduced.floor import FLOOR_FRICTION
 from reduced.protocol import Cell, Protocol, p_sr
 from reduced.robot import load_robot
 from reduced.robustness import AXES
@@ -32,11 +33,15 @@ def legged():
     return load_robot(None, 0.11)
 
 
-@pytest.mark.parametrize(("name", "mild"), [("roll", 0.0), ("phase", 0.0), ("torque", 1.0)])
+@pytest.mark.parametrize(
+    ("name", "mild"),
+    [("roll", 0.0), ("phase", 0.0), ("torque", 1.0), ("slope", 0.0), ("slope-across", 0.0)],
+)
 @pytest.mark.parametrize("amplitude", [math.pi / 8, math.pi / 4])
 def test_mildest_value_is_the_plain_rollout(legged, name: str, mild: float, amplitude: float):
-    """0 extra roll and 0 jitter give exactly the plain rollout's rolls and P_sr of the cell,
-    trial for trial; at full torque so does every trial within the stall torque."""
+    """0 extra roll, 0 jitter and a level floor give exactly the plain rollout's rolls and
+    P_sr of the cell, trial for trial; at full torque so does every trial within the stall
+    torque."""
     cell = Cell.two_wave(11.0, amplitude, 0.3)
     plain = cell_rolls(legged, [cell], PROTO).rolls[0]
     (evaluation,) = Evaluator(legged, PROTO, AXES[name])([(cell, mild)])
@@ -78,7 +83,21 @@ def test_torque_margin_is_the_hand_computation(legged) -> None:
     assert expected is not None and expected < 1.0  # the check bites: some fraction fails
 
 
-@pytest.mark.parametrize("name", ["roll", "phase", "torque"])
+def test_slope_counts_only_inside_the_friction_cone(legged) -> None:
+    """On a slope a trial counts only while tan θ ≤ μ·(its friction scale): at 25° every
+    trial is outside (μ ≤ 0.44, arctan 0.44 = 23.7°); at 21° exactly the trials whose cone
+    is wider (here one of three: arctan μ·scale = 22.1°, 20.5°, 20.4°)."""
+    axis = AXES["slope"]
+    scales = [q.friction_scale for q in PROTO.perturbations(CELL)]
+    inside = [math.tan(math.radians(21.0)) <= FLOOR_FRICTION * f for f in scales]
+    assert 0 < sum(inside) < len(inside)  # the check bites both ways
+    steep, mild = Evaluator(legged, PROTO, axis)([(CELL, 25.0), (CELL, 21.0)])
+    assert steep.valid_trials == 0 and steep.p_sr == 0.0
+    assert mild.valid_trials == sum(inside)
+    assert [r == r for r in mild.rolls_per_cycle] == inside
+
+
+@pytest.mark.parametrize("name", ["roll", "phase", "torque", "slope"])
 def test_margins_are_monotone_in_the_perturbation(legged, name: str) -> None:
     """On a real cell the rollout's P_sr falls, never rises, with the severity over a sweep of
     a few values, and neither the sweep nor the bisection reports a non-monotone pair."""
@@ -87,6 +106,7 @@ def test_margins_are_monotone_in_the_perturbation(legged, name: str) -> None:
         "roll": [0, 90, 150, 165, 180],
         "phase": [0, 0.5, 1.0, 1.5],
         "torque": [1, 0.6, 0.4, 0.3],
+        "slope": [0, 10, 15, 22, 24, 30],
     }[name]
     swept, searched = (cell_margins(legged, [CELL], PROTO, axis, v)[0] for v in (values, None))
     assert swept.non_monotone == [] and searched.non_monotone == []
@@ -97,7 +117,8 @@ def test_margins_are_monotone_in_the_perturbation(legged, name: str) -> None:
 
 @pytest.mark.parametrize(
     "extra",
-    [["--axis", "slope"], ["--axis", "slope-across"], ["--axis", "friction"],
+    [["--axis", "friction"], ["--axis", "slope", "--values", "50"],
+     ["--axis", "slope-across", "--values", "-1"],
      ["--axis", "spin"], ["--axis", "torque", "--values", "0"],
      ["--axis", "torque", "--values", "1.5"], ["--axis", "roll", "--values", "-5"],
      ["--axis", "phase", "--values", "4"], ["--axis", "roll", "--amplitude", "3"]],
@@ -111,9 +132,8 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(
     assert main(["robustness", *TINY, *extra]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    if extra[1] in ("slope", "slope-across", "friction"):
-        assert extra[1] in err[0]
-        assert "level floor" in err[0] or "sliding" in err[0]
+    if extra == ["--axis", "friction"]:
+        assert "friction" in err[0] and "never slides" in err[0]
     on_grid = ["--amplitudes" if x == "--amplitude" else x for x in extra]
     assert main(["robustness", "--map", "--leg", "0", "--xis", "0", *on_grid]) == 2
     assert list(tmp_path.iterdir()) == []
@@ -155,8 +175,8 @@ def test_map_writes_the_csv_and_the_heatmaps(
 def test_unsupported_axis_as_a_subprocess(tmp_path: Path) -> None:
     """Run as a real program, an axis the rollout cannot express exits 2 with one line on
     stderr naming the axis, and writes nothing."""
-    argv = [sys.executable, "-m", "landscape", "robustness", "--map", "--axis", "slope"]
+    argv = [sys.executable, "-m", "landscape", "robustness", "--map", "--axis", "friction"]
     done = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, check=False)
     assert done.returncode == 2 and done.stdout == ""
-    assert len(done.stderr.strip().splitlines()) == 1 and "'slope'" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and "'friction'" in done.stderr
     assert list(tmp_path.iterdir()) == []
