@@ -74,7 +74,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--steps-per-cycle", type=int, default=STEPS_PER_CYCLE)
     parser.add_argument("--repeat", type=int, default=3, help="timed runs (the best is kept)")
-    parser.add_argument("--sample", type=int, default=12, help="PyBullet trials per leg")
+    parser.add_argument(
+        "--sample", type=int, default=12, help="PyBullet trials per leg (0: the prediction only)"
+    )
     args = parser.parse_args()
     robots = [(leg, RobotModel.from_morphology(Morphology.reference(leg))) for leg in GRID_LEGS_CM]
     cells = len(GRID_AMPLITUDES) * len(GRID_XIS)
@@ -119,14 +121,15 @@ def main() -> None:
             row += f"{'none' if np.isnan(a) else f'{a:.4f} ({math.degrees(a):.1f}°)':>18}"
         print(f"{xi:5g}{row}")
 
-    sim_wall, sim_n = simulated_seconds(robots, args.sample)
-    full = n * TRIALS
-    sim_full = sim_wall / sim_n * full
-    print(
-        f"simulated (PyBullet, {SIM_WORKERS} workers): {sim_n} trials in {sim_wall:.1f} s → "
-        f"{sim_full:.0f} s ({sim_full / 60:.1f} min) for the grid's {full} trials"
-    )
-    print(f"ratio simulated / predicted: ×{sim_full / whole:.0f} (goal ≥ ×300)")
+    if args.sample > 0:
+        sim_wall, sim_n = simulated_seconds(robots, args.sample)
+        full = n * TRIALS
+        sim_full = sim_wall / sim_n * full
+        print(
+            f"simulated (PyBullet, {SIM_WORKERS} workers): {sim_n} trials in {sim_wall:.1f} s → "
+            f"{sim_full:.0f} s ({sim_full / 60:.1f} min) for the grid's {full} trials"
+        )
+        print(f"ratio simulated / predicted: ×{sim_full / whole:.0f} (goal ≥ ×300)")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
