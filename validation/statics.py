@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reduced.errors import InvalidValue
+from reduced.floor import gravity_direction
 from reduced.roll import rotation_from_up
 from validation.sim import Simulator
 
@@ -45,14 +46,24 @@ class Held:
     contacts: int
 
 
-def hold(sim: Simulator, q: np.ndarray, up: np.ndarray, seconds: float = 5.0) -> Held:
+def hold(
+    sim: Simulator,
+    q: np.ndarray,
+    up: np.ndarray,
+    seconds: float = 5.0,
+    downhill: np.ndarray | None = None,
+) -> Held:
     """Place the body of shape ``q`` [rad] with world-up ``up`` (head frame) and hold it.
 
     Args:
-        sim: The simulator (its robot, floor friction and servo settings).
+        sim: The simulator (its robot, floor friction, floor tilt and servo settings).
         q: Joint angles held [rad].
-        up: World up direction in the head frame at placement (normalised here).
+        up: World up direction (the floor's normal) in the head frame at placement
+            (normalised here).
         seconds: Simulated time held [s].
+        downhill: On a tilted floor (``sim.config.floor_roll``/``floor_pitch``), a head-frame
+            direction across ``up`` placed along the floor's downhill direction (the
+            rollout's tilt τ); ``None``: the yaw of the minimal rotation.
     """
     if not (math.isfinite(seconds) and seconds > 0):
         raise InvalidValue("seconds", seconds, "must be > 0")
@@ -60,6 +71,11 @@ def hold(sim: Simulator, q: np.ndarray, up: np.ndarray, seconds: float = 5.0) ->
     q = np.asarray(q, dtype=float)
     sim.reset(cfg.friction)
     rotation = rotation_from_up(np.asarray(up, dtype=float) / np.linalg.norm(up))
+    if downhill is not None:
+        g, w = gravity_direction(cfg.floor_roll, cfg.floor_pitch), rotation @ downhill
+        yaw = math.atan2(g[1], g[0]) - math.atan2(w[1], w[0])
+        c, s = math.cos(yaw), math.sin(yaw)
+        rotation = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rotation
     pts, com = model.body_points(q, rotation), model.com(q, rotation)
     sim.state.place(rotation, np.array([-com[0], -com[1], HOLD_GAP - pts[:, 2].min()]), q)
     joints = list(range(model.n_joints))
