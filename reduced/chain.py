@@ -1,22 +1,32 @@
-"""Reading a URDF as a serial chain of revolute joints, with its collision boxes as points.
+"""Reading a URDF as a serial chain of revolute joints, with its collision shapes as points.
 
-This is the bring-your-own-robot path, and the generated URDF goes through it too, so the
-reference robot and a user's robot are checked and measured by the same code.
+Pinocchio reads the file (:func:`load_model`, fixed joints merged into their parent body) and
+its collision geometry (:func:`load_geometry`, coal shapes, meshes resolved against
+``--mesh-dir`` and the URDF's folder); :mod:`reduced.shapes` turns the shapes into bounding
+points. :func:`read_chain` accepts the toolkit's own robot descriptions: serial chains of
+revolute joints. The generated URDF goes through it too, so the reference robot and a user's
+robot are checked and measured by the same code; a user's file with fixed joints, a tree,
+prismatic leg joints or other link frames is first made into such a description by
+:mod:`reduced.imported`.
 """
 
 from __future__ import annotations
 
-import math
+import copy
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from pathlib import Path
 
+import coal
 import numpy as np
+import pinocchio as pin
 
 from reduced.errors import InvalidRobot
 from reduced.morphology import ROLES
+from reduced.shapes import shape_points
 from reduced.urdf import rpy_matrix
 
-CYLINDER_SIDES = 16  # polygon used for a cylinder's end circles
+_SHAPES = ("box", "cylinder", "sphere", "capsule", "mesh")
 
 
 @dataclass(frozen=True)
@@ -50,49 +60,83 @@ def _floats(text: str | None, n: int, what: str) -> np.ndarray:
     return values
 
 
-def _geometry_points(link: str, geometry: ET.Element) -> np.ndarray:
-    shape = next(iter(geometry), None)
-    if shape is None:
-        raise InvalidRobot(f"link {link}", "collision element without geometry")
-    if shape.tag == "box":
-        sx, sy, sz = _floats(shape.get("size"), 3, f"link {link} box size") / 2
-        return np.array([[x, y, z] for x in (-sx, sx) for y in (-sy, sy) for z in (-sz, sz)])
-    if shape.tag == "cylinder":
-        r = float(shape.get("radius", "nan"))
-        h = float(shape.get("length", "nan"))
-        if not (r > 0 and h > 0):
-            raise InvalidRobot(f"link {link}", "cylinder needs positive radius and length")
-        ang = np.linspace(0, 2 * math.pi, CYLINDER_SIDES, endpoint=False)
-        ring = np.stack([r * np.cos(ang), r * np.sin(ang)], axis=1)
-        return np.concatenate(
-            [np.column_stack([ring, np.full(len(ring), z)]) for z in (-h / 2, h / 2)]
-        )
-    if shape.tag == "sphere":
-        r = float(shape.get("radius", "nan"))
-        if not r > 0:
-            raise InvalidRobot(f"link {link}", "sphere needs a positive radius")
-        grid = np.array(
-            [[x, y, z] for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if x or y or z],
-            dtype=float,
-        )
-        return r * grid / np.linalg.norm(grid, axis=1, keepdims=True)
+def resolve_mesh(filename: str, folder: Path | None, mesh_dir: Path | None, link: str) -> Path:
+    """The file a URDF mesh ``filename`` names: ``package://PKG/REL``, relative or absolute.
+
+    ``package://PKG/REL`` is looked for as ``MESH_DIR/PKG/REL``, ``MESH_DIR/REL``, then the same
+    under the URDF's folder; a relative path under ``MESH_DIR`` then the URDF's folder.
+
+    Raises:
+        InvalidRobot: no such file (the message names it and where it was looked for).
+    """
+    roots = [d for d in (mesh_dir, folder) if d is not None]
+    if filename.startswith("package://"):
+        rel = filename[len("package://") :]
+        package_free = rel.split("/", 1)[1] if "/" in rel else rel
+        candidates = [d / r for d in roots for r in (rel, package_free)]
+    elif filename.startswith("file://"):
+        candidates = [Path(filename[len("file://") :])]
+    elif Path(filename).is_absolute():
+        candidates = [Path(filename)]
+    else:
+        candidates = [d / filename for d in roots]
+    for path in candidates:
+        if path.is_file():
+            return path.resolve()
+    where = ", ".join(str(d) for d in roots) or "no folder (give --mesh-dir)"
     raise InvalidRobot(
-        f"link {link}",
-        f"{shape.tag} collision geometry is not supported (use box, cylinder, sphere)",
+        f"link {link}", f"mesh collision geometry file {filename!r} not found (looked in {where})"
     )
 
 
-def read_chain(urdf: str, roles: dict[str, str], base_link: str | None = None) -> Chain:
-    """Parse URDF text into a :class:`Chain`, checking it is a serial chain of revolute joints.
+@dataclass(frozen=True)
+class _Capsule:
+    link: str
+    placement: pin.SE3
+    radius: float  # [m]
+    length: float  # [m], of the cylindrical part
 
-    Args:
-        urdf: URDF XML text.
-        roles: Role (``vertical`` or ``lateral``) of every joint, by joint name.
-        base_link: The head link; by default the URDF's root link. It must be the root.
+
+def _prepare(
+    root: ET.Element, folder: Path | None, mesh_dir: Path | None
+) -> tuple[str, list[_Capsule]]:
+    """URDF text Pinocchio can load: mesh files made absolute, capsules taken out (urdfdom does
+    not read them; :func:`load_geometry` adds them back)."""
+    root = copy.deepcopy(root)
+    capsules = []
+    for link in root.findall("link"):
+        name = link.get("name", "")
+        for coll in link.findall("collision"):
+            geometry = coll.find("geometry")
+            shape = None if geometry is None else next(iter(geometry), None)
+            if shape is None:
+                raise InvalidRobot(f"link {name}", "collision element without geometry")
+            if shape.tag == "mesh":
+                filename = shape.get("filename", "")
+                shape.set("filename", str(resolve_mesh(filename, folder, mesh_dir, name)))
+            elif shape.tag == "capsule":
+                origin = coll.find("origin")
+                xyz = _floats(None if origin is None else origin.get("xyz"), 3, f"link {name}")
+                rpy = _floats(None if origin is None else origin.get("rpy"), 3, f"link {name}")
+                radius = float(shape.get("radius", "nan"))
+                length = float(shape.get("length", "nan"))
+                if not (radius > 0 and length >= 0):
+                    raise InvalidRobot(f"link {name}", "capsule needs a positive radius and length")
+                capsules.append(_Capsule(name, pin.SE3(rpy_matrix(rpy), xyz), radius, length))
+                link.remove(coll)
+            elif shape.tag not in _SHAPES:
+                raise InvalidRobot(
+                    f"link {name}",
+                    f"{shape.tag} collision geometry is not supported (use {', '.join(_SHAPES)})",
+                )
+    return ET.tostring(root, encoding="unicode"), capsules
+
+
+def parse_urdf(urdf: str) -> ET.Element:
+    """The ``<robot>`` element of URDF text.
 
     Raises:
-        InvalidRobot: not a serial chain, a joint that is not revolute, a role missing or
-            unknown, or unsupported collision geometry.
+        InvalidRobot: not XML, or not a ``<robot>``.
     """
     try:
         root = ET.fromstring(urdf)
@@ -100,6 +144,88 @@ def read_chain(urdf: str, roles: dict[str, str], base_link: str | None = None) -
         raise InvalidRobot("URDF", f"not valid XML ({err})") from err
     if root.tag != "robot":
         raise InvalidRobot("URDF", f"root element is <{root.tag}>, expected <robot>")
+    return root
+
+
+def load_model(urdf: str) -> pin.Model:
+    """Pinocchio's model of URDF text with a free-flyer root (fixed joints merged).
+
+    Raises:
+        InvalidRobot: Pinocchio cannot load it.
+    """
+    try:
+        return pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
+    except (RuntimeError, ValueError) as err:
+        message = " ".join(str(err).split())  # one line
+        raise InvalidRobot("URDF", f"Pinocchio cannot load it ({message})") from err
+
+
+def load_geometry(
+    urdf: str, model: pin.Model, folder: Path | None = None, mesh_dir: Path | None = None
+) -> pin.GeometryModel:
+    """Pinocchio's collision geometry (coal shapes) of URDF text, attached to ``model``.
+
+    Capsules, which Pinocchio's URDF parser does not read, are attached by hand to the body
+    their link was merged into; mesh files are resolved by :func:`resolve_mesh`.
+
+    Raises:
+        InvalidRobot: a missing mesh file, an unsupported or unreadable shape.
+    """
+    text, capsules = _prepare(parse_urdf(urdf), folder, mesh_dir)
+    try:
+        geom = pin.buildGeomFromUrdfString(model, text, pin.COLLISION)
+    except (RuntimeError, ValueError) as err:
+        message = " ".join(str(err).split())  # one line
+        raise InvalidRobot(
+            "URDF", f"Pinocchio cannot load its collision geometry ({message})"
+        ) from err
+    for k, capsule in enumerate(capsules):
+        frame_id = model.getFrameId(capsule.link, pin.BODY)
+        frame = model.frames[frame_id]
+        geom.addGeometryObject(
+            pin.GeometryObject(
+                f"{capsule.link}_capsule_{k}",
+                frame.parentJoint,
+                frame_id,
+                frame.placement * capsule.placement,
+                coal.Capsule(capsule.radius, capsule.length / 2),
+            )
+        )
+    return geom
+
+
+def body_points(model: pin.Model, geom: pin.GeometryModel) -> list[np.ndarray]:
+    """Per joint of ``model`` (1 = the root body), the bounding points of its collision shapes
+    (:func:`reduced.shapes.shape_points`) in the joint's frame [m]."""
+    points: list[list[np.ndarray]] = [[] for _ in range(model.njoints)]
+    for obj in geom.geometryObjects:
+        local = shape_points(obj.geometry, f"link {model.frames[obj.parentFrame].name}")
+        rot, trans = obj.placement.rotation, obj.placement.translation
+        points[obj.parentJoint].append(local @ rot.T + trans)
+    return [np.concatenate(p) if p else np.zeros((0, 3)) for p in points[1:]]
+
+
+def read_chain(
+    urdf: str,
+    roles: dict[str, str],
+    base_link: str | None = None,
+    folder: Path | None = None,
+    mesh_dir: Path | None = None,
+) -> Chain:
+    """Parse URDF text into a :class:`Chain`, checking it is a serial chain of revolute joints.
+
+    Args:
+        urdf: URDF XML text.
+        roles: Role (``vertical`` or ``lateral``) of every joint, by joint name.
+        base_link: The head link; by default the URDF's root link. It must be the root.
+        folder: The URDF's folder, against which relative mesh paths are resolved.
+        mesh_dir: The folder of ``package://`` and relative mesh paths (``--mesh-dir``).
+
+    Raises:
+        InvalidRobot: not a serial chain, a joint that is not revolute, a role missing or
+            unknown, unsupported collision geometry or a missing mesh file.
+    """
+    root = parse_urdf(urdf)
     links = {el.get("name"): el for el in root.findall("link")}
     joints = root.findall("joint")
     children: dict[str, list[ET.Element]] = {name: [] for name in links}
@@ -148,16 +274,8 @@ def read_chain(urdf: str, roles: dict[str, str], base_link: str | None = None) -
         if roles[name] not in ROLES:
             raise InvalidRobot(f"joint {name}", f"role {roles[name]!r} is not one of {ROLES}")
         chain_roles.append(roles[name])
-    points = []
-    for name in chain_links:
-        pts = []
-        for coll in links[name].findall("collision"):
-            origin = coll.find("origin")
-            xyz = _floats(None if origin is None else origin.get("xyz"), 3, f"link {name} origin")
-            rpy = _floats(None if origin is None else origin.get("rpy"), 3, f"link {name} origin")
-            local = _geometry_points(name, coll.find("geometry"))
-            pts.append(local @ rpy_matrix(rpy).T + xyz)
-        points.append(np.concatenate(pts) if pts else np.zeros((0, 3)))
+    model = load_model(urdf)
+    points = body_points(model, load_geometry(urdf, model, folder, mesh_dir))
     if not any(len(p) for p in points):
         raise InvalidRobot("URDF", "no link has collision geometry to bound the body")
     return Chain(
@@ -167,12 +285,8 @@ def read_chain(urdf: str, roles: dict[str, str], base_link: str | None = None) -
 
 def roles_from_names(urdf: str) -> dict[str, str]:
     """Roles read from joint names that follow the ``vertical_k`` / ``lateral_k`` scheme."""
-    try:
-        root = ET.fromstring(urdf)
-    except ET.ParseError as err:
-        raise InvalidRobot("URDF", f"not valid XML ({err})") from err
     roles = {}
-    for joint in root.findall("joint"):
+    for joint in parse_urdf(urdf).findall("joint"):
         name = joint.get("name", "")
         role = name.split("_", 1)[0]
         if role not in ROLES:

@@ -17,13 +17,15 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from reduced.chain import Chain, read_chain, roles_from_names
+from reduced.chain import Chain, load_model, read_chain, roles_from_names
 from reduced.compiled import kernel
 from reduced.errors import InvalidRobot
+from reduced.imported import ImportedRobot, import_file
 from reduced.morphology import Morphology
 from reduced.urdf import write_urdf
 
@@ -146,10 +148,7 @@ class RobotModel:
         if roles is None:
             roles = roles_from_names(urdf)
         chain = read_chain(urdf, roles, base_link)
-        try:
-            model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
-        except (RuntimeError, ValueError) as err:
-            raise InvalidRobot("URDF", f"Pinocchio cannot load it ({err})") from err
+        model = load_model(urdf)
         names = tuple(model.names[2:])
         if names != chain.joint_names:
             raise InvalidRobot("URDF", f"Pinocchio joint order {names} is not the chain order")
@@ -157,15 +156,27 @@ class RobotModel:
 
     @classmethod
     def from_urdf(
-        cls, path: str | Path, roles: dict[str, str] | None = None, base_link: str | None = None
+        cls,
+        path: str | Path,
+        roles: dict[str, str] | None = None,
+        base_link: str | None = None,
+        **options: Any,
     ) -> RobotModel:
-        """Load a user's URDF file (see :meth:`from_urdf_text`)."""
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as err:
-            raise InvalidRobot(str(path), f"cannot be read ({err.strerror})") from err
-        return cls.from_urdf_text(text, roles, base_link)
+        """Load a user's URDF file in normal form (:func:`reduced.imported.import_file`).
+
+        Args:
+            path: The URDF file.
+            roles: Role of every spine joint (default: inferred from the joint axes).
+            base_link: The head link (default: the URDF's root link).
+            **options: ``mesh_dir``, ``spine``, ``lock``, ``dorsal_axis`` of
+                :func:`~reduced.imported.import_file`.
+        """
+        return cls.from_imported(import_file(path, roles=roles, base_link=base_link, **options))
+
+    @classmethod
+    def from_imported(cls, imported: ImportedRobot) -> RobotModel:
+        """Load a URDF made into normal form by :mod:`reduced.imported`."""
+        return cls.from_urdf_text(imported.urdf, imported.roles, imported.base_link)
 
     # ---- static facts ------------------------------------------------------------------------
     @property

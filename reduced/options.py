@@ -20,6 +20,7 @@ import numpy as np
 from reduced.engine import Engine, make_engine
 from reduced.errors import SelfRightError
 from reduced.gait import INDEX_FROM, PHASE_INDEX, VERTICAL_SIGN
+from reduced.imported import parse_dorsal_axis, parse_lock, parse_spine
 from reduced.model import RobotModel
 from reduced.protocol import CYCLES, GRID_LEGS_CM, STARTS, Grid, Protocol
 from reduced.robot import load_robot, parse_roles
@@ -150,9 +151,37 @@ def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
         type=typed(parse_roles, "roles"),
         default=None,
         metavar="NAME=ROLE,...",
-        help="joint roles (vertical|lateral) of a URDF whose names are not vertical_k/lateral_k",
+        help="joint roles (vertical|lateral) of a URDF's spine (default: from each joint's axis)",
     )
     parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+    parser.add_argument(
+        "--mesh-dir",
+        default=None,
+        metavar="DIR",
+        help="folder of a URDF's package:// and relative mesh files (then the URDF's folder)",
+    )
+    parser.add_argument(
+        "--dorsal-axis",
+        type=typed(parse_dorsal_axis, "dorsal axis"),
+        default=None,
+        metavar="±x|±y|±z",
+        help="dorsal axis of a URDF's base link (default +z)",
+    )
+    parser.add_argument(
+        "--spine",
+        type=typed(parse_spine, "spine"),
+        default=None,
+        metavar="J1,J2,...",
+        help="a URDF's spine joints from the base link outward (default: its longest chain of "
+        "revolute joints); every other joint is locked",
+    )
+    parser.add_argument(
+        "--lock",
+        type=typed(parse_lock, "lock"),
+        default=None,
+        metavar="NAME=ANGLE,...",
+        help="angles of a URDF's locked (non-spine) joints [rad, any angle notation; default 0]",
+    )
 
 
 def robot_arguments(parser: argparse.ArgumentParser) -> None:
@@ -170,7 +199,16 @@ def robot_arguments(parser: argparse.ArgumentParser) -> None:
 def robot_from_args(args: argparse.Namespace) -> RobotModel:
     """The robot model the shared options select."""
     leg_m = None if args.leg is None else args.leg / 100.0
-    return load_robot(args.robot, leg_m, args.roles, args.base_link)
+    return load_robot(args.robot, leg_m, args.roles, args.base_link, **_urdf_options(args))
+
+
+def _urdf_options(args: argparse.Namespace) -> dict[str, Any]:
+    return {
+        "mesh_dir": args.mesh_dir,
+        "spine": args.spine,
+        "lock": args.lock,
+        "dorsal_axis": args.dorsal_axis,
+    }
 
 
 def robots_arguments(parser: argparse.ArgumentParser) -> None:
@@ -198,10 +236,14 @@ def robots_from_args(
         legs_cm = list(args.leg)
     if legs_cm is None:
         if args.robot is not None:
-            model = load_robot(args.robot, None, args.roles, args.base_link)
+            model = load_robot(args.robot, None, args.roles, args.base_link, **_urdf_options(args))
             return [(model.leg_cm, model)]
         legs_cm = [float(v) for v in GRID_LEGS_CM]
-    models = [load_robot(args.robot, leg / 100.0, args.roles, args.base_link) for leg in legs_cm]
+    options = _urdf_options(args)
+    models = [
+        load_robot(args.robot, leg / 100.0, args.roles, args.base_link, **options)
+        for leg in legs_cm
+    ]
     return [(model.leg_cm, model) for model in models]
 
 
