@@ -17,7 +17,7 @@ from upright); when the shape has no upright rest state it is +∞ (it cannot re
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -133,8 +133,10 @@ def shape_barrier(graph: HullGraph, states: list[RestState], mass: float) -> Bar
         return Barrier(0.0, None, upright[0] if upright else None)
     if not upright:
         return Barrier(math.inf, start, None)
-    level, top, reached = mountain_pass(graph, start.face, [s.face for s in upright])
-    target = next(s for s in upright if s.face == reached)
+    level, top, reached = mountain_pass(graph, start.face, [f for s in upright for f in s.faces])
+    target = next(s for s in upright if reached in s.faces)
+    if target.face != reached:  # a merged set: the path ends at the face the pass reaches
+        target = replace(target, face=reached, up=graph.normals[reached].copy())
     mg = mass * GRAVITY
     saddle_up = graph.edge_top[top] if top >= 0 else start.up
     return Barrier(mg * level - start.energy_J, start, target, mg * level, level, saddle_up.copy())

@@ -6,6 +6,18 @@ report. With :data:`reduced.protocol.CAPTURE` = π/4 (the band the roll counting
 ``upright`` when |γ| < π/4, ``inverted`` when |γ| > 3π/4, ``side`` otherwise — unless the
 body axis is nearer vertical than horizontal (|θ| > :data:`END_PITCH` = π/4): then ``end``
 (standing on the head or the tail end, where γ says little and is undefined at |θ| = π/2).
+
+**Merging.** Rest states whose CoM heights differ by at most :data:`MERGE_HEIGHT` = 5 µm (an
+energy m g · 5 µm, 0.04 mJ for the 0.79 kg reference robot, 0.18 mJ for a 3.7 kg snake) and
+whose up directions are at most :data:`MERGE_ANGLE` = 0.3 rad apart are one state
+(single linkage: a chain of such neighbours is one set). A straight chain of coaxial cylinders
+rests on a neutral family of orientations, which the cylinders' polygonal sampling
+(:mod:`reduced.shapes`, faces 2π/32 = 0.196 rad apart) splits into dozens of faces of equal
+energy; merged, they are one neutral set. A set is ``upright`` if any of its faces is (the body
+rolls into it at no cost), else of its lowest state's kind; it keeps all its faces
+(:attr:`RestState.faces`) and stands at its lowest face of that kind. The reference robots'
+rest states are never that close (the closest pair within 0.3 rad, in a curled gait shape of
+the 11 cm robot, is 11 µm of CoM height apart): none merge, their outputs are unchanged.
 """
 
 from __future__ import annotations
@@ -21,6 +33,8 @@ from reduced.protocol import CAPTURE
 
 KINDS = ("upright", "inverted", "side", "end")
 END_PITCH = math.pi / 4  # [rad] |θ| above this: the body axis is nearer vertical than horizontal
+MERGE_HEIGHT = 5e-6  # [m] CoM heights this close (and up directions MERGE_ANGLE close): one state
+MERGE_ANGLE = 0.3  # [rad] up directions this close (and heights MERGE_HEIGHT close): one state
 
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -58,6 +72,7 @@ class RestState:
         pitch_rad: Pitch θ [rad].
         up: World up in the head frame (unit).
         face: Index of the face in the shape's :class:`~landscape.hull.HullGraph`.
+        faces: Every face of the merged set (module docstring), ``face`` among them.
     """
 
     kind: str
@@ -67,6 +82,7 @@ class RestState:
     pitch_rad: float
     up: np.ndarray
     face: int
+    faces: tuple[int, ...] = ()
 
     def to_dict(self) -> dict[str, object]:
         """Plain data (JSON-ready)."""
@@ -79,8 +95,40 @@ class RestState:
         }
 
 
+def _merged(states: list[RestState]) -> list[RestState]:
+    """Sets of near-equal states (module docstring), each as one state; ``states`` sorted."""
+    n = len(states)
+    label = list(range(n))
+
+    def find(i: int) -> int:
+        while label[i] != i:
+            label[i] = label[label[i]]
+            i = label[i]
+        return i
+
+    cos_angle = math.cos(MERGE_ANGLE)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if states[j].height_m - states[i].height_m > MERGE_HEIGHT:
+                break  # sorted by height: no later state is close enough
+            if float(states[i].up @ states[j].up) >= cos_angle:
+                label[find(j)] = find(i)
+    groups: dict[int, list[RestState]] = {}
+    for i, state in enumerate(states):
+        groups.setdefault(find(i), []).append(state)
+    out = []
+    for members in groups.values():
+        kinds = {m.kind for m in members}
+        kind = "upright" if "upright" in kinds else members[0].kind
+        head = next(m for m in members if m.kind == kind)
+        head.faces = tuple(m.face for m in members)
+        out.append(head)
+    return sorted(out, key=lambda s: s.energy_J)
+
+
 def rest_states(graph: HullGraph, frame: Frame, mass: float) -> list[RestState]:
-    """Rest states of a shape's hull graph, lowest energy first (``frame`` in the head frame)."""
+    """Rest states of a shape's hull graph, near-equal ones merged (module docstring), lowest
+    energy first (``frame`` in the head frame)."""
     faces = np.flatnonzero(graph.rest)
     gamma, pitch = roll_pitch(graph.normals[faces], frame)
     states = [
@@ -92,7 +140,8 @@ def rest_states(graph: HullGraph, frame: Frame, mass: float) -> list[RestState]:
             float(p),
             graph.normals[f].copy(),
             int(f),
+            (int(f),),
         )
         for f, g, p in zip(faces, gamma, pitch, strict=True)
     ]
-    return sorted(states, key=lambda s: s.energy_J)
+    return _merged(sorted(states, key=lambda s: s.energy_J))
