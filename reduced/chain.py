@@ -188,7 +188,7 @@ def load_geometry(
                 frame.parentJoint,
                 frame_id,
                 frame.placement * capsule.placement,
-                coal.Capsule(capsule.radius, capsule.length / 2),
+                coal.Capsule(capsule.radius, capsule.length),
             )
         )
     return geom
