@@ -10,10 +10,9 @@ import pytest
 
 
 def _load_robots() -> ModuleType:
-    """tests/reduced/urdf_robots.py (tests are no package: loaded by path)."""
-    spec = importlib.util.spec_from_file_location(
-        "urdf_robots", Path(__file__).with_name("urdf_robots.py")
-    )
+    """examples/urdf_robots.py (loaded by path: neither folder is a package)."""
+    path = Path(__file__).parents[2] / "examples" / "urdf_robots.py"
+    spec = importlib.util.spec_from_file_location("urdf_robots", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -39,12 +38,5 @@ def snake_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="session")
 def centipede_files(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """The centipede URDF and its mesh folder (``--mesh-dir``) on disk."""
-    folder = tmp_path_factory.mktemp("centipede")
-    (folder / "meshes").mkdir()
-    ROBOTS.write_head_obj(folder / "meshes" / "head.obj")
-    mesh_dir = folder / "packages"
-    (mesh_dir / "centipede" / "meshes").mkdir(parents=True)
-    ROBOTS.write_binary_stl(mesh_dir / "centipede" / "meshes" / "shank.stl", *ROBOTS.shank_mesh())
-    path = folder / "centipede.urdf"
-    path.write_text(ROBOTS.centipede_urdf())
+    _, path, mesh_dir = ROBOTS.write_robots(tmp_path_factory.mktemp("centipede"))
     return path, mesh_dir

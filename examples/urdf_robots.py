@@ -7,13 +7,18 @@
   a 1 kg unit-inertia dummy link at the tail.
 - :func:`centipede_urdf`: a tree: a spine of alternating vertical/lateral joints, on every
   segment a pair of legs with a hip and a knee, box collisions and mesh collisions (a binary
-  STL shank by ``package://`` and an OBJ head by a relative path; both written by the test).
+  STL shank by ``package://`` and an OBJ head by a relative path; both written here).
+
+The tests load this file by path; ``python examples/urdf_robots.py DIR`` writes both robots
+(``DIR/snake.urdf``, ``DIR/centipede.urdf`` with ``DIR/meshes/head.obj`` and the
+``--mesh-dir`` folder ``DIR/packages``) for the README's examples.
 """
 
 from __future__ import annotations
 
 import math
 import struct
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -204,3 +209,24 @@ def centipede_urdf(spine_prismatic: bool = False) -> str:
 def centipede_roles() -> dict[str, str]:
     """The true roles of :func:`centipede_urdf`'s spine."""
     return {f"spine_{k}": "vertical" if k % 2 else "lateral" for k in range(1, SEGMENTS + 1)}
+
+
+def write_robots(folder: Path) -> tuple[Path, Path, Path]:
+    """Both robots and the centipede's meshes into ``folder``: the snake's and the centipede's
+    URDF paths and the centipede's ``--mesh-dir``."""
+    (folder / "meshes").mkdir(parents=True, exist_ok=True)
+    write_head_obj(folder / "meshes" / "head.obj")
+    mesh_dir = folder / "packages"
+    (mesh_dir / "centipede" / "meshes").mkdir(parents=True, exist_ok=True)
+    write_binary_stl(mesh_dir / "centipede" / "meshes" / "shank.stl", *shank_mesh())
+    snake, centipede = folder / "snake.urdf", folder / "centipede.urdf"
+    snake.write_text(snake_urdf())
+    centipede.write_text(centipede_urdf())
+    return snake, centipede, mesh_dir
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python examples/urdf_robots.py DIR")
+    for path in write_robots(Path(sys.argv[1])):
+        print(f"wrote {path}")  # the two URDFs, then the centipede's --mesh-dir
