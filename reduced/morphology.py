@@ -12,11 +12,11 @@ describe:
   Roles alternate starting with ``first_role``: by default joints 1, 3, 5, 7, 9 are
   *vertical* (axis = body y, they pitch the body in its vertical plane) and 2, 4, 6, 8 are
   *lateral* (axis = body z, they yaw it in the ground plane).
-- Each link listed in ``legs.modules`` (default: every servo module) carries a left/right pair
-  of acrylic bars on its side faces, pointing sideways, ``legs.length`` long, tilted
-  ``legs.tilt`` below horizontal. ``legs.mount`` says where on the side face the bars sit:
-  0 flush with the ventral (bottom) edge (the default), 0.5 at mid-height, 1 flush with the
-  dorsal (top) edge.
+- Each link listed in ``legs.modules`` (default: every servo module) carries ``legs.pairs``
+  (default 1) left/right pairs of acrylic bars on its side faces, pointing sideways,
+  ``legs.length`` long, tilted ``legs.tilt`` below horizontal. ``legs.mount`` says where on
+  the side face the bars sit: 0 flush with the ventral (bottom) edge (the default), 0.5 at
+  mid-height, 1 flush with the dorsal (top) edge.
 """
 
 from __future__ import annotations
@@ -96,6 +96,9 @@ class Legs:
         mount: Height of the bar's root on the module's side face, as a fraction of the room
             the bar has there (module height − bar thickness) above the ventral face: 0 =
             flush with the ventral edge, 0.5 = mid-height, 1 = flush with the dorsal edge.
+        pairs: Left/right pairs of bars per leg-carrying link, their centres spread evenly
+            along the module box (pair k of p at the centre of the k-th of p equal slices of
+            its length); 1 = one pair at the box's middle.
     """
 
     length: float = 0.0  # [m]
@@ -105,8 +108,11 @@ class Legs:
     tilt: float = 0.0  # [rad]
     modules: tuple[int, ...] | None = None
     mount: float = 0.0  # fraction of the side face, ventral (0) → dorsal (1)
+    pairs: int = 1
 
     def __post_init__(self) -> None:
+        if isinstance(self.pairs, bool) or not isinstance(self.pairs, int) or self.pairs < 1:
+            raise InvalidMorphology("legs.pairs", self.pairs, "must be an integer ≥ 1")
         _check_number("legs.length", self.length, zero_ok=True)
         _check_number("legs.mount", self.mount, zero_ok=True)
         if self.mount > 1:
@@ -167,6 +173,13 @@ class Morphology:
         if self.legs.modules is not None and any(k > self.n_servos for k in self.legs.modules):
             raise InvalidMorphology(
                 "legs.modules", self.legs.modules, f"link indices must be ≤ {self.n_servos}"
+            )
+        if self.legs.pairs * self.legs.width > self.module.length:
+            raise InvalidMorphology(
+                "legs.pairs",
+                self.legs.pairs,
+                f"{self.legs.pairs} bars {self.legs.width:g} m wide do not fit side by side on "
+                f"a module {self.module.length:g} m long",
             )
 
     @classmethod

@@ -95,7 +95,8 @@ def _morphology_fields() -> dict[str, str]:
     names = {"n_servos": "int", "tail_mass": "float", "first_role": "str"}
     for table, klass in (("module", ServoModule), ("legs", Legs)):
         for f in fields(klass):
-            names[f"{table}.{f.name}"] = "modules" if f.name == "modules" else "float"
+            kind = {"modules": "modules", "pairs": "int"}.get(f.name, "float")
+            names[f"{table}.{f.name}"] = kind
     return names
 
 

@@ -37,7 +37,8 @@ class Box:
         xyz: Centre in the link frame [m].
         rpy: Orientation in the link frame, URDF roll-pitch-yaw [rad].
         mass: Mass [kg].
-        name: What the box is (``module``, ``leg_left``, ``leg_right``).
+        name: What the box is (``module``, ``leg_left``, ``leg_right``; ``leg_left_k``, … with
+            several pairs per link).
     """
 
     size: tuple[float, float, float]
@@ -82,19 +83,22 @@ def link_boxes(morph: Morphology, k: int) -> list[Box]:
         legs = morph.legs
         # the bar's root: flush with the ventral face at mount 0, the dorsal face at mount 1
         z_mount = -mod.height / 2 + legs.thickness / 2 + legs.mount * (mod.height - legs.thickness)
-        for side, sign in (("left", 1.0), ("right", -1.0)):
-            roll = -sign * legs.tilt  # tips go down for a positive tilt
-            half = rpy_matrix((roll, 0.0, 0.0)) @ np.array([0.0, sign * legs.length / 2, 0.0])
-            centre = np.array([mod.pitch / 2, sign * mod.width / 2, z_mount]) + half
-            boxes.append(
-                Box(
-                    (legs.width, legs.length, legs.thickness),
-                    (float(centre[0]), float(centre[1]), float(centre[2])),
-                    (roll, 0.0, 0.0),
-                    legs.bar_mass,
-                    f"leg_{side}",
+        for pair in range(legs.pairs):
+            # pair k of p at the middle of the k-th of p slices of the box (one pair: its middle)
+            x = mod.pitch / 2 + mod.length * ((pair + 0.5) / legs.pairs - 0.5)
+            for side, sign in (("left", 1.0), ("right", -1.0)):
+                roll = -sign * legs.tilt  # tips go down for a positive tilt
+                half = rpy_matrix((roll, 0.0, 0.0)) @ np.array([0.0, sign * legs.length / 2, 0.0])
+                centre = np.array([x, sign * mod.width / 2, z_mount]) + half
+                boxes.append(
+                    Box(
+                        (legs.width, legs.length, legs.thickness),
+                        (float(centre[0]), float(centre[1]), float(centre[2])),
+                        (roll, 0.0, 0.0),
+                        legs.bar_mass,
+                        f"leg_{side}" if legs.pairs == 1 else f"leg_{side}_{pair + 1}",
+                    )
                 )
-            )
     return boxes
 
 

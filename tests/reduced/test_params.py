@@ -26,6 +26,7 @@ from reduced.protocol import STANDARD
             (None, (0, 1, 2), (0, 4, 8), ()),
         ),
         ("n_servos=7,9", "n_servos", "morphology", (7, 9)),
+        ("legs.pairs=1,2", "legs.pairs", "morphology", (1, 2)),
         ("index_from=head,tail", "index_from", "protocol", ("head", "tail")),
         ("vertical_sign=1,-1", "vertical_sign", "protocol", (1, -1)),
         ("perturbation_scale=1,2,4", "perturbation_scale", "protocol", (1.0, 2.0, 4.0)),
@@ -62,6 +63,7 @@ def test_angle_fields_take_any_angle_notation() -> None:
         ("legs.length=a", "expected a number"),
         ("legs.modules=3-1", "backwards"),
         ("n_servos=7.5", "integer"),
+        ("legs.pairs=1.5", "integer"),
     ],
 )
 def test_bad_parameter_text_names_the_problem(text, message) -> None:

@@ -204,3 +204,41 @@ def test_mount_outside_the_side_face_is_rejected(mount: float) -> None:
 
     with pytest.raises(InvalidMorphology, match=r"legs\.mount"):
         Legs(length=0.11, mount=mount)
+
+
+@pytest.mark.parametrize("pairs", [2, 3])
+def test_leg_pairs_spread_along_the_module_and_add_their_mass(pairs: int) -> None:
+    """p pairs per link: 2p bars, left/right mirror images, their centres at the middles of p
+    equal slices of the module box along x; the robot weighs 2p bar masses more per link
+    than with no legs, and Pinocchio's total mass agrees."""
+    morph = Morphology(legs=Legs(length=0.11, pairs=pairs))
+    mod = morph.module
+    bars = [b for b in link_boxes(morph, 0) if b.name.startswith("leg")]
+    assert len(bars) == 2 * pairs
+    xs = sorted({round(b.xyz[0], 12) for b in bars})
+    start = mod.pitch / 2 - mod.length / 2
+    assert xs == pytest.approx([start + mod.length * (k + 0.5) / pairs for k in range(pairs)])
+    ys = sorted(b.xyz[1] for b in bars)
+    assert ys == pytest.approx(sorted(-y for y in ys), abs=MOUNT_ATOL)
+    legless = RobotModel.from_morphology(Morphology())
+    legged = RobotModel.from_morphology(morph)
+    added = 2 * pairs * len(morph.leg_links) * morph.legs.bar_mass
+    assert legged.total_mass - legless.total_mass == pytest.approx(added, abs=ATOL_MASS)
+
+
+def test_leg_pairs_round_trip_the_toml(tmp_path: Path) -> None:
+    """legs.pairs is read back from the TOML the morphology writes."""
+    morph = Morphology(legs=Legs(length=0.11, pairs=2))
+    path = tmp_path / "robot.toml"
+    path.write_text(morph.to_toml())
+    assert Morphology.from_toml(path) == morph
+
+
+@pytest.mark.parametrize("pairs", [0, 1.5, True, 9])
+def test_bad_leg_pairs_are_rejected(pairs: object) -> None:
+    """A pair count that is not an integer ≥ 1, or bars that do not fit side by side on the
+    module (9 × 6 mm > 50 mm), raise naming legs.pairs."""
+    from reduced.errors import InvalidMorphology
+
+    with pytest.raises(InvalidMorphology, match=r"legs\.pairs"):
+        Morphology(legs=Legs(length=0.11, pairs=pairs))
