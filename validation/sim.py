@@ -224,15 +224,18 @@ class Simulator:
             raise SimulationError("PyBullet joint count differs from the model's")
         p.changeDynamics(self.floor, -1, lateralFriction=friction, physicsClientId=cid)
         for j in range(-1, self.model.n_joints):
+            # two calls: given with a damping in the same call, PyBullet (API 202010061) drops
+            # a link's (not the base's) lateralFriction, leaving its default 0.5
             p.changeDynamics(
                 self.body,
                 j,
                 lateralFriction=1.0,
                 spinningFriction=0.0,
                 rollingFriction=0.0,
-                linearDamping=0.0,
-                angularDamping=0.0,
                 physicsClientId=cid,
+            )
+            p.changeDynamics(
+                self.body, j, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid
             )
         # The motor's speed clamp (maxVelocity) persists across later array commands; a
         # joint's maxJointVelocity would instead clamp the joint itself and break contacts.

@@ -14,6 +14,7 @@ from reduced.gait import Gait
 from reduced.model import RobotModel
 from reduced.morphology import Morphology
 from reduced.protocol import Perturbation
+from reduced.roll import roll_frame, up_direction
 from reduced.urdf import rpy_matrix
 from validation import state as state_module
 from validation.health import (
@@ -32,6 +33,7 @@ ATOL_COM = 1e-6  # [m]
 ATOL_ROLL_REST = 0.15  # [rad] roll of a body left at rest (settling, perturbation offsets)
 MAX_TRACKING = 0.05  # [rad] tracking error the default gains must stay below (limbless)
 WEAK_STALL_TORQUE = 0.01  # [N·m] a servo too weak to lift a module: the joints cannot follow
+STILL_SPEED = 0.01  # [m/s] a body held still for 1 s on a slope it does not slide down
 
 
 @pytest.fixture(scope="module")
@@ -235,9 +237,10 @@ def test_commanded_self_contacts_are_excluded(
 # Recorded with the code before the start state existed (commit 7d06b88), limbless robot,
 # perturbation seed 3, one cycle: the default start must keep giving these trials.
 RECORDED_TRIALS = [
-    # (A [rad], ξ, net rightings, final γ [rad], physics steps)
-    (math.pi / 3, 0.0, -1, -8.569623194360332, 1036),
-    (math.pi / 4, 0.5, -1, -3.8691052241395987, 1232),
+    # (A [rad], ξ, net rightings, final γ [rad], physics steps), recorded once the links'
+    # friction is applied (0.2.0: the floor's μ = 0.4 had acted as 0.2 on every link but the head)
+    (math.pi / 3, 0.0, -1, -8.569517347360764, 1040),
+    (math.pi / 4, 0.5, -1, -3.9521855969898225, 1216),
 ]
 ATOL_RECORDED = 1e-9  # [rad] the same simulation: rounding only
 RAMP_LAG_MAX = 0.3  # [rad] lag of a joint driven at its no-load speed when the ramp ends
@@ -261,7 +264,7 @@ class _FirstJoints:
 def test_default_start_gives_the_recorded_trials(
     limbless_sim: Simulator, amplitude: float, xi: float, rightings: int, final: float, steps: int
 ) -> None:
-    """The default start (settled, ωt = 0) simulates exactly as before the option existed."""
+    """The default start (settled, ωt = 0) simulates exactly the recorded trials."""
     trial = limbless_sim.trial(Gait.two_wave(amplitude, xi), protocol.perturbation(3), 1.0)
     assert trial.count.rightings == rightings
     assert trial.gamma[-1] == pytest.approx(final, abs=ATOL_RECORDED)
@@ -299,3 +302,34 @@ def test_bad_start_is_refused(limbless_sim: Simulator) -> None:
     """A start state that is not settled|straight raises before anything runs."""
     with pytest.raises(SelfRightError, match="start"):
         limbless_sim.trial(Gait.two_wave(0.1), start="upright")
+
+
+def test_every_link_carries_its_friction(limbless_sim: Simulator) -> None:
+    """After a reset every link, not only the base, has lateral friction 1 (the floor's μ then
+    acts unchanged) and no rolling or spinning friction."""
+    limbless_sim.reset(0.4)
+    p, body, cid = limbless_sim.p, limbless_sim.body, limbless_sim.client
+    for j in range(-1, limbless_sim.model.n_joints):
+        info = p.getDynamicsInfo(body, j, physicsClientId=cid)
+        assert (info[1], info[6], info[7]) == (1.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("leg_m", [0.0, 0.11])
+def test_a_still_body_slides_exactly_beyond_the_friction_angle(leg_m: float, request) -> None:
+    """A straight body held still on its back on a floor tilted about its axis stays put 2°
+    below arctan μ (μ = 0.4: 21.8°) and slides 2° above it: the floor's μ is the one PyBullet
+    applies (half of it acted before the links' friction was set in its own call)."""
+    from validation.statics import hold
+
+    model = request.getfixturevalue("legged" if leg_m else "limbless")
+    q = np.zeros(model.n_joints)
+    R, o = model.link_placements(q)
+    frame = roll_frame(R, o[0], o[-1])
+    up = up_direction(math.pi, 0.0, frame)
+    side = np.cross(up, frame[0])
+    edge = math.atan(0.4)
+    speeds = []
+    for tilt in (edge - math.radians(2.0), edge + math.radians(2.0)):
+        with Simulator(model, SimConfig(floor_roll=tilt, friction=0.4)) as sim:
+            speeds.append(hold(sim, q, up, 1.0, downhill=side).speed)
+    assert speeds[0] < STILL_SPEED < speeds[1]
