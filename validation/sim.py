@@ -76,6 +76,9 @@ from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose
 
 MAX_FLOOR_TILT = math.radians(MAX_SLOPE_DEG)  # [rad] steepest floor tilt a SimConfig accepts
+# bumped when the same settings simulate differently; 2: every link's friction applied (before,
+# the floor's μ acted as μ × 0.5 on every link but the head)
+REVISION = 2
 
 
 class SimulationError(SelfRightError):
@@ -150,11 +153,13 @@ class SimConfig:
 
     def fingerprint(self) -> dict[str, float | int | bool]:
         """The settings as a dict, without the robustness fields (floor tilt, torque fraction)
-        while at their defaults, so a folder written before they existed still resumes."""
+        while at their defaults, and the simulation's :data:`REVISION`: a folder simulated by
+        another revision of the same settings does not resume."""
         data = asdict(self)
         for name in ("floor_roll", "floor_pitch", "torque_fraction"):
             if data[name] == getattr(SimConfig, name):
                 del data[name]
+        data["revision"] = REVISION
         return data
 
 

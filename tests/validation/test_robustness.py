@@ -18,7 +18,7 @@ from reduced.robot import load_robot
 from reduced.robustness import AXES, JitteredGait
 from validation.cli import main
 from validation.robustness import axis_jobs, evaluate_value
-from validation.sim import SimConfig, Simulator, gravity
+from validation.sim import REVISION, SimConfig, Simulator, gravity
 from validation.state import quat_matrices
 from validation.sweep import cell_jobs, run_job
 
@@ -38,7 +38,8 @@ def limbless():
 
 def test_sim_config_refuses_steep_floors_and_bad_torque_fractions() -> None:
     """SimConfig refuses a floor tilt beyond 45° and a torque fraction outside (0, 1], and its
-    fingerprint names the robustness fields only when they are set (old sweeps resume)."""
+    fingerprint names the robustness fields only when they are set, and the simulation's
+    revision."""
     for fields in ({"floor_roll": math.radians(46)}, {"floor_pitch": -1.0},
                    {"torque_fraction": 0.0}, {"torque_fraction": 1.5}):  # fmt: skip
         with pytest.raises(InvalidValue):
@@ -49,6 +50,7 @@ def test_sim_config_refuses_steep_floors_and_bad_torque_fractions() -> None:
         "floor_pitch",
         "torque_fraction",
     }
+    assert SimConfig().fingerprint()["revision"] == REVISION
     assert SimConfig(torque_fraction=0.5).fingerprint()["torque_fraction"] == 0.5
 
 

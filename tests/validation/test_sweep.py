@@ -137,6 +137,20 @@ def test_resume_with_other_settings_is_refused(limbless: RobotModel, reference: 
         _run(limbless, reference, seed=99)
 
 
+def test_sweep_of_an_older_simulation_revision_is_refused(
+    limbless: RobotModel, reference: Path, tmp_path: Path
+) -> None:
+    """A folder simulated before the links' friction was applied (no revision in its config
+    fingerprint) holds other physics for the same settings: it is not resumed into."""
+    for name in (META, JOURNAL):
+        (tmp_path / name).write_text((reference / name).read_text())
+    meta = json.loads((tmp_path / META).read_text())
+    del meta["fingerprint"]["config"]["revision"]
+    (tmp_path / META).write_text(json.dumps(meta))
+    with pytest.raises(InvalidValue, match="config"):
+        _run(limbless, tmp_path)
+
+
 def test_torn_journal_line_is_dropped(reference: Path, tmp_path: Path) -> None:
     """A journal whose last line was cut mid-write keeps its complete rows only."""
     text = (reference / JOURNAL).read_text()
