@@ -13,7 +13,7 @@ Trials are journaled under ``CACHE/sim/<condition>/trials.csv`` (validation.stor
 so a rerun only prints. ``benchmarks/transition.py`` reuses :func:`boundary_cells` and
 :func:`simulate` (loaded from this file).
 
-Run: ``python benchmarks/quasistatic_limit.py [--cache /tmp/selfright-study]
+Run: ``python benchmarks/quasistatic_limit.py [--cache /tmp/selfright-study-r2]
 [--predicted PRED/diagram.csv] [--simulated SIM/diagram.csv] [--workers 2]``.
 """
 
@@ -36,11 +36,12 @@ from reduced.engine import LocalEngine  # noqa: E402
 from reduced.model import RobotModel  # noqa: E402
 from reduced.morphology import Morphology  # noqa: E402
 from reduced.protocol import FULL_GRID, STANDARD, SUCCESS_P_SR, Cell, Grid, Protocol  # noqa: E402
+from validation.sim import REVISION  # noqa: E402
 from validation.store import Journal, TrialRow, cell_p_sr, read_rows, trial_key  # noqa: E402
 from validation.sweep import cell_jobs, failed_row, run_job  # noqa: E402
 
 PERIODS = (2.0, 4.0, 8.0, 16.0)  # [s]
-CACHE = Path("/tmp/selfright-study")
+CACHE = Path(f"/tmp/selfright-study-r{REVISION}")  # a new simulation, a new cache
 PREDICTED = Path("/tmp/pred_full")  # a landscape diagram --out folder (read only)
 SIMULATED = Path("/tmp/sim_full")  # a validate sweep --out folder at T = 4 s (read only)
 STEP = math.pi / 24  # [rad] grid step in A

@@ -16,7 +16,7 @@ trial rolling part of the time (e.g. 2 rolls in 3 cycles: 0.67); the table separ
 
 Results are cached under ``CACHE/pred/`` and ``CACHE/sim/``.
 
-Run: ``python benchmarks/transition.py [--cache /tmp/selfright-study] [--predicted …]
+Run: ``python benchmarks/transition.py [--cache /tmp/selfright-study-r2] [--predicted …]
 [--simulated …] [--workers 2]``.
 """
 

@@ -14,7 +14,8 @@ the largest turn in the first cycle is printed too (the end that leads the rocki
 
 Results are cached in ``CACHE/which_end.npz``.
 
-Run: ``python benchmarks/which_end.py [--cache /tmp/selfright-study] [--plot docs/which_end.png]``.
+Run: ``python benchmarks/which_end.py [--cache /tmp/selfright-study-r2]
+[--plot docs/which_end.png]``.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from reduced.model import RobotModel  # noqa: E402
 from reduced.morphology import Morphology  # noqa: E402
 from reduced.protocol import STANDARD, Cell, Protocol  # noqa: E402
 from reduced.roll import first_turned, link_rolls, rotation_from_up  # noqa: E402
-from validation.sim import Simulator  # noqa: E402
+from validation.sim import REVISION, Simulator  # noqa: E402
 
 LEG_CM = 11.0  # [cm]
 AMPLITUDE = math.pi / 4  # [rad]
@@ -44,7 +45,7 @@ XI = 0.6
 TURN = math.pi / 2  # [rad] a link has turned when its roll moved this far
 CONVENTIONS = list(itertools.product(("head", "tail"), ("role", "position"), (1, -1)))
 PLOTTED = (("head", "role", 1), ("head", "position", -1))
-CACHE = Path("/tmp/selfright-study")
+CACHE = Path(f"/tmp/selfright-study-r{REVISION}")  # a new simulation, a new cache
 
 
 class FrameObserver:
