@@ -31,7 +31,7 @@ from reduced.options import (
 from reduced.protocol import GRID_XIS, TRIALS, Cell
 from reduced.robot import load_robot
 from reduced.runner import OneLineParser, UsageError, output_folder, run_main
-from validation import cli_studies, commands
+from validation import cli_righting, cli_studies, commands
 from validation.options import UNITS, image_size, sim_arguments, sim_config, writable
 from validation.render import HEIGHT, WIDTH
 from validation.store import json_safe
@@ -374,6 +374,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     cli_studies.add_sensitivity(sub)
     _add_robustness(sub)
     cli_studies.add_recommend(sub)
+    cli_righting.add_righting(sub)
     return parser
 
 

@@ -346,3 +346,41 @@ def run_righting_job(job: RightingJob) -> tuple[int, Run, Run]:
         mine = run_controller(sim, job.plan, job.tip, job.config)
         base = run_baseline(sim, job.tip, job.config, job.period)
     return job.index, mine, base
+
+
+def _median(values: list[float]) -> float:
+    finite = [v for v in values if math.isfinite(v)]
+    return float(np.median(finite)) if finite else math.nan
+
+
+def _p95(values: list[float]) -> float:
+    finite = [v for v in values if math.isfinite(v)]
+    return float(np.percentile(finite, 95)) if finite else math.nan
+
+
+def summarise(runs: list[Run], prefix: str = "") -> dict[str, object]:
+    """The evaluation's figures of one side's runs, names prefixed by ``prefix``.
+
+    Rates are over the runs that started tipped; the times to right (median, p95) over those
+    that succeeded; work and peak torque over all tipped starts; ``failures`` counts the tipped
+    starts by cause; ``upright_turned_over`` the upright starts left tipped.
+    """
+    tipped = [r for r in runs if r.started_tipped]
+    won = [r for r in tipped if r.success]
+    causes: dict[str, int] = {}
+    for r in tipped:
+        if not r.success:
+            causes[r.cause] = causes.get(r.cause, 0) + 1
+    out = {
+        "success_rate": len(won) / len(tipped) if tipped else math.nan,
+        "time_to_right_median_s": _median([r.time_to_right_s for r in won]),
+        "time_to_right_p95_s": _p95([r.time_to_right_s for r in won]),
+        "work_J_median": _median([r.work_J for r in tipped]),
+        "work_to_right_J_median": _median([r.work_to_right_J for r in won]),
+        "peak_torque_Nm_median": _median([r.peak_torque_Nm for r in tipped]),
+        "peak_torque_Nm_max": max((r.peak_torque_Nm for r in tipped), default=math.nan),
+        "attempts_median": _median([float(r.attempts) for r in tipped]),
+        "failures": dict(sorted(causes.items())),
+        "upright_turned_over": sum(1 for r in runs if not r.started_tipped and not r.success),
+    }
+    return {f"{prefix}{k}": v for k, v in out.items()}
