@@ -1,0 +1,66 @@
+"""Benchmark: the righting controller's tick, ``Controller.step``, median and p99 [µs].
+
+The plan of the 11 cm robot (``righting plan``); ticks at 80 Hz over a scripted episode that
+visits every state: upright (``watch``), inverted (dwell, ``blend``, ``roll``, a stalled
+attempt, escalation), then upright again (``recover`` back to neutral, ``watch``), with a noisy
+IMU and a bent posture. Each tick is timed alone with ``time.perf_counter_ns``.
+
+Run: ``python benchmarks/righting_tick.py [--ticks 20000]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+# benchmarks/landscape.py would shadow the landscape package: keep this folder off the path
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+
+import numpy as np  # noqa: E402
+
+from reduced.robot import load_robot  # noqa: E402
+from reduced.roll import roll_frame, up_direction  # noqa: E402
+from righting.controller import Controller, Imu  # noqa: E402
+from righting.planner import build_plan  # noqa: E402
+
+TICK = 1.0 / 80.0  # [s]
+G = 9.81  # [m/s²]
+
+
+def main() -> None:
+    """Print the tick's median and p99 time and the states it visited."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ticks", type=int, default=20000)
+    args = parser.parse_args()
+    model = load_robot(None, 0.11)
+    plan = build_plan(model)
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-0.5, 0.5, model.n_joints)
+    R, o = model.link_placements(q)
+    frame = roll_frame(R, o[0], o[-1])
+    episode = [0.0] * 200 + [math.pi] * 2000 + [0.05] * 1000  # upright, inverted, upright
+    times, states = [], set()
+    controller = Controller(plan)
+    for k in range(args.ticks):
+        gamma = episode[k % len(episode)]
+        if k % len(episode) == 0:
+            controller = Controller(plan)
+        g = -G * up_direction(gamma, 0.0, frame) + rng.normal(0.0, 0.3, 3)
+        imu = Imu(g, rng.normal(0.0, 0.02, 3))
+        start = time.perf_counter_ns()
+        controller.step(imu, q, (k % len(episode)) * TICK)
+        times.append(time.perf_counter_ns() - start)
+        states.add(controller.state)
+    us = np.array(times) / 1000.0
+    print(f"Controller.step over {args.ticks} ticks ({', '.join(sorted(states))}):")
+    print(
+        f"  median {np.median(us):.1f} µs, p99 {np.percentile(us, 99):.1f} µs, "
+        f"max {us.max():.0f} µs"
+    )
+
+
+if __name__ == "__main__":
+    main()
