@@ -43,10 +43,10 @@ unwrapped tick to tick. |γ| wrapped to [0, π] is the distance from upright δ.
   neutral posture at the plan's ``neutral_speed_fraction`` of the speed limit (slowly: a quick
   unbending can throw the body back over); once there and still again for ``settle_s`` →
   ``watch`` (the ladder starts from its first attempt at the next tip-over). While holding, δ >
-  ``upright_rad`` for ``dwell_s`` means the roll was not over: back to ``roll``, the gait going
-  on from where it stopped. If the robot tips again (δ ≥ ``tipped_rad`` for ``dwell_s``), or has
-  not settled after the attempt's ``stall_s``, the attempt did not hold: the controller
-  escalates to the next one → ``blend``.
+  ``upright_rad`` for ``dwell_s``, or no rest within the attempt's ``stall_s``, means the roll
+  was not over: back to ``roll``, the gait going on from where it stopped. If the robot tips
+  again (δ ≥ ``tipped_rad`` for ``dwell_s``), or has not settled at neutral within ``stall_s``,
+  the attempt did not hold: the controller escalates to the next one → ``blend``.
 
 Every target is clipped to the joint limits.
 """
@@ -290,13 +290,14 @@ class Controller:
         elif self._settled_since is None:
             self._settled_since = t
         settled = self._settled_since is not None and t - self._settled_since >= det.settle_s
-        if t - self._recover_t >= attempt.stall_s and not settled:  # neither up nor down
+        late = t - self._recover_t >= attempt.stall_s and not settled  # neither up nor down
+        if late and self._hold is None:
             self._next(q, t, "not settling")
             return self._limit(self._goal)
         if self._hold is not None:
             self._above_since = None if upright else (self._above_since or t)
-            if self._above_since is not None and t - self._above_since >= det.dwell_s:
-                self._set("roll", t, "not upright after all: the gait goes on")
+            if late or (self._above_since is not None and t - self._above_since >= det.dwell_s):
+                self._set("roll", t, "not settling" if late else "not upright after all")
                 self._best_t = t
                 return self._limit(self._hold)
             target = self._limit(self._hold)

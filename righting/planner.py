@@ -7,21 +7,25 @@ the medians of the predicted time to right, servo work and peak holding torque o
 small grid of candidate gaits (:data:`PLAN_AMPLITUDES` × :data:`PLAN_XIS`), and the same for
 the one-shot strategy (half a cycle of ξ = 0; a trial succeeds when it rights once in it, as
 in :func:`landscape.diagram.one_shot_minimal_amplitude`). A*(ξ) is the diagram's minimal
-righting amplitude (:meth:`reduced.diagram.Diagram.minimal_amplitudes`).
+righting amplitude (:meth:`reduced.diagram.Diagram.minimal_amplitudes`). Every prediction is
+made for the start the controller meets: the protocol's ``straight`` start (the body at rest
+straight, then moved into the gait's first posture at the servos' speed, as the controller's
+blend does), inverted with the protocol's perturbations, and — :func:`side_times` — the same
+trials rolled onto a side (γ = π ± π/2).
 
 **Candidates.** Per ξ (and for the one-shot) the planned amplitude is the smallest grid
-amplitude A ≥ A*(ξ) + :data:`MARGIN_RAD` at which every predicted trial rights (P_sr = 1) and
-the predicted peak torque is at most :data:`TORQUE_FRACTION` of the servos' stall torque; when
-none is that far above A*, the largest such amplitude. A ξ with no such amplitude is no
-candidate.
+amplitude A ≥ A*(ξ) + :data:`MARGIN_RAD` at which every predicted trial rights (P_sr = 1)
+from inverted and from a side, and the predicted peak torque is at most
+:data:`TORQUE_FRACTION` of the servos' stall torque; when none is that far above A*, the
+largest such amplitude. A ξ with no such amplitude is no candidate.
 
-**Choice rule** (the first attempt): the candidate with the shortest predicted time to right
-(the strategy's own: one-shot from ψ = 0, the others from the posture nearest the robot's),
-ties to the lower predicted work. So one-shot is chosen when curling once is predicted to be
-quicker than a travelling wave at its own safe amplitude, sequential otherwise. Its roll
-direction is chosen on the robot from the measured γ (roll the short way back from the side;
-the planned direction when inverted) and its start phase from the measured posture
-(:mod:`righting.controller`).
+**Choice rule** (the first attempt): the candidate whose slower start (inverted or side) has
+the shortest predicted time to right, ties to the lower predicted work. So one-shot is chosen
+when curling once is predicted to be quicker, from where the robot will lie, than a travelling
+wave at its own safe amplitude; sequential (or rolling) otherwise. Its roll direction is
+chosen on the robot from the measured γ (the short way back from a side; the planned
+direction when inverted) and its start phase from the measured posture and the predicted
+time to right from each of :data:`START_PHASES` (:mod:`righting.controller`).
 
 **Escalation ladder** (attempts 2…): the same ξ at the next amplitude ≥ A + MARGIN_RAD with
 P_sr = 1 (larger amplitude), the best candidate at another ξ, the other strategy (one-shot ↔
@@ -39,6 +43,8 @@ from dataclasses import replace
 import numpy as np
 
 from landscape.diagram import predict_diagram
+from landscape.efficiency import trial_measures
+from landscape.rollout import rollouts
 from reduced.diagram import first_righting
 from reduced.errors import InvalidValue
 from reduced.gait import phase_indices
@@ -87,13 +93,17 @@ def _finite(value: float) -> float | None:
 class _Predicted:
     """One strategy's predicted cells (amplitudes × ξ): P_sr, measures, rolls, what is usable."""
 
-    def __init__(self, strategy: str, diagram: object, torque_cap: float, once: bool) -> None:
+    def __init__(
+        self, strategy: str, diagram: object, torque_cap: float, once: bool, sides: np.ndarray
+    ) -> None:
         self.strategy = strategy
         self.amps, self.xis = diagram.amplitudes, diagram.xis
         self.rolls = diagram.rolls[0]
         p = np.mean(self.rolls != 0, axis=-1) if once else diagram.p_sr[0]
         self.measures = {"P_sr": p} | {k: v[0] for k, v in diagram.measures.items()}
+        self.measures["side_time_to_right_s"] = sides
         self.ok = (p >= FULL) & (self.measures["peak_torque_Nm"] <= torque_cap)
+        self.ok &= np.isfinite(sides)
         self.a_star = first_righting(p, self.amps)
 
     def name(self, k: int) -> str:
@@ -119,6 +129,7 @@ class _Predicted:
                 time_to_right_s=_finite(self.measures["time_to_right_s"][i, k]),
                 work_J=_finite(self.measures["work_J"][i, k]),
                 peak_torque_Nm=_finite(self.measures["peak_torque_Nm"][i, k]),
+                side_time_to_right_s=_finite(self.measures["side_time_to_right_s"][i, k]),
                 roll_sign=int(sign) if sign != 0 else 1,
             )
         return record
@@ -137,6 +148,39 @@ class _Predicted:
             finite = math.isfinite(self.a_star[k])
             out.append(self.record(self.above(k, self.a_star[k] - 1e-6) if finite else None, k))
         return out
+
+
+def side_times(model: RobotModel, leg: float, grid: Grid, protocol: Protocol) -> np.ndarray:
+    """Per cell (A, ξ) of ``grid``, the median predicted time to right [s] from a side: the
+    protocol's perturbed trials rolled by ±π/2 from inverted (γ = π ± π/2), the gait played
+    forward, the quicker side. The controller rolls the short way from either side by playing
+    the gait backwards, the mirror image of forward play from the other side, so the quicker
+    side is the one it meets. NaN where no side has every trial right (at least once: the
+    controller stops at the first righting)."""
+    cells = grid.cells(leg)
+    gaits = [protocol.gait(cell) for cell in cells]
+    best = np.full(len(cells), math.inf)
+    for side in (math.pi / 2, -math.pi / 2):
+        perts = [
+            [replace(p, roll_offset=p.roll_offset + side) for p in protocol.perturbations(cell)]
+            for cell in cells
+        ]
+        runs = rollouts(
+            model,
+            gaits,
+            perts,
+            protocol.cycles,
+            start=protocol.start,
+            start_phase=protocol.start_phase,
+        )
+        for c, (gait, ps, rs) in enumerate(zip(gaits, perts, runs, strict=True)):
+            if all(r.count.rightings != 0 for r in rs):
+                times = [
+                    trial_measures(model, gait, r, p)["time_to_right_s"]
+                    for r, p in zip(rs, ps, strict=True)
+                ]
+                best[c] = min(best[c], float(np.median(times)))
+    return np.where(np.isfinite(best), best, np.nan).reshape(grid.shape)
 
 
 def _phase_times(
@@ -197,6 +241,7 @@ def build_plan(
         InvalidValue: When no candidate gait is predicted to right the robot.
     """
     leg = model.leg_cm if leg_cm is None else float(leg_cm)
+    protocol = replace(protocol, start="straight")  # the controller blends from where it lies
     reach = min(float(np.min(-model.joint_lower)), float(np.min(model.joint_upper)))
     amps = np.array([a for a in PLAN_AMPLITUDES if a <= reach + 1e-12])
     torque_cap = TORQUE_FRACTION * float(np.min(model.effort_limit))
@@ -205,12 +250,18 @@ def build_plan(
         ("wave", protocol, PLAN_XIS),
         ("one-shot", replace(protocol, cycles=0.5), (0.0,)),
     ):
-        d = predict_diagram([(leg, model)], Grid(tuple(amps), xis), proto, efficiency=True)
-        tables += _Predicted(strategy, d, torque_cap, strategy == "one-shot").candidates()
+        grid = Grid(tuple(amps), xis)
+        d = predict_diagram([(leg, model)], grid, proto, efficiency=True)
+        sides = side_times(model, leg, grid, proto)
+        tables += _Predicted(strategy, d, torque_cap, strategy == "one-shot", sides).candidates()
     usable = [c for c in tables if c["index"] is not None]
     if not usable:
         raise InvalidValue("robot", f"leg {leg:g} cm", "no candidate gait is predicted to right it")
-    key = lambda c: (c["time_to_right_s"] or math.inf, c["work_J"] or math.inf)  # noqa: E731
+
+    def key(c: dict) -> tuple[float, float]:  # the slower of inverted and side starts, then work
+        slowest = max(c["time_to_right_s"] or math.inf, c["side_time_to_right_s"] or math.inf)
+        return slowest, c["work_J"] or math.inf
+
     usable.sort(key=key)
     first = usable[0]
     rungs = [(first, "shortest predicted time to right of the candidates", "auto")]

@@ -50,7 +50,7 @@ def test_ladder_escalates_as_documented(legged_plan) -> None:
     first, second, last = legged_plan.attempts[0], legged_plan.attempts[1], legged_plan.attempts[-1]
     assert second.xi == first.xi and second.A_lat > first.A_lat
     assert (last.direction, last.xi, last.A_lat) == ("reverse", first.xi, first.A_lat)
-    assert {a.strategy for a in legged_plan.attempts} >= {"sequential", "rolling"}
+    assert len({a.strategy for a in legged_plan.attempts}) >= 2  # the other strategy too
     for a in legged_plan.attempts:
         assert len(a.start_phases_rad) == len(a.phase_times_s) >= 1
 
@@ -76,9 +76,12 @@ def test_cli_bad_input_is_one_line(tmp_path: Path) -> None:
     assert not out.exists()
 
 
-def test_one_shot_start_phase_is_zero(limbless: RobotModel) -> None:
-    """A one-shot attempt starts at ψ = 0 only (half a cycle from the curl's start)."""
+def test_limbless_plan_starts_with_a_wave(limbless: RobotModel) -> None:
+    """From the straight start the controller meets, the limbless robot's first attempt is a
+    travelling or rolling wave (the one-shot's curl is predicted slower or not to right from a
+    side), every one-shot rung starts at ψ = 0, and every deadline is finite."""
     plan = build_plan(limbless)
+    assert plan.attempts[0].strategy in ("sequential", "rolling")
     shots = [a for a in plan.attempts if a.strategy == "one-shot"]
-    assert shots and all(a.start_phases_rad == (0.0,) for a in shots)
+    assert all(a.start_phases_rad == (0.0,) for a in shots)
     assert all(math.isfinite(a.deadline_s) for a in plan.attempts)
