@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from reduced.errors import InvalidValue
+from reduced.runner import json_safe
 
 PLAN_VERSION = 1
 STRATEGIES = ("one-shot", "sequential", "rolling")
@@ -213,19 +214,8 @@ class Plan:
     def save(self, path: str | Path) -> Path:
         """Write the plan as indented JSON to ``path``."""
         path = Path(path)
-        path.write_text(json.dumps(_strict(self.to_json()), indent=2) + "\n")
+        path.write_text(json.dumps(json_safe(self.to_json()), indent=2) + "\n")
         return path
-
-
-def _strict(value: object) -> object:
-    """JSON data with non-finite floats as None."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_strict(v) for v in value]
-    return value
 
 
 # ---- reading and validating -------------------------------------------------------------------
