@@ -76,10 +76,12 @@ def get_argument_parser() -> argparse.ArgumentParser:
         "plan",
         help="build plan.json from the predicted diagram, A*(ξ), torques and times to right",
         description="Predicts a small grid of candidate gaits (amplitudes π/12 … π/2, ξ 0 … 0.8 "
-        "and the one-shot strategy) with their P_sr, time to right, work and peak torque, "
-        "picks the amplitude A*(ξ) + π/12 per ξ, the first attempt by the shortest predicted "
-        "time to right and an escalation ladder (larger amplitude, another ξ, the other "
-        "strategy, the other roll direction), and writes the versioned plan (JSON).",
+        "and the one-shot strategy) with their P_sr, time to right, work and peak torque, from "
+        "the straight body inverted and on a side; picks per ξ the amplitude A*(ξ) + π/12 that "
+        "rights every predicted trial within 0.8 × stall torque, the first attempt by the "
+        "shortest predicted time to right and an escalation ladder (larger amplitude, another "
+        "ξ, the other strategy, the other roll direction), and writes the versioned plan "
+        "(JSON).",
     )
     robot_arguments(p)
     p.add_argument(

@@ -95,6 +95,20 @@ def test_closed_loop_rights_the_legged_robot(legged: RobotModel, trial: int) -> 
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("trial", [0, 9])
+def test_closed_loop_rights_the_limbless_robot(limbless: RobotModel, trial: int) -> None:
+    """Limbless tip-overs (on its side off a slope, inverted after a drop): righted, settled
+    and back in watch with one attempt of the plan's first gait."""
+    from righting.planner import build_plan
+
+    plan, config = build_plan(limbless), SimConfig()
+    tip = tip_over(0, trial, config.friction)
+    with Simulator(limbless, config) as sim:
+        mine = run_controller(sim, plan, tip, config)
+    assert mine.started_tipped and mine.success and mine.attempts == 1
+
+
+@pytest.mark.slow
 def test_closed_loop_leaves_an_upright_robot_alone(legged: RobotModel) -> None:
     """A push-off the step that lands upright: the controller never acts, no work is done
     beyond holding, and the robot is still upright."""
