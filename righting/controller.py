@@ -188,8 +188,9 @@ class Controller:
     def _start_phase(self, attempt: Attempt, q: np.ndarray, d: int) -> float:
         """ψ0: of the attempt's start phases, the one with the least blend time from the
         posture q plus predicted time to right (phases without a prediction come last). Played
-        backwards (d = −1) the gait from −ψ is the mirror image of the forward one from ψ, so
-        the phases are negated."""
+        backwards (d = −1) from −ψ the gait is the mirror image (y → −y) of the forward one
+        from ψ — exactly at ξ = 0, with the wave travelling the other way at ξ ≠ 0 — so the
+        phases are negated and their predictions kept."""
         phases = d * np.asarray(attempt.start_phases_rad, dtype=float)
         blend = np.max(np.abs(self.gait_angles(attempt, phases) - q) / self._speed, axis=1)
         times = np.array([math.inf if v is None else v for v in attempt.phase_times_s])

@@ -105,7 +105,8 @@ class Detection:
         confirm_s: Time it must stay upright while righting before the gait stops [s].
         settle_s: Time it must stay upright, slower than settle_rate, to be settled [s].
         settle_rate_rad_s: Head angular speed below which it is at rest [rad/s].
-        filter_s: Time constant of the low-pass filter on the IMU's gravity [s].
+        filter_s: Time constant with which the accelerometer's gravity corrects the
+            gyroscope-propagated up direction [s] (a complementary filter).
     """
 
     tipped_rad: float = math.pi / 3

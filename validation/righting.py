@@ -210,6 +210,7 @@ class _Trial:
         lin, ang = self.p.getBaseVelocity(self.sim.body, physicsClientId=self.cid)
         self._health["speed"].append(np.linalg.norm(lin))
         self._health["spin"].append(np.linalg.norm(ang))
+        # a vertical body axis has no roll: neither upright nor righted
         return _delta(float(gamma)) if math.isfinite(gamma) else math.pi / 2
 
     def health_state(self) -> str:
