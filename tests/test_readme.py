@@ -24,6 +24,7 @@ def _parser(argv: list[str]) -> tuple[object, list[str]]:
     from landscape.cli import get_argument_parser as landscape_parser
     from optimize.cli import get_argument_parser as optimal_gait_parser
     from reduced.cli import get_argument_parser as reduced_parser
+    from righting.cli import get_argument_parser as righting_parser
     from validation.cli import get_argument_parser as validate_parser
 
     if argv[:3] == ["python", "-m", "reduced"]:
@@ -32,6 +33,7 @@ def _parser(argv: list[str]) -> tuple[object, list[str]]:
         "landscape": landscape_parser,
         "validate": validate_parser,
         "optimal-gait": optimal_gait_parser,
+        "righting": righting_parser,
     }
     return parsers[argv[0]](), argv[1:]
 
@@ -39,7 +41,7 @@ def _parser(argv: list[str]) -> tuple[object, list[str]]:
 def test_the_table_lists_every_command() -> None:
     """The table holds a line for each console script and for ``python -m reduced``."""
     heads = {" ".join(argv[:3]) if argv[0] == "python" else argv[0] for argv in table_commands()}
-    assert heads == {"python -m reduced", "landscape", "validate", "optimal-gait"}
+    assert heads == {"python -m reduced", "landscape", "validate", "optimal-gait", "righting"}
     assert len(table_commands()) >= 10
 
 

@@ -11,11 +11,10 @@ of three :data:`KINDS` with equal probability and its parameters (uniform unless
 - ``slope``: the straight body put down inverted (γ = π) or on either side (γ = ±π/2), plus a
   roll of ±:data:`SLOPE_ROLL_RAD`, on a floor tilted in a random direction (gravity tilted,
   validation.sim) by up to :data:`MAX_SLOPE_RAD` (20°), and left there. The tilt is drawn
-  uniformly up to the smaller of 20° and the trial floor's sliding angle less
-  :data:`SLIDE_MARGIN_RAD`: PyBullet's effective friction is about
-  :data:`EFFECTIVE_FRICTION` × μ (README, robustness margins), so at μ = 0.4 a straight body
-  slides downhill beyond ≈ 12°, and on the unbounded plane it would slide for ever — a
-  runaway, not a tip-over to right;
+  uniformly up to the smaller of 20° and the trial floor's sliding angle arctan μ less
+  :data:`SLIDE_MARGIN_RAD` (:func:`reduced.floor.slides`: at μ = 0.4 × 0.7, the slipperiest
+  trial floor, a straight body slides beyond 15.6°), because on the unbounded plane a sliding
+  body would slide for ever — a runaway, not a tip-over to right;
 
 and for every kind: floor friction × (1 ± :data:`FRICTION_SPREAD`) (±30 %), a constant IMU
 bias per axis (accelerometer ±:data:`ACC_BIAS`, gyroscope ±:data:`GYRO_BIAS`), the seed of the
@@ -39,7 +38,6 @@ PUSH_SPEED_M_S = (0.3, 0.8)  # [m/s]
 PUSH_ROLL_RAD_S = (4.0, 12.0)  # [rad/s]
 SLOPE_ROLL_RAD = 0.3  # [rad]
 MAX_SLOPE_RAD = math.radians(20.0)  # [rad]
-EFFECTIVE_FRICTION = 0.55  # PyBullet's sliding threshold tan(θ) over the floor's μ
 SLIDE_MARGIN_RAD = math.radians(2.0)  # [rad] below the sliding angle
 FRICTION_SPREAD = 0.3  # relative
 ACC_BIAS = 0.3  # [m/s²] per axis
@@ -92,7 +90,7 @@ def tip_over(seed: int, trial: int, friction: float) -> TipOver:
     slope, azimuth = rng.uniform(0.0, 1.0), rng.uniform(0.0, 2.0 * math.pi)
     height_range = DROP_HEIGHT_M if kind == "drop" else STEP_HEIGHT_M
     scale = float(rng.uniform(1.0 - FRICTION_SPREAD, 1.0 + FRICTION_SPREAD))
-    sliding = math.atan(EFFECTIVE_FRICTION * friction * scale) - SLIDE_MARGIN_RAD
+    sliding = math.atan(friction * scale) - SLIDE_MARGIN_RAD
     slope *= max(0.0, min(MAX_SLOPE_RAD, sliding))
     values = {
         "friction_scale": scale,

@@ -25,7 +25,7 @@ def test_tip_overs_are_seeded_and_within_their_ranges() -> None:
     for t in tips:
         assert 0.7 <= t.friction_scale <= 1.3
         slope = math.hypot(t.floor_roll, t.floor_pitch)
-        assert slope <= min(MAX_SLOPE_RAD, math.atan(0.55 * 0.4 * t.friction_scale)) + 1e-12
+        assert slope <= min(MAX_SLOPE_RAD, math.atan(0.4 * t.friction_scale)) + 1e-12
         assert (slope > 0) == (t.kind == "slope")
 
 
