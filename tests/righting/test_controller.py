@@ -50,6 +50,22 @@ def test_runtime_imports_numpy_only() -> None:
     assert out.stdout.strip() == "[]"
 
 
+def test_reading_a_plan_needs_no_model(plan: Plan, tmp_path) -> None:
+    """The robot reads its plan without Pinocchio, CasADi, PyBullet, Numba or SciPy: the plan
+    reader's errors come from reduced.errors, whose package imports its model lazily."""
+    path = tmp_path / "plan.json"
+    plan.save(path)
+    code = (
+        "import sys\n"
+        "from righting.plan import load_plan\n"
+        f"load_plan({str(path)!r})\n"
+        "bad = {'pinocchio', 'casadi', 'pybullet', 'numba', 'scipy'}\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in bad))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_numpy_kinematics_matches_pinocchio(plan: Plan, legged: RobotModel, seed: int) -> None:
     """The plan's joint data give the model's own link placements (Pinocchio) to 1e-12."""
