@@ -45,7 +45,7 @@ from righting.plan import Plan
 from validation.effort import ServoMeter
 from validation.health import assess
 from validation.sim import SimConfig, Simulator, gravity
-from validation.state import quat_matrices, start_pose
+from validation.state import point_heights, quat_matrices, start_pose
 from validation.tipover import STEP_INSET_M, TipOver
 
 TICK_STEPS = 3  # physics steps per controller tick
@@ -110,26 +110,8 @@ class _Trial:
         self.joints = list(range(model.n_joints))
         q0 = np.zeros(model.n_joints)
         self._place(q0)
-        forces = (model.effort_limit * config.torque_fraction).tolist()
-        self._motor = lambda q, v: p.setJointMotorControlArray(
-            sim.body,
-            self.joints,
-            p.POSITION_CONTROL,
-            targetPositions=q,
-            targetVelocities=v,
-            forces=forces,
-            positionGains=[config.position_gain] * model.n_joints,
-            velocityGains=[config.velocity_gain] * model.n_joints,
-            physicsClientId=cid,
-        )
-        self.command(q0, q0)
-        steps, max_steps = 0, math.ceil(SETTLE_MAX_S / self.dt)
-        while steps < max_steps:
-            for _ in range(config.sample_every):
-                p.stepSimulation(physicsClientId=cid)
-            steps += config.sample_every
-            if steps * self.dt > SETTLE_MIN_S and sim.state.speed() < config.settle_speed:
-                break
+        self._servos = sim.servos()
+        sim.settle(q0, SETTLE_MIN_S, SETTLE_MAX_S)
         self.meter = ServoMeter(p, cid, sim.body, self.joints, self.dt)
         self.rng = np.random.default_rng(tip.seed)
         self._lag = max(1, math.ceil(LATENCY_S / self.dt - 1e-9))
@@ -166,7 +148,8 @@ class _Trial:
 
     def command(self, q: np.ndarray, v: np.ndarray) -> None:
         """Joint position targets [rad] with feed-forward velocities [rad/s]."""
-        self._motor(np.asarray(q, dtype=float).tolist(), np.asarray(v, dtype=float).tolist())
+        q, v = np.asarray(q, dtype=float).tolist(), np.asarray(v, dtype=float).tolist()
+        self._servos(targetPositions=q, targetVelocities=v)
 
     def physics_step(self, k: int, read: bool) -> None:
         """One physics step (number k from t = 0), metered; a sensor reading when asked."""
@@ -204,9 +187,7 @@ class _Trial:
         """The true δ [rad] now; notes the health samples."""
         R, o, _ = self.sim.state.frames()
         gamma, _ = roll_angles(R, o[0], o[-1])
-        model = self.model
-        z = np.einsum("pj,pj->p", R[model.point_link, 2, :], model.points_local)
-        self._health["z"].append(z + o[model.point_link, 2])
+        self._health["z"].append(point_heights(self.model, R, o))
         lin, ang = self.p.getBaseVelocity(self.sim.body, physicsClientId=self.cid)
         self._health["speed"].append(np.linalg.norm(lin))
         self._health["spin"].append(np.linalg.norm(ang))

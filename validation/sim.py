@@ -61,6 +61,7 @@ import math
 import os
 import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
@@ -79,6 +80,7 @@ MAX_FLOOR_TILT = math.radians(MAX_SLOPE_DEG)  # [rad] steepest floor tilt a SimC
 # bumped when the same settings simulate differently; 2: every link's friction applied (before,
 # the floor's μ acted as μ × 0.5 on every link but the head)
 REVISION = 2
+SETTLE_MIN_S = 0.1  # [s] a trial's settling lasts at least this long
 
 
 class SimulationError(SelfRightError):
@@ -258,6 +260,39 @@ class Simulator:
             )
         self.state = SimState(p, cid, self.body, self.model)
 
+    def servos(self) -> Callable[..., None]:
+        """The servo command of every joint after :meth:`reset`: call it with
+        ``targetPositions`` [rad] and ``targetVelocities`` [rad/s] (feed-forward); position
+        control with the config's gains, each torque bounded by the stall torque ×
+        :attr:`SimConfig.torque_fraction`."""
+        cfg, n = self.config, self.model.n_joints
+        return functools.partial(
+            self.p.setJointMotorControlArray,
+            self.body,
+            list(range(n)),
+            self.p.POSITION_CONTROL,
+            forces=(self.model.effort_limit * cfg.torque_fraction).tolist(),
+            positionGains=[cfg.position_gain] * n,
+            velocityGains=[cfg.velocity_gain] * n,
+            physicsClientId=self.client,
+        )
+
+    def settle(self, q: np.ndarray, min_s: float, max_s: float) -> int:
+        """Hold the joints at ``q`` [rad] until every link frame moves slower than
+        :attr:`SimConfig.settle_speed` (checked every ``sample_every`` steps once more than
+        ``min_s`` [s] have passed), at most ``max_s`` [s]; the physics steps taken."""
+        cfg, p, cid = self.config, self.p, self.client
+        servos, targets, zeros = self.servos(), list(map(float, q)), [0.0] * len(q)
+        steps, most = 0, math.ceil(max_s / cfg.timestep)
+        while steps < most:
+            for _ in range(cfg.sample_every):
+                servos(targetPositions=targets, targetVelocities=zeros)
+                p.stepSimulation(physicsClientId=cid)
+            steps += cfg.sample_every
+            if self.state.speed() < cfg.settle_speed and steps * cfg.timestep > min_s:
+                break
+        return steps
+
     # ---- one trial ---------------------------------------------------------------------------
     def trial(
         self,
@@ -305,32 +340,10 @@ class Simulator:
         self.state.place(rotation, position, q_rest)
         self.state.exclude_overlaps(gait, q_rest)
         joints = list(range(model.n_joints))
-        forces = (model.effort_limit * cfg.torque_fraction).tolist()
-        kps = [cfg.position_gain] * model.n_joints
-        kds = [cfg.velocity_gain] * model.n_joints
-        zeros = [0.0] * model.n_joints
-        # one servo command per physics step; only the targets change
-        motor = functools.partial(
-            p.setJointMotorControlArray,
-            self.body,
-            joints,
-            p.POSITION_CONTROL,
-            forces=forces,
-            positionGains=kps,
-            velocityGains=kds,
-            physicsClientId=cid,
-        )
+        motor = self.servos()  # one servo command per physics step; only the targets change
         step = p.stepSimulation
-        q_rest_list = q_rest.tolist()
         # settle: the joints held at the rest posture until every link frame is at rest
-        settle_steps, max_settle = 0, math.ceil(cfg.settle_max / cfg.timestep)
-        while settle_steps < max_settle:
-            for _ in range(cfg.sample_every):
-                motor(targetPositions=q_rest_list, targetVelocities=zeros)
-                step(physicsClientId=cid)
-            settle_steps += cfg.sample_every
-            if self.state.speed() < cfg.settle_speed and settle_steps * cfg.timestep > 0.1:
-                break
+        settle_steps = self.settle(q_rest, SETTLE_MIN_S, cfg.settle_max)
         every = cfg.sample_every
         meter = ServoMeter(p, cid, self.body, joints, cfg.timestep)
         record = self.state.recorder(meter)

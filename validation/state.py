@@ -39,6 +39,14 @@ def quat_matrices(quats: np.ndarray) -> np.ndarray:
     )
 
 
+def point_heights(model: RobotModel, R: np.ndarray, o: np.ndarray) -> np.ndarray:
+    """Heights above the floor [m] of the model's bounding points (..., P), from the link
+    rotations (..., K, 3, 3) and URDF frame origins (..., K, 3) [m] of :meth:`SimState.frames`
+    (one sample or a series)."""
+    idx = model.point_link
+    return np.einsum("...pj,pj->...p", R[..., idx, 2, :], model.points_local) + o[..., idx, 2]
+
+
 def matrix_quat(rotation: np.ndarray) -> list[float]:
     """PyBullet quaternion (x, y, z, w) of a rotation matrix."""
     return [float(x) for x in pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()]
@@ -222,8 +230,7 @@ class SimState:
         model = self.model
         a = rec.arrays()
         R, o, com = a["R"], a["o"], a["com"]
-        idx = model.point_link
-        points_z = np.einsum("spj,pj->sp", R[:, idx, 2, :], model.points_local) + o[:, idx, 2]
+        points_z = point_heights(model, R, o)
         tracking = tracking_error(a["q"], a["q_cmd"])
         health = assess(points_z, a["speed"], a["spin"], R, o, com, a["q"], tracking=tracking)
         count, first = None, None

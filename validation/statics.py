@@ -5,7 +5,8 @@ rests and what torque each joint needs to hold that shape against gravity and th
 reaction. :func:`hold` measures both in the dynamic simulation: the robot of
 :class:`~validation.sim.Simulator` is placed with the given world-up direction (the head frame's
 up, as the rollout states it), its lowest point :data:`HOLD_GAP` above the floor, its joints
-position-controlled at q with the trial's gains and stall-torque limit, and left for
+position-controlled at q by :meth:`~validation.sim.Simulator.servos` (the trial's gains and
+torque limit), and left for
 ``seconds``; the result averages the servos' applied torques (``getJointState``) over the last
 :data:`AVERAGE_FRACTION` of that time and reports where the body ended.
 """
@@ -82,18 +83,9 @@ def hold(
     steps = math.ceil(seconds / cfg.timestep)
     tail = max(1, round(AVERAGE_FRACTION * steps))
     total = np.zeros(model.n_joints)
+    servos, targets, zeros = sim.servos(), q.tolist(), [0.0] * model.n_joints
     for k in range(steps):
-        p.setJointMotorControlArray(
-            sim.body,
-            joints,
-            p.POSITION_CONTROL,
-            targetPositions=q.tolist(),
-            targetVelocities=[0.0] * model.n_joints,
-            forces=model.effort_limit.tolist(),
-            positionGains=[cfg.position_gain] * model.n_joints,
-            velocityGains=[cfg.velocity_gain] * model.n_joints,
-            physicsClientId=cid,
-        )
+        servos(targetPositions=targets, targetVelocities=zeros)
         p.stepSimulation(physicsClientId=cid)
         if k >= steps - tail:
             states = p.getJointStates(sim.body, joints, physicsClientId=cid)
