@@ -45,11 +45,13 @@ from reduced.floor import FLOOR_FRICTION, slides
 from reduced.model import RobotModel
 from reduced.protocol import Cell, Grid, Protocol, p_sr
 from reduced.robustness import (
+    SLOPES,
     Axis,
     Evaluation,
     JitteredGait,
     Margin,
     axis_named,
+    floor_tilt,
     jitter_offsets,
     search_margins,
 )
@@ -59,7 +61,6 @@ UNSUPPORTED = {
     "friction": "a body at rest on the rollout's level floor never slides, whatever μ (on a "
     "slope μ enters through the friction cone: see --axis slope)",
 }
-SLOPES = {"slope": 0, "slope-across": 1}  # axis → index of its tilt in (floor_roll, floor_pitch)
 NOTES = {
     "torque": "(rollout: a trial over the torque limit counts as not righting; P_sr(valid) "
     "is within it)",
@@ -72,14 +73,6 @@ NOTE_ALL_VALID = "(quasi-static rollout: every trial is valid, P_sr(valid) = P_s
 def note(axis: str) -> str:
     """The line printed under a margin's table of ``axis``: which trials count."""
     return NOTES.get("slope" if axis in SLOPES else axis, NOTE_ALL_VALID)
-
-
-def tilt_of(axis: str, value: float) -> tuple[float, float]:
-    """The floor tilt (``floor_roll``, ``floor_pitch``) [rad] of a value [deg] of a slope
-    axis, as :mod:`validation.robustness` sets it."""
-    tilt = [0.0, 0.0]
-    tilt[SLOPES[axis]] = math.radians(value)
-    return tilt[0], tilt[1]
 
 
 def quasi_static_axis(name: str) -> Axis:
@@ -186,7 +179,7 @@ class Evaluator:
 
     def _slope(self, cells: list[Cell], values: list[float]) -> list[Evaluation]:
         p = self.protocol
-        tilts = [tilt_of(self.axis.name, v) for v in values]
+        tilts = [floor_tilt(self.axis.name, v) for v in values]
         perts = [p.perturbations(c) for c in cells]
         runs = self._run([p.gait(c) for c in cells], perts, tilts)
         out = []

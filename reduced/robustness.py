@@ -129,6 +129,17 @@ def describe(axes: Sequence[Axis]) -> str:
     )
 
 
+SLOPES = ("slope", "slope-across")  # the axes that tilt the floor
+
+
+def floor_tilt(axis: str, value: float) -> tuple[float, float]:
+    """The floor tilt (``floor_roll``, ``floor_pitch``) [rad] of a value [deg] of a slope
+    axis (:data:`SLOPES`): ``slope`` tilts it about the body axis, ``slope-across`` across it
+    (:mod:`reduced.floor`); both sides set their floor by it."""
+    angle = math.radians(value)
+    return (angle, 0.0) if axis == "slope" else (0.0, angle)
+
+
 def axis_named(name: str) -> Axis:
     """The axis called ``name``, else :class:`InvalidValue`."""
     if name not in AXES:

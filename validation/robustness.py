@@ -28,10 +28,12 @@ from reduced.engine import Engine, LocalEngine
 from reduced.model import RobotModel
 from reduced.protocol import Cell, Perturbation, Protocol, p_sr
 from reduced.robustness import (
+    SLOPES,
     Axis,
     Evaluation,
     JitteredGait,
     Margin,
+    floor_tilt,
     jitter_offsets,
     search_margin,
 )
@@ -73,10 +75,9 @@ def axis_jobs(
     """The protocol's trials of ``cell`` with the axis at ``value`` [axis unit]."""
     value = axis.check(value)
     extra: dict[str, float] = {}
-    if axis.name == "slope":
-        config = replace(config, floor_roll=math.radians(value))
-    elif axis.name == "slope-across":
-        config = replace(config, floor_pitch=math.radians(value))
+    if axis.name in SLOPES:
+        roll, pitch = floor_tilt(axis.name, value)
+        config = replace(config, floor_roll=roll, floor_pitch=pitch)
     elif axis.name == "friction":
         config = replace(config, friction=value)
     elif axis.name == "torque":

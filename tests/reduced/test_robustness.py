@@ -132,3 +132,18 @@ def test_lockstep_searches_match_one_at_a_time(values: list[float] | None) -> No
     longest = max(len(m.evaluated) for m in single)
     assert len(rounds) == (1 if values is not None else longest)
     assert len(rounds[0]) == len(thresholds) * (1 if values is None else len(values))
+
+
+def test_slope_axes_tilt_the_floor_as_their_meanings_say() -> None:
+    """``slope`` tilts the floor about the body axis (its −y side downhill), ``slope-across``
+    across it (the tail, +x, downhill), by the value in degrees."""
+    from reduced.floor import gravity_direction
+    from reduced.robustness import SLOPES, floor_tilt
+
+    assert SLOPES == ("slope", "slope-across")
+    assert floor_tilt("slope", 10.0) == (math.radians(10.0), 0.0)
+    assert floor_tilt("slope-across", 10.0) == (0.0, math.radians(10.0))
+    down_roll = gravity_direction(*floor_tilt("slope", 10.0))
+    down_pitch = gravity_direction(*floor_tilt("slope-across", 10.0))
+    assert down_roll[1] < 0.0 and down_roll[0] == 0.0
+    assert down_pitch[0] > 0.0 and down_pitch[1] == 0.0
