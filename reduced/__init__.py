@@ -42,6 +42,7 @@ _EXPORTS = {  # name → the module that defines it, imported on first use
     "unwrap_roll": "reduced.roll",
     "write_urdf": "reduced.urdf",
 }
+__all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> object:
@@ -57,43 +58,3 @@ def __getattr__(name: str) -> object:
 
 def __dir__() -> list[str]:
     return sorted({*globals(), *__all__})
-
-
-__all__ = [
-    "DEFAULT_PERIOD",
-    "FULL_GRID",
-    "GRAVITY",
-    "STANDARD",
-    "Cell",
-    "Diagram",
-    "FolderLocked",
-    "Gait",
-    "GaitLike",
-    "Grid",
-    "InvalidMorphology",
-    "InvalidRobot",
-    "InvalidValue",
-    "Legs",
-    "Morphology",
-    "Perturbation",
-    "Protocol",
-    "RobotModel",
-    "RollCount",
-    "SelfRightError",
-    "ServoModule",
-    "count_rolls",
-    "first_turned",
-    "link_rolls",
-    "load_robot",
-    "one_shot",
-    "p_sr",
-    "perturbation",
-    "roll_angles",
-    "roll_frame",
-    "roll_series",
-    "rolling",
-    "sequential",
-    "trial_seed",
-    "unwrap_roll",
-    "write_urdf",
-]
