@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from landscape.energy import Shapes
+from landscape.exact import Exact
 from landscape.hull import HullGraph, hull_graph, hull_graphs
 from landscape.rest import Frame, RestState, rest_states
 from reduced.errors import InvalidValue
@@ -139,7 +140,41 @@ def shape_barrier(graph: HullGraph, states: list[RestState], mass: float) -> Bar
         target = replace(target, face=reached, up=graph.normals[reached].copy())
     mg = mass * GRAVITY
     saddle_up = graph.edge_top[top] if top >= 0 else start.up
+    if graph.exact is not None:
+        saddle_up, level = _exact_saddle(graph, top, start, reached, level)
     return Barrier(mg * level - start.energy_J, start, target, mg * level, level, saddle_up.copy())
+
+
+def _exact_saddle(
+    graph: HullGraph, top: int, start: RestState, reached: int, level: float
+) -> tuple[np.ndarray, float]:
+    """The exact pass at the skeleton's saddle edge ``top`` (the start itself when −1); when
+    no critical point is found there, the highest exact point along the skeleton's minimax path
+    from ``start`` to face ``reached`` (skeleton level ``level`` [m]): a path's highest point
+    bounds the pass from above."""
+    if top < 0:
+        return start.up, start.height_m
+    found = graph.exact.critical(graph.edge_top[top])
+    if found is not None:
+        return found
+    faces, edges = pass_path(graph, start.face, reached, level)
+    ups = _path_ups(graph, start.up, faces, edges, ARC_SAMPLES)
+    heights = graph.height(ups)
+    i = int(np.argmax(heights))
+    return ups[i], float(heights[i])
+
+
+def _path_ups(
+    graph: HullGraph, start_up: np.ndarray, faces: list[int], edges: list[int], samples: int
+) -> np.ndarray:
+    """Up directions along faces joined by edges, each edge drawn as its great-circle arc
+    from one face normal through the edge's highest direction to the next face normal."""
+    arcs = [start_up[None]]
+    for a, b, e in zip(faces[:-1], faces[1:], edges, strict=True):
+        top = graph.edge_top[e]
+        arcs.append(_slerp(graph.normals[a], top, samples // 2))
+        arcs.append(_slerp(top, graph.normals[b], samples // 2))
+    return np.concatenate(arcs)
 
 
 def barrier_path(graph: HullGraph, barrier: Barrier, samples: int = ARC_SAMPLES) -> np.ndarray:
@@ -150,13 +185,11 @@ def barrier_path(graph: HullGraph, barrier: Barrier, samples: int = ARC_SAMPLES)
     """
     if barrier.start is None or barrier.target is None:
         return np.zeros((0, 3))
-    faces, edges = pass_path(graph, barrier.start.face, barrier.target.face, barrier.saddle_m)
-    arcs = [barrier.start.up[None]]
-    for a, b, e in zip(faces[:-1], faces[1:], edges, strict=True):
-        top = graph.edge_top[e]
-        arcs.append(_slerp(graph.normals[a], top, samples // 2))
-        arcs.append(_slerp(top, graph.normals[b], samples // 2))
-    return np.concatenate(arcs)
+    level = barrier.saddle_m
+    if graph.exact is not None:  # the path runs on the skeleton, at the skeleton's level
+        level = mountain_pass(graph, barrier.start.face, [barrier.target.face])[0]
+    faces, edges = pass_path(graph, barrier.start.face, barrier.target.face, level)
+    return _path_ups(graph, barrier.start.up, faces, edges, samples)
 
 
 @dataclass
@@ -183,17 +216,27 @@ def _analysis(graph: HullGraph, frame: Frame, mass: float) -> ShapeAnalysis:
     return ShapeAnalysis(graph, frame, mass, states, shape_barrier(graph, states, mass))
 
 
+def _with_exact(graph: HullGraph, shapes: Shapes, index: int) -> HullGraph:
+    if shapes.rounds is None:
+        return graph
+    centre, axis, radius, point_round = shapes.rounds
+    exact = Exact.of(shapes.points[index], centre[index], axis[index], radius, point_round)
+    return replace(graph, exact=exact)
+
+
 def analyse(shapes: Shapes, index: int = 0) -> ShapeAnalysis:
     """Analyse shape ``index`` of a batch of shapes."""
     frame = tuple(v[index] for v in shapes.frame)
-    return _analysis(hull_graph(shapes.points[index]), frame, shapes.mass)
+    graph = _with_exact(hull_graph(shapes.points[index]), shapes, index)
+    return _analysis(graph, frame, shapes.mass)
 
 
 def analyse_all(shapes: Shapes) -> list[ShapeAnalysis]:
     """Analyse every shape of a batch (the hull post-processing vectorised over all of them)."""
     graphs = hull_graphs(shapes.points)
     return [
-        _analysis(g, tuple(v[s] for v in shapes.frame), shapes.mass) for s, g in enumerate(graphs)
+        _analysis(_with_exact(g, shapes, s), tuple(v[s] for v in shapes.frame), shapes.mass)
+        for s, g in enumerate(graphs)
     ]
 
 

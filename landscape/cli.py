@@ -134,6 +134,7 @@ def _print_compute(info: dict, out: object, n_files: int) -> None:
         print(
             f"  {s['kind']:<8} {s['energy_J'] * 1000:9.1f} mJ  h {s['height_m'] * 1000:6.1f} mm"
             f"  roll {s['roll_rad']:+.3f} rad  pitch {s['pitch_rad']:+.3f} rad"
+            + ("  (neutral: rolls at no cost)" if s["neutral"] else "")
         )
     if st["barrier_J"] is None:
         print("straight barrier inverted → upright: none (no upright rest state)")

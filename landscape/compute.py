@@ -129,7 +129,7 @@ def compute(
     b = st.barrier
     grid, roll_b = None, math.nan
     if b.start is not None and b.target is not None:
-        grid = grid_pass(st.graph.vertices, st.mass, b.start.up, b.target.up, grid_points)
+        grid = grid_pass(st.graph, st.mass, b.start.up, b.target.up, grid_points)
         roll_b = roll_barrier(
             st.graph, st.frame, st.mass, (b.start.roll_rad, b.start.energy_J), b.target.roll_rad
         )

@@ -34,6 +34,9 @@ class Shapes:
         origins: Link origins (S, K, 3) [m].
         frame: Roll frame axes x_B, y_B, z_B, each (S, 3).
         mass: Total mass [kg].
+        rounds: The curved pieces exactly (:mod:`landscape.exact`), ``None`` when the body
+            has none: centres relative to the CoM (S, F, 3) [m], axes (S, F, 3), radii (F,)
+            [m] and the piece each point samples (P,) (``-1``: an exact point).
     """
 
     q: np.ndarray
@@ -43,6 +46,7 @@ class Shapes:
     origins: np.ndarray
     frame: tuple[np.ndarray, np.ndarray, np.ndarray]
     mass: float
+    rounds: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def from_angles(cls, model: RobotModel, Q: np.ndarray) -> Shapes:
@@ -52,7 +56,11 @@ class Shapes:
         com = model.com_of_placements(R, p)
         pts = model.points_of_placements(R, p, origin=com)
         frame = roll_frame(R, p[:, 0], p[:, -1])
-        return cls(Q, pts, com, R, p, frame, model.total_mass)
+        rounds = None
+        if len(model.rounds_local):
+            centre, axis = model.rounds_of_placements(R, p, com)
+            rounds = (centre, axis, model.rounds_local.radius, model.point_round)
+        return cls(Q, pts, com, R, p, frame, model.total_mass, rounds)
 
     def __len__(self) -> int:
         return len(self.q)

@@ -33,10 +33,14 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from reduced.errors import InvalidValue
+
+if TYPE_CHECKING:
+    from landscape.exact import Exact
 
 NORMAL_TOL = 1e-9  # max |Δn| component for two triangles to be one face
 OFFSET_TOL = 1e-9  # [m] max plane-offset difference for two triangles to be one face
@@ -60,6 +64,8 @@ class HullGraph:
         edge_top: Up direction where that largest height is reached (E, 3).
         edge_point: One point of each edge (mirrored points), (E, 3) [m].
         vertices: Hull vertices (mirrored points) (V, 3) [m].
+        exact: The shape's curved pieces exactly (:mod:`landscape.exact`), ``None`` when the
+            points are the body itself; with them, the graph is the skeleton of the body.
     """
 
     normals: np.ndarray
@@ -70,11 +76,19 @@ class HullGraph:
     edge_top: np.ndarray
     edge_point: np.ndarray
     vertices: np.ndarray
+    exact: Exact | None = None
 
     @property
     def n_faces(self) -> int:
         """Number of (merged) faces."""
         return len(self.heights)
+
+    def height(self, up: np.ndarray) -> np.ndarray:
+        """CoM height h(u) [m] for unit up directions (..., 3): the body's exact height when
+        it has curved pieces, else the support of the hull vertices."""
+        if self.exact is not None:
+            return self.exact.height(up)
+        return support(self.vertices, up)
 
 
 def hull_graph(points: np.ndarray) -> HullGraph:

@@ -10,6 +10,13 @@ m g u·v, a cosine of θ, concave wherever positive (and the CoM height always i
 minimum over the meridian lies where it crosses a tipping edge's arc (or at an end, θ = ±π/2).
 :func:`roll_profile` evaluates exactly those crossings, with no pitch grid;
 :func:`roll_profile_grid` is the brute-force minimum over a pitch grid that checks it.
+
+**Curved pieces.** For a body with cylinders, spheres or capsules the hull is their inscribed
+skeleton (:mod:`landscape.exact`): every U here is the exact one, the map and the grid directly
+from the exact heights, U(γ) by a golden-section search of the exact heights over the pitch
+within :data:`PITCH_WINDOW` of the skeleton's minimising θ*(γ) (the skeleton is below the body
+by at most the sampling bound of :mod:`reduced.shapes`, so only a second minimum that close in
+height could be missed).
 """
 
 from __future__ import annotations
@@ -26,6 +33,8 @@ from reduced.roll import up_direction
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
 SWEEP_TOL = 1e-9  # [rad] slack when deciding which meridians an arc crosses
 REFINE_SAMPLES = 21  # rolls per refinement of the roll-only barrier's top
+PITCH_WINDOW = 0.25  # [rad] exact pitch search around the skeleton's (curved pieces only)
+GOLDEN_STEPS = 48  # golden-section steps: the window shrinks to 0.618^48 of itself (1e-10)
 
 
 @dataclass
@@ -98,7 +107,35 @@ def roll_profile(graph: HullGraph, frame: Frame, mass: float, gamma: np.ndarray)
     use_end = ends[end] < best
     best = np.where(use_end, ends[end], best)
     pitch = np.where(use_end, math.pi / 2 if end == 0 else -math.pi / 2, pitch)
+    if graph.exact is not None:
+        best, pitch = _exact_pitch(graph, frame, gamma, pitch)
     return RollProfile(gamma, mass * GRAVITY * best, pitch)
+
+
+def _exact_pitch(
+    graph: HullGraph, frame: Frame, gamma: np.ndarray, pitch: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""The exact min over pitch of h(γ, θ) [m] and its θ [rad] near the skeleton's θ*(γ):
+    golden-section search of the exact heights within :data:`PITCH_WINDOW` of θ*, all rolls at
+    once, never above the exact height at θ* itself."""
+
+    def h(theta: np.ndarray) -> np.ndarray:
+        return graph.height(up_direction(gamma, theta, frame))
+
+    lo = np.maximum(pitch - PITCH_WINDOW, -math.pi / 2)
+    hi = np.minimum(pitch + PITCH_WINDOW, math.pi / 2)
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+    ha, hb = h(a), h(b)
+    for _ in range(GOLDEN_STEPS):
+        left = ha < hb  # the minimum is in [lo, b]
+        hi, lo = np.where(left, b, hi), np.where(left, lo, a)
+        a, b = np.where(left, hi - ratio * (hi - lo), b), np.where(left, a, lo + ratio * (hi - lo))
+        new = h(np.where(left, a, b))
+        ha, hb = np.where(left, new, hb), np.where(left, ha, new)
+    theta = np.where(ha < hb, a, b)
+    found, start = np.minimum(ha, hb), h(pitch)
+    return np.where(found < start, found, start), np.where(found < start, theta, pitch)
 
 
 def _crossed(gamma: np.ndarray, lo: np.ndarray, sweep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -122,7 +159,7 @@ def roll_profile_grid(
     """Brute-force U(γ) = min over ``pitches`` uniform pitches in [−π/2, π/2] [J]."""
     theta = np.linspace(-math.pi / 2, math.pi / 2, pitches)
     up = up_direction(np.asarray(gamma)[:, None], theta[None, :], frame)
-    h = support(graph.vertices, up)
+    h = graph.height(up)
     best = np.argmin(h, axis=1)
     return RollProfile(np.asarray(gamma), mass * GRAVITY * h.min(axis=1), theta[best])
 
@@ -149,7 +186,7 @@ def energy_map(
     gamma = roll_grid(rolls)
     pitch = np.linspace(-math.pi / 2, math.pi / 2, pitches)
     up = up_direction(gamma[None, :], pitch[:, None], frame)
-    return EnergyMap(gamma, pitch, mass * GRAVITY * support(graph.vertices, up))
+    return EnergyMap(gamma, pitch, mass * GRAVITY * graph.height(up))
 
 
 def roll_barrier(

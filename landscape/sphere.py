@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from landscape.hull import support
+from landscape.hull import HullGraph, support
 from reduced.model import GRAVITY
 
 GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))  # [rad]
@@ -99,13 +99,16 @@ class GridPass:
     n_points: int
 
 
-def grid_energy(vertices: np.ndarray, mass: float, up: np.ndarray) -> np.ndarray:
-    """U = m g h [J] at grid up directions (frame of the hull ``vertices``)."""
-    return mass * GRAVITY * support(vertices, up)
+def grid_energy(shape: HullGraph | np.ndarray, mass: float, up: np.ndarray) -> np.ndarray:
+    """U = m g h [J] at grid up directions: the heights of a hull graph (exact for curved
+    pieces, :meth:`~landscape.hull.HullGraph.height`) or the support of hull vertices."""
+    if isinstance(shape, HullGraph):
+        return mass * GRAVITY * shape.height(up)
+    return mass * GRAVITY * support(shape, up)
 
 
 def grid_pass(
-    vertices: np.ndarray,
+    shape: HullGraph | np.ndarray,
     mass: float,
     start_up: np.ndarray,
     target_up: np.ndarray,
@@ -116,7 +119,7 @@ def grid_pass(
     from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
     points, edges = sphere_grid(n)
-    energy = grid_energy(vertices, mass, points)
+    energy = grid_energy(shape, mass, points)
     start = int(np.argmax(points @ start_up))
     target = int(np.argmax(points @ target_up))
     weight = np.maximum(energy[edges[:, 0]], energy[edges[:, 1]])

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import copy
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import coal
@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from reduced.errors import InvalidRobot
 from reduced.morphology import ROLES
-from reduced.shapes import shape_points
+from reduced.shapes import Rounds, shape_geometry
 from reduced.urdf import rpy_matrix
 
 _SHAPES = ("box", "cylinder", "sphere", "capsule", "mesh")
@@ -39,6 +39,9 @@ class Chain:
         joint_names: Joints from the base to the tail (joint k joins links k and k + 1).
         roles: Role of each joint (``vertical`` or ``lateral``), same order.
         link_points: Per link, the bounding points of its collision geometry in its frame [m].
+        link_rounds: Per link, its curved pieces (:class:`reduced.shapes.Rounds`) in its frame.
+        link_point_round: Per link, the piece of ``link_rounds`` each point samples (``-1``:
+            an exact point).
     """
 
     base_link: str
@@ -46,6 +49,8 @@ class Chain:
     joint_names: tuple[str, ...]
     roles: tuple[str, ...]
     link_points: tuple[np.ndarray, ...]
+    link_rounds: tuple[Rounds, ...] = field(default=())
+    link_point_round: tuple[np.ndarray, ...] = field(default=())
 
 
 def _floats(text: str | None, n: int, what: str) -> np.ndarray:
@@ -194,15 +199,30 @@ def load_geometry(
     return geom
 
 
-def body_points(model: pin.Model, geom: pin.GeometryModel) -> list[np.ndarray]:
-    """Per joint of ``model`` (1 = the root body), the bounding points of its collision shapes
-    (:func:`reduced.shapes.shape_points`) in the joint's frame [m]."""
-    points: list[list[np.ndarray]] = [[] for _ in range(model.njoints)]
+def body_points(
+    model: pin.Model, geom: pin.GeometryModel
+) -> tuple[list[np.ndarray], list[Rounds], list[np.ndarray]]:
+    """Per joint of ``model`` (1 = the root body), the bounding points of its collision shapes,
+    their curved pieces and the piece each point samples (:func:`reduced.shapes.shape_geometry`)
+    in the joint's frame [m]."""
+    n = model.njoints
+    points: list[list[np.ndarray]] = [[] for _ in range(n)]
+    rounds: list[list[Rounds]] = [[] for _ in range(n)]
+    owner: list[list[np.ndarray]] = [[] for _ in range(n)]
     for obj in geom.geometryObjects:
-        local = shape_points(obj.geometry, f"link {model.frames[obj.parentFrame].name}")
+        local, pieces, of = shape_geometry(
+            obj.geometry, f"link {model.frames[obj.parentFrame].name}"
+        )
         rot, trans = obj.placement.rotation, obj.placement.translation
-        points[obj.parentJoint].append(local @ rot.T + trans)
-    return [np.concatenate(p) if p else np.zeros((0, 3)) for p in points[1:]]
+        j = obj.parentJoint
+        points[j].append(local @ rot.T + trans)
+        owner[j].append(np.where(of >= 0, of + sum(len(r) for r in rounds[j]), -1))
+        rounds[j].append(pieces.placed(rot, trans))
+    return (
+        [np.concatenate(p) if p else np.zeros((0, 3)) for p in points[1:]],
+        [Rounds.concatenate(r) for r in rounds[1:]],
+        [np.concatenate(o) if o else np.zeros(0, dtype=int) for o in owner[1:]],
+    )
 
 
 def read_chain(
@@ -275,11 +295,17 @@ def read_chain(
             raise InvalidRobot(f"joint {name}", f"role {roles[name]!r} is not one of {ROLES}")
         chain_roles.append(roles[name])
     model = load_model(urdf)
-    points = body_points(model, load_geometry(urdf, model, folder, mesh_dir))
+    points, rounds, owner = body_points(model, load_geometry(urdf, model, folder, mesh_dir))
     if not any(len(p) for p in points):
         raise InvalidRobot("URDF", "no link has collision geometry to bound the body")
     return Chain(
-        base_link, tuple(chain_links), tuple(chain_joints), tuple(chain_roles), tuple(points)
+        base_link,
+        tuple(chain_links),
+        tuple(chain_joints),
+        tuple(chain_roles),
+        tuple(points),
+        tuple(rounds),
+        tuple(owner),
     )
 
 

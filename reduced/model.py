@@ -27,6 +27,7 @@ from reduced.compiled import kernel
 from reduced.errors import InvalidRobot
 from reduced.imported import ImportedRobot, import_file
 from reduced.morphology import Morphology
+from reduced.shapes import Rounds
 from reduced.urdf import write_urdf
 
 GRAVITY = 9.81  # [m/s^2] along world −z, for every model, rollout and simulation
@@ -245,6 +246,43 @@ class RobotModel:
         return np.concatenate(
             [np.full(len(p), k, dtype=int) for k, p in enumerate(self.chain.link_points)]
         )
+
+    @cached_property
+    def rounds_local(self) -> Rounds:
+        """All curved pieces (cylinder rims, sphere and capsule balls) stacked, each in its
+        link's frame (:mod:`reduced.shapes`); empty for a body of boxes, meshes and leg tips."""
+        return Rounds.concatenate(list(self.chain.link_rounds))
+
+    @cached_property
+    def round_link(self) -> np.ndarray:
+        """Index of the link each piece of :attr:`rounds_local` belongs to."""
+        return np.concatenate(
+            [np.full(len(r), k, dtype=int) for k, r in enumerate(self.chain.link_rounds)]
+            or [np.zeros(0, dtype=int)]
+        )
+
+    @cached_property
+    def point_round(self) -> np.ndarray:
+        """The piece of :attr:`rounds_local` each row of :attr:`points_local` samples (``-1``:
+        an exact point)."""
+        if not self.chain.link_rounds:
+            return np.full(len(self.point_link), -1)
+        offsets = np.cumsum([0] + [len(r) for r in self.chain.link_rounds])
+        return np.concatenate(
+            [
+                np.where(own >= 0, own + offsets[k], -1)
+                for k, own in enumerate(self.chain.link_point_round)
+            ]
+        )
+
+    def rounds_of_placements(
+        self, R: np.ndarray, p: np.ndarray, origin: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Centres relative to ``origin`` (S, 3) [m] and axes of the curved pieces, (S, F, 3)
+        each, for link placements R (S, K, 3, 3), p (S, K, 3) [m]."""
+        k, pieces = self.round_link, self.rounds_local
+        centre = np.einsum("sfij,fj->sfi", R[:, k], pieces.centre) + p[:, k] - origin[:, None]
+        return centre, np.einsum("sfij,fj->sfi", R[:, k], pieces.axis)
 
     @cached_property
     def extreme_points(self) -> np.ndarray:

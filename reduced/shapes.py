@@ -19,11 +19,23 @@ each collision shape Pinocchio loads (a coal geometry, in its own frame) into su
 
   A body's h is the support of its points along the vertical, so these are also the largest
   errors in h a curved shape adds (per shape; they do not add up along the chain).
+
+The points are the combinatorial skeleton the hull machinery works on. The curved shapes are
+also kept exactly, as :class:`Rounds` (:func:`shape_geometry`): a cylinder is the hull of its
+two rim discs, a capsule of its two end balls, a sphere one ball, and the support of a piece
+with centre c, radius r and disc normal a (a = 0 for a ball) is
+
+.. math:: h(u) = u\cdot c + r\,\lVert u - (u\cdot a)\,a \rVert ,
+
+which :mod:`landscape.exact` uses to make every height the landscape reports exact. Each
+sampled point knows the piece it samples (``-1`` for box corners and mesh vertices, which are
+exact themselves).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import coal
 import numpy as np
@@ -33,6 +45,44 @@ from reduced.errors import InvalidRobot
 CYLINDER_SIDES = 32  # vertices of each end circle of a cylinder
 SPHERE_RINGS = 16  # latitude steps pole to pole of a sphere (or a capsule's end)
 SPHERE_SUPPORT_ERROR = 0.019  # bound on (exact − sampled support) / radius of the sphere sampling
+
+
+@dataclass(frozen=True)
+class Rounds:
+    """Curved pieces of collision shapes, exactly: balls (axis 0) and discs (unit normal axis).
+
+    Attributes:
+        centre: Centres (F, 3) [m].
+        axis: Disc normals (F, 3), unit; zero rows for balls.
+        radius: Radii (F,) [m].
+    """
+
+    centre: np.ndarray
+    axis: np.ndarray
+    radius: np.ndarray
+
+    @classmethod
+    def none(cls) -> Rounds:
+        """No curved piece."""
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+
+    def __len__(self) -> int:
+        return len(self.radius)
+
+    def placed(self, rotation: np.ndarray, translation: np.ndarray) -> Rounds:
+        """The pieces in a parent frame: x ↦ rotation x + translation [m]."""
+        return Rounds(self.centre @ rotation.T + translation, self.axis @ rotation.T, self.radius)
+
+    @classmethod
+    def concatenate(cls, parts: list[Rounds]) -> Rounds:
+        """All pieces of ``parts``, in order."""
+        if not parts:
+            return cls.none()
+        return cls(
+            np.concatenate([p.centre for p in parts]),
+            np.concatenate([p.axis for p in parts]),
+            np.concatenate([p.radius for p in parts]),
+        )
 
 
 def _circle(radius: float, n: int, z: float) -> np.ndarray:
@@ -69,7 +119,16 @@ def _hull_vertices(vertices: np.ndarray) -> np.ndarray:
 
 
 def shape_points(geometry: coal.CollisionGeometry, what: str) -> np.ndarray:
-    """Bounding points (P, 3) [m] of a coal collision shape, in the shape's own frame.
+    """Bounding points (P, 3) [m] of a coal collision shape, in the shape's own frame
+    (:func:`shape_geometry`'s points)."""
+    return shape_geometry(geometry, what)[0]
+
+
+def shape_geometry(
+    geometry: coal.CollisionGeometry, what: str
+) -> tuple[np.ndarray, Rounds, np.ndarray]:
+    """Bounding points (P, 3) [m] of a coal collision shape, its curved pieces and the piece
+    each point samples (P,) (``-1``: an exact point), in the shape's own frame.
 
     Args:
         geometry: A coal Box, Cylinder, Sphere, Capsule or mesh (BVH model or Convex).
@@ -81,19 +140,35 @@ def shape_points(geometry: coal.CollisionGeometry, what: str) -> np.ndarray:
     """
     if isinstance(geometry, coal.Box):
         sx, sy, sz = np.asarray(geometry.halfSide, dtype=float)
-        return np.array([[x, y, z] for x in (-sx, sx) for y in (-sy, sy) for z in (-sz, sz)])
+        box = np.array([[x, y, z] for x in (-sx, sx) for y in (-sy, sy) for z in (-sz, sz)])
+        return box, Rounds.none(), np.full(8, -1)
     if isinstance(geometry, coal.Cylinder):
         r, h = float(geometry.radius), float(geometry.halfLength)
-        return np.concatenate([_circle(r, CYLINDER_SIDES, -h), _circle(r, CYLINDER_SIDES, h)])
-    if isinstance(geometry, coal.Sphere):
-        return _sphere(float(geometry.radius))
-    if isinstance(geometry, coal.Capsule):
-        return _sphere(float(geometry.radius), float(geometry.halfLength))
+        points = np.concatenate([_circle(r, CYLINDER_SIDES, -h), _circle(r, CYLINDER_SIDES, h)])
+        rims = Rounds(
+            np.array([[0.0, 0.0, -h], [0.0, 0.0, h]]),
+            np.tile([0.0, 0.0, 1.0], (2, 1)),
+            np.full(2, r),
+        )
+        return points, rims, np.repeat([0, 1], CYLINDER_SIDES)
+    if isinstance(geometry, (coal.Sphere, coal.Capsule)):
+        r = float(geometry.radius)
+        h = float(geometry.halfLength) if isinstance(geometry, coal.Capsule) else 0.0
+        points = _sphere(r, h)
+        if h == 0.0:
+            return (
+                points,
+                Rounds(np.zeros((1, 3)), np.zeros((1, 3)), np.array([r])),
+                np.zeros(len(points), dtype=int),
+            )
+        ends = Rounds(np.array([[0.0, 0.0, h], [0.0, 0.0, -h]]), np.zeros((2, 3)), np.full(2, r))
+        return points, ends, np.where(points[:, 2] > 0.0, 0, 1)
     if isinstance(geometry, coal.BVHModelBase):
         vertices = np.asarray(geometry.vertices(), dtype=float).reshape(-1, 3)
         if len(vertices) == 0:
             raise InvalidRobot(what, "mesh collision geometry has no vertices")
-        return _hull_vertices(vertices)
+        hull = _hull_vertices(vertices)
+        return hull, Rounds.none(), np.full(len(hull), -1)
     raise InvalidRobot(
         what,
         f"{type(geometry).__name__} collision geometry is not supported "

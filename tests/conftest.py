@@ -1,17 +1,35 @@
-"""Shared fixtures: the reference robot models (built once per session), a Dask cluster."""
+"""Shared fixtures: the reference robot models (built once per session), the URDF builders of
+the public-style robots, a Dask cluster."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
 from reduced.model import RobotModel
 from reduced.morphology import Morphology
+
+
+def _load_robots() -> ModuleType:
+    """examples/urdf_robots.py (loaded by path: neither folder is a package)."""
+    path = Path(__file__).parents[1] / "examples" / "urdf_robots.py"
+    spec = importlib.util.spec_from_file_location("urdf_robots", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
+def robots() -> ModuleType:
+    """The URDF builders of examples/urdf_robots.py (the public-style snake and centipede)."""
+    return _load_robots()
 
 
 @pytest.fixture(scope="session")

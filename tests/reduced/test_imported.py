@@ -94,7 +94,8 @@ def test_straight_cylinder_snake_is_one_neutral_set(robots: ModuleType, tmp_path
     path.write_text(robots.snake_urdf(16, tail_dummy=False))
     analysis = straight(RobotModel.from_urdf(path))
     flat = [s for s in analysis.states if s.kind != "end"]
-    assert len(flat) == 1 and len(flat[0].faces) == CYLINDER_SIDES
+    assert len(flat) == 1 and len(flat[0].faces) == CYLINDER_SIDES and flat[0].neutral
+    assert flat[0].height_m == pytest.approx(robots.RADIUS, abs=1e-12)  # exact, not the 32-gon's
     assert analysis.barrier.barrier_J == pytest.approx(0.0, abs=ATOL_BARRIER)
 
 

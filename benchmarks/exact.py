@@ -1,0 +1,113 @@
+"""Exact curved bodies (landscape.exact) against their polygonal skeleton, on the test snake.
+
+The 16-joint public-style snake of ``examples/urdf_robots.py`` (cylinder collisions) is frozen
+in 72 shapes (six amplitudes π/24 … 11π/24 × ξ ∈ {0, 0.4, 1} × four phases of the two-wave
+gait). Printed:
+
+- **time**: the shapes' analyses (rest states and barriers) exact and on the skeleton alone,
+  and their ratio;
+- **settling**: how many of the skeleton's rest faces the exact body leaves (it settles more
+  than 0.01 rad away), and the rest states reported either way;
+- **heights**: the exact rest heights minus the skeleton's at the same faces (the sampling
+  bound is r (1 − cos(π/32)) = 0.12 mm);
+- **barriers**: exact minus skeleton, and the exact barrier against the mountain pass of the
+  exact heights on a 40 000-point sphere grid (within its resolution or not).
+
+Run: ``python benchmarks/exact.py`` (about 20 s).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+# benchmarks/ holds scripts named like the packages: keep this folder off the import path
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+
+import numpy as np  # noqa: E402
+
+from landscape.barrier import analyse_all  # noqa: E402
+from landscape.energy import Shapes  # noqa: E402
+from landscape.sphere import grid_pass  # noqa: E402
+from reduced.gait import Gait  # noqa: E402
+from reduced.model import RobotModel  # noqa: E402
+
+AMPLITUDES = np.arange(1, 13, 2) * math.pi / 24  # [rad]
+XIS = (0.0, 0.4, 1.0)
+PHASES = 2.0 * math.pi * np.arange(4) / 4  # [rad]
+MOVED = 0.01  # [rad] a rest face the exact body settles farther than this from is left
+
+
+def _snake() -> RobotModel:
+    path = Path(__file__).resolve().parents[1] / "examples" / "urdf_robots.py"
+    spec = importlib.util.spec_from_file_location("urdf_robots", path)
+    robots = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(robots)
+    with tempfile.TemporaryDirectory() as folder:
+        urdf = Path(folder) / "snake.urdf"
+        urdf.write_text(robots.snake_urdf())
+        return RobotModel.from_urdf(urdf)
+
+
+def main() -> int:
+    model = _snake()
+    Q = np.vstack(
+        [
+            Gait(A_lat=a, A_vert=a, xi=xi).angles_at_phase(PHASES, model.roles)
+            for a in AMPLITUDES
+            for xi in XIS
+        ]
+    )
+    shapes = Shapes.from_angles(model, Q)
+    t0 = time.perf_counter()
+    exact = analyse_all(shapes)
+    t_exact = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    skeleton = analyse_all(replace(shapes, rounds=None))
+    t_skeleton = time.perf_counter() - t0
+    print(f"{len(Q)} shapes of the 16-joint snake")
+    print(
+        f"time: exact {t_exact:.2f} s, skeleton {t_skeleton:.3f} s "
+        f"(ratio {t_exact / t_skeleton:.0f}×)"
+    )
+    faces = moved = 0
+    rise = []
+    for a in exact:
+        for f in np.flatnonzero(a.graph.rest):
+            u, h = a.graph.exact.rest(a.graph.normals[f])
+            faces += 1
+            moved += bool(np.linalg.norm(u - a.graph.normals[f]) > MOVED)
+            if np.linalg.norm(u - a.graph.normals[f]) <= MOVED:
+                rise.append(h - a.graph.heights[f])
+    print(
+        f"settling: {moved} of {faces} skeleton rest faces settle elsewhere; rest states "
+        f"{sum(len(a.states) for a in exact)} exact, {sum(len(a.states) for a in skeleton)} "
+        "on the skeleton"
+    )
+    rise = np.array(rise) * 1e3
+    print(f"heights where the body stays: exact − skeleton {rise.min():.4f} … {rise.max():.4f} mm")
+    diff, within, checked = [], 0, 0
+    for a, b in zip(exact, skeleton, strict=True):
+        if math.isfinite(a.barrier.barrier_J) and math.isfinite(b.barrier.barrier_J):
+            diff.append(a.barrier.barrier_J - b.barrier.barrier_J)
+        bar = a.barrier
+        if bar.start is not None and bar.target is not None:
+            grid = grid_pass(a.graph, a.mass, bar.start.up, bar.target.up, 40_000)
+            checked += 1
+            within += abs(bar.barrier_J - (grid.level_J - bar.start.energy_J)) <= grid.resolution_J
+    diff = np.array(diff) * 1e3
+    print(
+        f"barriers: exact − skeleton {diff.min():+.1f} … {diff.max():+.1f} mJ "
+        f"(median |Δ| {np.median(np.abs(diff)):.2f} mJ, {len(diff)} shapes with both finite)"
+    )
+    print(f"barriers within the exact sphere grid's resolution: {within} of {checked}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
