@@ -137,7 +137,8 @@ def shape_barrier(graph: HullGraph, states: list[RestState], mass: float) -> Bar
     level, top, reached = mountain_pass(graph, start.face, [f for s in upright for f in s.faces])
     target = next(s for s in upright if reached in s.faces)
     if target.face != reached:  # a merged set: the path ends at the face the pass reaches
-        target = replace(target, face=reached, up=graph.normals[reached].copy())
+        up = target.up if graph.exact is not None else graph.normals[reached].copy()
+        target = replace(target, face=reached, up=up)
     mg = mass * GRAVITY
     saddle_up = graph.edge_top[top] if top >= 0 else start.up
     if graph.exact is not None:

@@ -12,7 +12,8 @@ energy m g · 5 µm, 0.04 mJ for the 0.79 kg reference robot, 0.18 mJ for a 3.7 
 whose up directions are at most :data:`MERGE_ANGLE` = 0.3 rad apart are one state
 (single linkage: a chain of such neighbours is one set). A set is ``upright`` if any of its
 faces is (the body rolls into it at no cost), else of its lowest state's kind; it keeps all its
-faces (:attr:`RestState.faces`) and stands at its lowest face of that kind.
+faces (:attr:`RestState.faces`) and stands at its lowest face of that kind (a neutral set,
+below: at its face nearest the middle of that kind's band, γ = 0 or π).
 
 **Exact heights, neutral sets.** For a body with curved pieces the body settles from each rest
 face of the skeleton into its exact rest state (:mod:`landscape.exact`) before merging; a face
