@@ -45,6 +45,8 @@ class Barrier:
         saddle_J: Energy at the saddle [J] (NaN without start or target).
         saddle_m: CoM height at the saddle [m] (NaN without start or target).
         saddle_up: Up direction at the saddle, head frame (3,), NaN without start or target.
+        graph_level_m: Level of the minimax path on the hull graph [m]: the saddle height, or
+            for a body with curved pieces its skeleton's (NaN without start or target).
     """
 
     barrier_J: float  # noqa: N815
@@ -53,6 +55,7 @@ class Barrier:
     saddle_J: float = math.nan  # noqa: N815
     saddle_m: float = math.nan
     saddle_up: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
+    graph_level_m: float = math.nan
 
     @property
     def lift_m(self) -> float:
@@ -140,10 +143,12 @@ def shape_barrier(graph: HullGraph, states: list[RestState], mass: float) -> Bar
         up = target.up if graph.exact is not None else graph.normals[reached].copy()
         target = replace(target, face=reached, up=up)
     mg = mass * GRAVITY
-    saddle_up = graph.edge_top[top] if top >= 0 else start.up
+    saddle_up, saddle = (graph.edge_top[top] if top >= 0 else start.up), level
     if graph.exact is not None:
-        saddle_up, level = _exact_saddle(graph, top, start, reached, level)
-    return Barrier(mg * level - start.energy_J, start, target, mg * level, level, saddle_up.copy())
+        saddle_up, saddle = _exact_saddle(graph, top, start, reached, level)
+    return Barrier(
+        mg * saddle - start.energy_J, start, target, mg * saddle, saddle, saddle_up.copy(), level
+    )
 
 
 def _exact_saddle(
@@ -186,10 +191,7 @@ def barrier_path(graph: HullGraph, barrier: Barrier, samples: int = ARC_SAMPLES)
     """
     if barrier.start is None or barrier.target is None:
         return np.zeros((0, 3))
-    level = barrier.saddle_m
-    if graph.exact is not None:  # the path runs on the skeleton, at the skeleton's level
-        level = mountain_pass(graph, barrier.start.face, [barrier.target.face])[0]
-    faces, edges = pass_path(graph, barrier.start.face, barrier.target.face, level)
+    faces, edges = pass_path(graph, barrier.start.face, barrier.target.face, barrier.graph_level_m)
     return _path_ups(graph, barrier.start.up, faces, edges, samples)
 
 

@@ -144,8 +144,8 @@ class Exact:
         h = float(self.height(u))
         for _ in range(STEPS):
             u, inside = self._descend(u)
-            lower, h = h - float(self.height(u)), float(self.height(u))
-            if inside and lower <= SETTLED:
+            h, lower = float(self.height(u)), h
+            if inside and lower - h <= SETTLED:
                 break
         return u, h
 

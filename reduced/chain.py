@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from reduced.errors import InvalidRobot
 from reduced.morphology import ROLES
-from reduced.shapes import Rounds, shape_geometry
+from reduced.shapes import Rounds, shape_geometry, stack
 from reduced.urdf import rpy_matrix
 
 _SHAPES = ("box", "cylinder", "sphere", "capsule", "mesh")
@@ -205,24 +205,15 @@ def body_points(
     """Per joint of ``model`` (1 = the root body), the bounding points of its collision shapes,
     their curved pieces and the piece each point samples (:func:`reduced.shapes.shape_geometry`)
     in the joint's frame [m]."""
-    n = model.njoints
-    points: list[list[np.ndarray]] = [[] for _ in range(n)]
-    rounds: list[list[Rounds]] = [[] for _ in range(n)]
-    owner: list[list[np.ndarray]] = [[] for _ in range(n)]
+    parts: list[list[tuple[np.ndarray, Rounds, np.ndarray]]] = [[] for _ in range(model.njoints)]
     for obj in geom.geometryObjects:
         local, pieces, of = shape_geometry(
             obj.geometry, f"link {model.frames[obj.parentFrame].name}"
         )
         rot, trans = obj.placement.rotation, obj.placement.translation
-        j = obj.parentJoint
-        points[j].append(local @ rot.T + trans)
-        owner[j].append(np.where(of >= 0, of + sum(len(r) for r in rounds[j]), -1))
-        rounds[j].append(pieces.placed(rot, trans))
-    return (
-        [np.concatenate(p) if p else np.zeros((0, 3)) for p in points[1:]],
-        [Rounds.concatenate(r) for r in rounds[1:]],
-        [np.concatenate(o) if o else np.zeros(0, dtype=int) for o in owner[1:]],
-    )
+        parts[obj.parentJoint].append((local @ rot.T + trans, pieces.placed(rot, trans), of))
+    stacked = [stack(p) for p in parts[1:]]
+    return [s[0] for s in stacked], [s[1] for s in stacked], [s[2] for s in stacked]
 
 
 def read_chain(

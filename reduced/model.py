@@ -27,7 +27,7 @@ from reduced.compiled import kernel
 from reduced.errors import InvalidRobot
 from reduced.imported import ImportedRobot, import_file
 from reduced.morphology import Morphology
-from reduced.shapes import Rounds
+from reduced.shapes import Rounds, stack
 from reduced.urdf import write_urdf
 
 GRAVITY = 9.81  # [m/s^2] along world −z, for every model, rollout and simulation
@@ -248,32 +248,31 @@ class RobotModel:
         )
 
     @cached_property
+    def _stacked_rounds(self) -> tuple[Rounds, np.ndarray]:
+        chain = self.chain
+        if not chain.link_rounds:  # a chain made without its pieces
+            return Rounds.none(), np.full(len(self.point_link), -1)
+        parts = zip(chain.link_points, chain.link_rounds, chain.link_point_round, strict=True)
+        _, pieces, owner = stack(list(parts))
+        return pieces, owner
+
+    @property
     def rounds_local(self) -> Rounds:
         """All curved pieces (cylinder rims, sphere and capsule balls) stacked, each in its
         link's frame (:mod:`reduced.shapes`); empty for a body of boxes, meshes and leg tips."""
-        return Rounds.concatenate(list(self.chain.link_rounds))
+        return self._stacked_rounds[0]
 
     @cached_property
     def round_link(self) -> np.ndarray:
         """Index of the link each piece of :attr:`rounds_local` belongs to."""
-        return np.concatenate(
-            [np.full(len(r), k, dtype=int) for k, r in enumerate(self.chain.link_rounds)]
-            or [np.zeros(0, dtype=int)]
-        )
+        counts = [len(r) for r in self.chain.link_rounds]
+        return np.repeat(np.arange(len(counts), dtype=int), counts)
 
-    @cached_property
+    @property
     def point_round(self) -> np.ndarray:
         """The piece of :attr:`rounds_local` each row of :attr:`points_local` samples (``-1``:
         an exact point)."""
-        if not self.chain.link_rounds:
-            return np.full(len(self.point_link), -1)
-        offsets = np.cumsum([0] + [len(r) for r in self.chain.link_rounds])
-        return np.concatenate(
-            [
-                np.where(own >= 0, own + offsets[k], -1)
-                for k, own in enumerate(self.chain.link_point_round)
-            ]
-        )
+        return self._stacked_rounds[1]
 
     def rounds_of_placements(
         self, R: np.ndarray, p: np.ndarray, origin: np.ndarray

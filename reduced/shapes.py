@@ -85,6 +85,22 @@ class Rounds:
         )
 
 
+def stack(
+    parts: list[tuple[np.ndarray, Rounds, np.ndarray]],
+) -> tuple[np.ndarray, Rounds, np.ndarray]:
+    """Shapes' points (P_i, 3), pieces and the piece each point samples, stacked in order:
+    the points' piece indices (``-1`` kept) follow their pieces into the stacked numbering."""
+    owners, offset = [], 0
+    for _, pieces, owner in parts:
+        owners.append(np.where(owner >= 0, owner + offset, -1))
+        offset += len(pieces)
+    return (
+        np.concatenate([p for p, _, _ in parts]) if parts else np.zeros((0, 3)),
+        Rounds.concatenate([r for _, r, _ in parts]),
+        np.concatenate(owners) if owners else np.zeros(0, dtype=int),
+    )
+
+
 def _circle(radius: float, n: int, z: float) -> np.ndarray:
     ang = 2.0 * math.pi * np.arange(n) / n
     return np.column_stack([radius * np.cos(ang), radius * np.sin(ang), np.full(n, z)])

@@ -32,8 +32,7 @@ from reduced.protocol import GRID_XIS, TRIALS, Cell
 from reduced.robot import load_robot
 from reduced.runner import OneLineParser, UsageError, output_folder, run_main
 from validation import cli_righting, cli_studies, commands
-from validation.options import UNITS, image_size, sim_arguments, sim_config, writable
-from validation.render import HEIGHT, WIDTH
+from validation.options import UNITS, gif_size_argument, sim_arguments, sim_config, writable
 from validation.store import json_safe
 from validation.sweep import check_sweep
 
@@ -141,13 +140,7 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
         help="draw trial 0 as an animated GIF that plays in real time (10 frames per "
         "simulated second)",
     )
-    p.add_argument(
-        "--gif-size",
-        type=image_size,
-        default=(WIDTH, HEIGHT),
-        metavar="WxH",
-        help=f"GIF size in pixels (default {WIDTH}x{HEIGHT})",
-    )
+    gif_size_argument(p)
     quiet_argument(p)
     p.set_defaults(func=_cmd_run)
 

@@ -15,8 +15,7 @@ from reduced.options import (
     robot_from_args,
 )
 from reduced.progress import progress_bar
-from validation.options import image_size, writable
-from validation.render import HEIGHT, WIDTH
+from validation.options import gif_size_argument, writable
 from validation.store import json_safe
 
 TRIALS = 200
@@ -162,13 +161,7 @@ def add_righting(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--seed", type=int, default=0, help="base seed of the tip-overs (default 0)")
     p.add_argument("--gif", default=None, metavar="FILE", help="render trial 0's controller run")
-    p.add_argument(
-        "--gif-size",
-        type=image_size,
-        default=(WIDTH, HEIGHT),
-        metavar="WxH",
-        help=f"GIF size in pixels (default {WIDTH}x{HEIGHT})",
-    )
+    gif_size_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     engine_arguments(p, default_workers=None)
     quiet_argument(p)

@@ -8,6 +8,7 @@ from pathlib import Path
 from reduced.gait import DEFAULT_PERIOD
 from reduced.options import number, positive, positive_int, protocol_arguments
 from reduced.runner import UsageError
+from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
 
 UNITS = (
@@ -81,6 +82,17 @@ def image_size(text: str) -> tuple[int, int]:
     if int(width) < 16 or int(height) < 16:
         raise argparse.ArgumentTypeError(f"must be at least 16x16 px, got {text!r}")
     return int(width), int(height)
+
+
+def gif_size_argument(parser: argparse.ArgumentParser) -> None:
+    """``--gif-size WxH``: the size of a rendered GIF in pixels."""
+    parser.add_argument(
+        "--gif-size",
+        type=image_size,
+        default=(WIDTH, HEIGHT),
+        metavar="WxH",
+        help=f"GIF size in pixels (default {WIDTH}x{HEIGHT})",
+    )
 
 
 def writable(path: str, what: str) -> Path:

@@ -18,8 +18,9 @@ from landscape.maps import roll_grid, roll_profile
 from landscape.rest import rest_states
 from landscape.sphere import grid_pass
 from reduced.gait import Gait
+from reduced.imported import import_urdf
 from reduced.model import GRAVITY, RobotModel
-from reduced.shapes import Rounds, shape_geometry
+from reduced.shapes import shape_geometry, stack
 
 ATOL_SUPPORT = 1e-12  # [m] analytic support against coal's distance
 ATOL_HEIGHT = 1e-9  # [m] exact heights against analytic values
@@ -37,15 +38,13 @@ def _rotation(rng: np.random.Generator) -> np.ndarray:
 
 def _body(parts: list[tuple[coal.CollisionGeometry, np.ndarray, np.ndarray]], com) -> HullGraph:
     """The hull graph, with its exact pieces, of shapes placed x ↦ R x + t, CoM ``com``."""
-    points, rounds, owner = [], [], []
+    placed = []
     for geometry, rot, trans in parts:
         p, pieces, of = shape_geometry(geometry, "test")
-        points.append(p @ rot.T + trans)
-        owner.append(np.where(of >= 0, of + sum(len(r) for r in rounds), -1))
-        rounds.append(pieces.placed(rot, trans))
-    pts, pieces = np.concatenate(points) - com, Rounds.concatenate(rounds)
-    exact = Exact.of(pts, pieces.centre - com, pieces.axis, pieces.radius, np.concatenate(owner))
-    return replace(hull_graph(pts), exact=exact)
+        placed.append((p @ rot.T + trans, pieces.placed(rot, trans), of))
+    points, pieces, owner = stack(placed)
+    exact = Exact.of(points - com, pieces.centre - com, pieces.axis, pieces.radius, owner)
+    return replace(hull_graph(points - com), exact=exact)
 
 
 @pytest.mark.parametrize(
@@ -136,17 +135,10 @@ def test_lying_on_a_round_side_is_one_neutral_set(parts: list) -> None:
 @pytest.fixture(scope="module")
 def bent_snake(robots) -> list:
     """Analyses of the test snake at four phases of a π/4 rolling gait."""
-    model = RobotModel.from_urdf_text(*_snake(robots))
+    model = RobotModel.from_imported(import_urdf(robots.snake_urdf(16, tail_dummy=False)))
     gait = Gait(A_lat=math.pi / 4, A_vert=math.pi / 4, xi=0.0)
     phases = 2.0 * math.pi * np.arange(4) / 4 + 0.3
     return analyse_all(Shapes.from_angles(model, gait.angles_at_phase(phases, model.roles)))
-
-
-def _snake(robots) -> tuple[str, dict[str, str], str]:
-    from reduced.imported import import_urdf
-
-    imported = import_urdf(robots.snake_urdf(16, tail_dummy=False))
-    return imported.urdf, imported.roles, imported.base_link
 
 
 def test_snake_rest_states_are_exact_local_minima(bent_snake: list) -> None:
