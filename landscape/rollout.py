@@ -2,7 +2,9 @@ r"""Quasi-static rollout: follow the rest state of a body whose shape changes al
 
 Quasi-statically (slow gait, heavy damping, no slip) the body keeps its contact face while
 that face holds the CoM's projection and otherwise tips by the exact steepest descent of its
-CoM height (:mod:`landscape.descent`).
+CoM height (:mod:`landscape.descent`). A body with curved pieces (cylinders, spheres,
+capsules) is followed on its exact support, not on its polygonal skeleton
+(:mod:`landscape.rolling`).
 
 **Rollout.** Gait phase ψ = ωt + φ0 (φ0 the perturbation's phase offset); the run covers
 ωt ∈ [ω t_s, ω t_s + 2π·cycles], ω t_s = ``start_phase`` (0 by default), so it starts at
@@ -42,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.descent import RolloutError, descend, follow
+from landscape.rolling import descend_exact, follow_exact
 from reduced.floor import gravity_direction
 from reduced.gait import GaitLike
 from reduced.limits import check_reach
@@ -100,8 +103,9 @@ class Rollout:
 @dataclass
 class _Table:
     r"""Frozen shapes, head frame: contact points relative to the CoM (S, 3, P) [m], the sum
-    of the link rotations :math:`\sum_k R_k` (S, 1, 3, 3) and the head and tail link origins
-    (S, 2, 3) [m].
+    of the link rotations :math:`\sum_k R_k` (S, 1, 3, 3), the head and tail link origins
+    (S, 2, 3) [m], and for a body with curved pieces their centres relative to the CoM and
+    axes (S, F, 3) and radii (F,) [m] (:mod:`landscape.rolling`; ``None`` for a body without).
 
     The roll measure and its frame read the links' rotations only through the sum of their
     dorsal (third) columns, so one summed "link" gives them exactly the same body roll and
@@ -111,13 +115,17 @@ class _Table:
     points: np.ndarray
     rotations: np.ndarray
     ends: np.ndarray
+    pieces: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def build(cls, model: RobotModel, Q: np.ndarray, keep: np.ndarray) -> _Table:
         R, p = model.link_placements_batch(Q)
         com = model.com_of_placements(R, p)
         pts = model.points_of_placements(R, p, origin=com, keep=keep, coordinate_major=True)
-        return cls(pts, R.sum(axis=1, keepdims=True), p[:, [0, -1]])
+        pieces = None
+        if len(model.rounds_local):
+            pieces = (*model.rounds_of_placements(R, p, com), model.rounds_local.radius)
+        return cls(pts, R.sum(axis=1, keepdims=True), p[:, [0, -1]], pieces)
 
     def roll(self, rows: np.ndarray, up: np.ndarray) -> np.ndarray:
         """Body roll γ [rad] of shapes ``rows`` held with world up ``up`` (head frame)."""
@@ -250,9 +258,16 @@ def _batch(
     up0 = up_direction(roll0, np.array([p.pitch_offset for p in reps]), frame)
     downs = np.empty((N, length, 3))
     tau0 = _tilt_vectors(up0, frame[0], [tilts[c] for c in cell])
-    d, tri, settled = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0, tau0)
-    downs[:, 0] = d
-    settled = follow(table.points, rows, d, tri, downs, tau0, settled)
+    if table.pieces is None:
+        d, tri, settled = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0, tau0)
+        downs[:, 0] = d
+        settled = follow(table.points, rows, d, tri, downs, tau0, settled)
+    else:  # curved pieces: every rest state exact (landscape.rolling)
+        centres, axes, radius = table.pieces
+        s0 = start_rows
+        state = descend_exact(table.points[s0], centres[s0], axes[s0], radius, -up0, tau0)
+        downs[:, 0] = state[0]
+        settled = follow_exact(table.points, centres, axes, radius, rows, state, downs, tau0)
     gamma = table.roll(rows.reshape(-1), -downs.reshape(-1, 3)).reshape(N, length)
     gamma = unwrap_roll(gamma.T).T
 
