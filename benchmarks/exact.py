@@ -13,6 +13,16 @@ gait). Printed:
 - **barriers**: exact minus skeleton, and the exact barrier against the mountain pass of the
   exact heights on a 40 000-point sphere grid (within its resolution or not).
 
+Then the quasi-static rollout (:mod:`landscape.rolling`): the protocol's trials on the full
+diagram grid (12 amplitudes × 16 spatial frequencies × 5 seeded trials × 3 cycles of 192
+steps), once with every rest state exact and once on the skeleton alone (the rollout before
+the exact one). Printed:
+
+- **rollout time**: both, warm (the kernels compiled by a first small run), their ratio and
+  the time per trial step;
+- **rollout agreement**: trials whose righting count differs, cells whose predicted P_sr
+  differs and by how much, and the largest difference of the final body roll γ.
+
 Run: ``python benchmarks/exact.py`` (about 20 s).
 """
 
@@ -31,11 +41,20 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 
 import numpy as np  # noqa: E402
 
+from landscape import rollout as rollout_module  # noqa: E402
 from landscape.barrier import analyse_all  # noqa: E402
 from landscape.energy import Shapes  # noqa: E402
 from landscape.sphere import grid_pass  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
 from reduced.model import RobotModel  # noqa: E402
+from reduced.protocol import (  # noqa: E402
+    CYCLES,
+    GRID_AMPLITUDES,
+    GRID_XIS,
+    TRIALS,
+    perturbation,
+    trial_seed,
+)
 
 AMPLITUDES = np.arange(1, 13, 2) * math.pi / 24  # [rad]
 XIS = (0.0, 0.4, 1.0)
@@ -52,6 +71,64 @@ def _snake() -> RobotModel:
         urdf = Path(folder) / "snake.urdf"
         urdf.write_text(robots.snake_urdf())
         return RobotModel.from_urdf(urdf)
+
+
+def _skeleton_only(build):
+    """The shape table without its curved pieces: the rollout then descends the skeleton."""
+
+    def table(model, Q, keep):
+        built = build(model, Q, keep)
+        built.pieces = None
+        return built
+
+    return table
+
+
+def _run(model: RobotModel, gaits: list, perts: list) -> tuple[float, list]:
+    t0 = time.perf_counter()
+    runs = rollout_module.rollouts(model, gaits, perts)
+    return time.perf_counter() - t0, runs
+
+
+def _rollouts(model: RobotModel) -> None:
+    gaits = [Gait.two_wave(float(a), float(x)) for a in GRID_AMPLITUDES for x in GRID_XIS]
+    perts = [
+        [perturbation(trial_seed(0, 0.0, g.A_lat, g.xi, k)) for k in range(TRIALS)] for g in gaits
+    ]
+    rollout_module.rollouts(model, gaits[:2], [p[:1] for p in perts[:2]])  # compile
+    t_exact, exact = _run(model, gaits, perts)
+    build = rollout_module._Table.build
+    rollout_module._Table.build = _skeleton_only(build)
+    try:
+        rollout_module.rollouts(model, gaits[:2], [p[:1] for p in perts[:2]])
+        t_skeleton, skeleton = _run(model, gaits, perts)
+    finally:
+        rollout_module._Table.build = build
+    trials = len(gaits) * TRIALS
+    steps = trials * (len(exact[0][0].t) - 1)
+    print(f"{trials} trials of {CYCLES} cycles on the 16-joint snake ({len(gaits)} cells)")
+    print(
+        f"rollout time: exact {t_exact:.2f} s, skeleton {t_skeleton:.2f} s "
+        f"(ratio {t_exact / t_skeleton:.1f}×; {t_exact / steps * 1e6:.0f} µs vs "
+        f"{t_skeleton / steps * 1e6:.0f} µs per trial step)"
+    )
+    count = sum(
+        a.count.rightings != b.count.rightings
+        for ca, cb in zip(exact, skeleton, strict=True)
+        for a, b in zip(ca, cb, strict=True)
+    )
+    p_exact = np.array([np.mean([r.rights() for r in c]) for c in exact])
+    p_skeleton = np.array([np.mean([r.rights() for r in c]) for c in skeleton])
+    moved = np.flatnonzero(p_exact != p_skeleton)
+    final = max(
+        abs(a.gamma[-1] - b.gamma[-1])
+        for ca, cb in zip(exact, skeleton, strict=True)
+        for a, b in zip(ca, cb, strict=True)
+    )
+    print(f"rollout agreement: {count} of {trials} trials count different rightings")
+    largest = np.max(np.abs(p_exact - p_skeleton), initial=0.0)
+    print(f"predicted P_sr differs in {len(moved)} of {len(gaits)} cells (largest {largest:.2f})")
+    print(f"largest |Δγ| at the end of a trial: {final:.3f} rad")
 
 
 def main() -> int:
@@ -106,6 +183,7 @@ def main() -> int:
         f"(median |Δ| {np.median(np.abs(diff)):.2f} mJ, {len(diff)} shapes with both finite)"
     )
     print(f"barriers within the exact sphere grid's resolution: {within} of {checked}")
+    _rollouts(model)
     return 0
 
 
