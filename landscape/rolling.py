@@ -119,20 +119,21 @@ def _refine(
 @kernel
 def _place(
     W: np.ndarray,
-    P: int,
-    X: np.ndarray,
-    centre: np.ndarray,
-    axis: np.ndarray,
+    points: np.ndarray,
+    centres: np.ndarray,
+    axes: np.ndarray,
     radius: np.ndarray,
+    s: int,
     cp: np.ndarray,
     cd: np.ndarray,
     tri: np.ndarray,
     piece: np.ndarray,
     direction: np.ndarray,
 ) -> int:
-    """Fill W with the skeleton X (3, P) and the carried added corners of the contact
-    triangle (pieces ``cp`` (3,), −1 for a skeleton corner, at directions ``cd`` (3, 3)),
-    renumbering ``tri`` to W's columns; returns the columns used."""
+    """Fill W with shape s's skeleton (points (n, 3, P)) and the carried added corners of the
+    contact triangle (pieces ``cp`` (3,), −1 for a skeleton corner, at directions ``cd``
+    (3, 3)), renumbering ``tri`` to W's columns; returns the columns used."""
+    X, centre, axis, P = points[s], centres[s], axes[s], points.shape[2]
     for p in range(P):
         W[0, p], W[1, p], W[2, p] = X[0, p], X[1, p], X[2, p]
     m = P
@@ -190,9 +191,7 @@ def _descend_exact(
     for r in range(len(d)):
         for i in range(3):
             cp[r, i] = -1
-        m = _place(
-            W, P, points[r], centres[r], axes[r], radius, cp[r], cd[r], tri[r], piece, direction
-        )
+        m = _place(W, points, centres, axes, radius, r, cp[r], cd[r], tri[r], piece, direction)
         ok[r] = _descend_one(W[:, :m], d[r], tau[r], tri[r], scratch)
         if ok[r]:
             ok[r], m = _refine(
@@ -236,31 +235,9 @@ def _follow_exact(
         for at in range(1, rows.shape[1]):
             if ok[r]:
                 now, then = rows[r, at], rows[r, at - 1]
-                _place(
-                    B,
-                    P,
-                    points[then],
-                    centres[then],
-                    axes[then],
-                    radius,
-                    cp[r],
-                    cd[r],
-                    tr,
-                    piece,
-                    direction,
-                )
+                _place(B, points, centres, axes, radius, then, cp[r], cd[r], tr, piece, direction)
                 m = _place(
-                    W,
-                    P,
-                    points[now],
-                    centres[now],
-                    axes[now],
-                    radius,
-                    cp[r],
-                    cd[r],
-                    tr,
-                    piece,
-                    direction,
+                    W, points, centres, axes, radius, now, cp[r], cd[r], tr, piece, direction
                 )
                 if not _keep_contact(B[:, :m], W[:, :m], tr, dr, gr):
                     ok[r] = _descend_one(W[:, :m], dr, gr, tr, scratch)
