@@ -188,9 +188,7 @@ def _descend_exact(
     P, F = points.shape[2], len(radius)
     W, _, piece, direction = _work(P, F)
     scratch = _scratch(W.shape[1])
-    for r in range(len(d)):
-        for i in range(3):
-            cp[r, i] = -1
+    for r in range(len(d)):  # cp holds −1 (no carried corner) on entry
         m = _place(W, points, centres, axes, radius, r, cp[r], cd[r], tri[r], piece, direction)
         ok[r] = _descend_one(W[:, :m], d[r], tau[r], tri[r], scratch)
         if ok[r]:

@@ -264,8 +264,8 @@ def _batch(
         settled = follow(table.points, rows, d, tri, downs, tau0, settled)
     else:  # curved pieces: every rest state exact (landscape.rolling)
         centres, axes, radius = table.pieces
-        s0 = start_rows
-        state = descend_exact(table.points[s0], centres[s0], axes[s0], radius, -up0, tau0)
+        s = start_rows
+        state = descend_exact(table.points[s], centres[s], axes[s], radius, -up0, tau0)
         downs[:, 0] = state[0]
         settled = follow_exact(table.points, centres, axes, radius, rows, state, downs, tau0)
     gamma = table.roll(rows.reshape(-1), -downs.reshape(-1, 3)).reshape(N, length)

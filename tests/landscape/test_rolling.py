@@ -12,6 +12,8 @@ import pytest
 
 from landscape import rollout as rollout_module
 from landscape.descent import descend
+from landscape.energy import Shapes
+from landscape.exact import Exact
 from landscape.rolling import GAP, descend_exact
 from reduced.gait import Gait
 from reduced.imported import import_urdf
@@ -25,30 +27,22 @@ ATOL_PROBE = 1e-12  # [m] rounding of the probed heights
 ATOL_BALANCE = 1e-6  # [m] moment arm of gravity about the contact on a slope
 
 
-def _body(geometry: coal.CollisionGeometry, rot: np.ndarray, com: np.ndarray) -> tuple:
-    """One shape's skeleton (1, 3, P) and pieces (1, F, 3), (1, F, 3), (F,) about its CoM."""
-    points, pieces, _ = shape_geometry(geometry, "test")
-    placed = pieces.placed(rot, np.zeros(3))
+def _body(geometry: coal.CollisionGeometry, rot: np.ndarray, com: np.ndarray) -> Exact:
+    """One placed shape about its CoM, as the landscape's exact support (landscape.exact)."""
+    points, pieces, owner = shape_geometry(geometry, "test")
+    placed = pieces.placed(rot, -com)
+    return Exact.of(points @ rot.T - com, placed.centre, placed.axis, placed.radius, owner)
+
+
+def _arguments(body: Exact, n: int) -> tuple:
+    """The body n times over, as :func:`descend_exact` takes it (Exact keeps it mirrored)."""
+    curved = body.radius > 0.0
     return (
-        (points @ rot.T - com).T[None],
-        (placed.centre - com)[None],
-        placed.axis[None],
-        placed.radius,
+        np.repeat(-body.points.T[None], n, 0),
+        np.repeat(-body.centre[curved][None], n, 0),
+        np.repeat(body.axis[curved][None], n, 0),
+        body.radius[curved],
     )
-
-
-def _repeat(body: tuple, n: int) -> tuple:
-    points, centres, axes, radius = body
-    return (np.repeat(points, n, 0), np.repeat(centres, n, 0), np.repeat(axes, n, 0), radius)
-
-
-def _exact_height(body: tuple, down: np.ndarray) -> np.ndarray:
-    """h(d) = max over the skeleton's points and the pieces' supports, by NumPy (n,) [m]."""
-    points, centres, axes, radius = body
-    skeleton = np.max(np.einsum("nj,njp->np", down, points), axis=1)
-    along = np.einsum("nj,nfj->nf", down, axes)
-    side = np.sqrt(np.maximum(1.0 - along**2, 0.0))
-    return np.maximum(skeleton, np.max(np.einsum("nj,nfj->nf", down, centres) + radius * side, 1))
 
 
 def _bounds(offset: float) -> tuple[float, float]:
@@ -67,12 +61,12 @@ def test_offset_cylinder_rolls_off_the_skeletons_flats() -> None:
     body = _body(coal.Cylinder(RADIUS, 0.6), ABOUT_Y, np.array([0.0, 0.0, -e]))
     theta = np.linspace(-1.2, 1.2, 25)
     down = np.column_stack([np.zeros_like(theta), np.sin(theta), -np.cos(theta)])
-    d, _, _, _, ok = descend_exact(*_repeat(body, len(theta)), down)
+    d, _, _, _, ok = descend_exact(*_arguments(body, len(theta)), down)
     tilt, height = _bounds(e)
     assert ok.all()
     assert np.max(np.abs(np.arctan2(d[:, 1], -d[:, 2]))) <= tilt
-    assert _exact_height(_repeat(body, len(d)), d) == pytest.approx(RADIUS - e, abs=height)
-    skeleton, _, _ = descend(np.repeat(np.swapaxes(body[0], 1, 2), len(theta), 0), down)
+    assert body.height(-d) == pytest.approx(RADIUS - e, abs=height)
+    skeleton, _, _ = descend(np.repeat(-body.points[None], len(theta), 0), down)
     assert len(np.unique(np.round(np.arctan2(skeleton[:, 1], -skeleton[:, 2]), 6))) >= 10
 
 
@@ -83,11 +77,11 @@ def test_sphere_weeble_rolls_to_its_one_rest_from_anywhere() -> None:
     body = _body(coal.Sphere(RADIUS), np.eye(3), np.array([0.0, 0.0, -e]))
     theta = np.radians(np.linspace(-160.0, 160.0, 33))
     down = np.column_stack([0.6 * np.sin(theta), 0.8 * np.sin(theta), -np.cos(theta)])
-    d, _, _, _, ok = descend_exact(*_repeat(body, len(theta)), down)
+    d, _, _, _, ok = descend_exact(*_arguments(body, len(theta)), down)
     tilt, height = _bounds(e)
     assert ok.all()
     assert np.max(np.arccos(np.clip(-d[:, 2], -1.0, 1.0))) <= tilt
-    assert _exact_height(_repeat(body, len(d)), d) == pytest.approx(RADIUS - e, abs=height)
+    assert body.height(-d) == pytest.approx(RADIUS - e, abs=height)
 
 
 @pytest.mark.parametrize("deg", [5.0, 15.0, 20.0, 23.0, 24.0, 30.0])
@@ -99,14 +93,14 @@ def test_sphere_weeble_on_a_slope_rests_below_its_threshold(deg: float) -> None:
     e, theta = 0.02, math.radians(deg)
     body = _body(coal.Sphere(RADIUS), np.eye(3), np.array([0.0, 0.0, -e]))
     tau = np.array([[0.0, math.tan(theta), 0.0]])
-    d, _, _, _, ok = descend_exact(*body, np.array([[0.0, 0.0, -1.0]]), tau)
+    d, _, _, _, ok = descend_exact(*_arguments(body, 1), np.array([[0.0, 0.0, -1.0]]), tau)
     if math.sin(theta) > e / RADIUS:
         assert not ok[0]
         return
     assert ok[0]
     phi = math.asin(RADIUS / e * math.sin(theta)) - theta
     assert math.acos(-d[0, 2]) == pytest.approx(phi, abs=_bounds(e)[0])
-    contact = body[1][0, 0] + RADIUS * d[0]
+    contact = -body.centre[body.radius > 0.0][0] + RADIUS * d[0]
     gravity = (d[0] + tau[0]) / np.linalg.norm(d[0] + tau[0])
     assert np.linalg.norm(np.cross(contact, gravity)) <= ATOL_BALANCE
 
@@ -120,18 +114,15 @@ def snake(robots) -> RobotModel:
 def _rise(model: RobotModel, run: rollout_module.Rollout, gait: Gait) -> np.ndarray:
     """Per sample of a rollout, the lowest exact height within ~PROBE of its rest state, less
     the rest state's own (positive at a local minimum of h) [m]."""
-    R, p = model.link_placements_batch(run.shapes(gait, model.roles, 0.0))
-    com = model.com_of_placements(R, p)
-    points = np.swapaxes(model.points_of_placements(R, p, origin=com), 1, 2)
-    centres, axes = model.rounds_of_placements(R, p, com)
+    shapes = Shapes.from_angles(model, run.shapes(gait, model.roles, 0.0))
+    centre, axis, radius, point_round = shapes.rounds
     rng = np.random.default_rng(1)
     rise = np.empty(len(run.up))
     for i, up in enumerate(run.up):
-        probes = -up + rng.normal(size=(64, 3)) * PROBE
+        body = Exact.of(shapes.points[i], centre[i], axis[i], radius, point_round)
+        probes = up + rng.normal(size=(64, 3)) * PROBE
         probes /= np.linalg.norm(probes, axis=1, keepdims=True)
-        body = (points[i : i + 1], centres[i : i + 1], axes[i : i + 1], model.rounds_local.radius)
-        rest = _exact_height(body, -up[None])[0]
-        rise[i] = np.min(_exact_height(_repeat(body, len(probes)), probes)) - rest
+        rise[i] = np.min(body.height(probes)) - body.height(up)
     return rise
 
 
