@@ -22,10 +22,10 @@ from collections.abc import Callable
 from distributed import LocalCluster
 from sweep import sample_jobs  # benchmarks/sweep.py: the same sample of cells
 
-from reduced.engine import DaskEngine, Engine, LocalEngine
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_LEGS_CM, perturbation
+from reduced.run.engine import DaskEngine, Engine, LocalEngine
 from validation.sim import SimConfig
 from validation.sweep import run_job
 

@@ -34,9 +34,8 @@ import numpy as np  # noqa: E402
 
 from landscape.diagram import predict_diagram  # noqa: E402
 from landscape.rollout import STEPS_PER_CYCLE  # noqa: E402
-from reduced.engine import LocalEngine  # noqa: E402
-from reduced.model import RobotModel  # noqa: E402
-from reduced.morphology import Morphology  # noqa: E402
+from reduced.model.morphology import Morphology  # noqa: E402
+from reduced.model.robot import RobotModel  # noqa: E402
 from reduced.protocol import (  # noqa: E402
     CYCLES,
     GRID_AMPLITUDES,
@@ -47,6 +46,7 @@ from reduced.protocol import (  # noqa: E402
     Grid,
     Protocol,
 )
+from reduced.run.engine import LocalEngine  # noqa: E402
 from validation.sim import SimConfig  # noqa: E402
 from validation.sweep import cell_jobs, run_job  # noqa: E402
 

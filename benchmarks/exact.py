@@ -46,7 +46,7 @@ from landscape.barrier import analyse_all  # noqa: E402
 from landscape.energy import Shapes  # noqa: E402
 from landscape.sphere import grid_pass  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
-from reduced.model import RobotModel  # noqa: E402
+from reduced.model.robot import RobotModel  # noqa: E402
 from reduced.protocol import (  # noqa: E402
     CYCLES,
     GRID_AMPLITUDES,

@@ -29,8 +29,8 @@ from landscape.hull import hull_graph  # noqa: E402
 from landscape.maps import energy_map, roll_grid, roll_profile  # noqa: E402
 from landscape.sphere import grid_pass, sphere_grid  # noqa: E402
 from reduced.gait import Gait, rolling  # noqa: E402
-from reduced.model import RobotModel  # noqa: E402
-from reduced.morphology import Morphology  # noqa: E402
+from reduced.model.morphology import Morphology  # noqa: E402
+from reduced.model.robot import RobotModel  # noqa: E402
 from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
 
 SCAN_PHASES = 64  # phases of one gait-phase scan

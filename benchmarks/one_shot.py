@@ -27,10 +27,10 @@ import numpy as np  # noqa: E402
 
 from landscape.diagram import one_shot_minimal_amplitude  # noqa: E402
 from landscape.trials import cell_rolls  # noqa: E402
-from reduced.engine import LocalEngine  # noqa: E402
 from reduced.gait import INDEX_FROM, PHASE_INDEX, Gait  # noqa: E402
-from reduced.model import RobotModel  # noqa: E402
-from reduced.morphology import Morphology  # noqa: E402
+from reduced.model.morphology import Morphology  # noqa: E402
+from reduced.model.robot import RobotModel  # noqa: E402
+from reduced.model.units import format_angle  # noqa: E402
 from reduced.protocol import (  # noqa: E402
     GRID_AMPLITUDES_TUPLE,
     GRID_LEGS_CM,
@@ -39,7 +39,7 @@ from reduced.protocol import (  # noqa: E402
     Cell,
     Protocol,
 )
-from reduced.units import format_angle  # noqa: E402
+from reduced.run.engine import LocalEngine  # noqa: E402
 from validation.cell import run_cells  # noqa: E402
 
 SIGNS = (1, -1)

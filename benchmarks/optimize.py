@@ -25,10 +25,10 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 import numpy as np  # noqa: E402
 
 from landscape.diagram import minimal_righting_amplitude, predict_diagram  # noqa: E402
-from optimize.righting import SolverFailure  # noqa: E402
+from optimize.nlp import SolverFailure  # noqa: E402
 from optimize.search import Searcher  # noqa: E402
+from reduced.model.loading import load_robot  # noqa: E402
 from reduced.protocol import GRID_XIS  # noqa: E402
-from reduced.robot import load_robot  # noqa: E402
 
 REFERENCE_AMPLITUDES = math.pi / 96 * np.arange(1, 49)  # [rad]
 AGREEMENT = math.pi / 48  # [rad]

@@ -31,11 +31,11 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 
 import numpy as np  # noqa: E402
 
-from reduced.diagram import Diagram  # noqa: E402
-from reduced.engine import LocalEngine  # noqa: E402
-from reduced.model import RobotModel  # noqa: E402
-from reduced.morphology import Morphology  # noqa: E402
+from reduced.diagram.table import Diagram  # noqa: E402
+from reduced.model.morphology import Morphology  # noqa: E402
+from reduced.model.robot import RobotModel  # noqa: E402
 from reduced.protocol import FULL_GRID, STANDARD, SUCCESS_P_SR, Cell, Grid, Protocol  # noqa: E402
+from reduced.run.engine import LocalEngine  # noqa: E402
 from validation.sim import REVISION  # noqa: E402
 from validation.store import Journal, TrialRow, cell_p_sr, read_rows, trial_key  # noqa: E402
 from validation.sweep import cell_jobs, failed_row, run_job  # noqa: E402

@@ -21,8 +21,8 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 
 import numpy as np  # noqa: E402
 
-from reduced.robot import load_robot  # noqa: E402
-from reduced.roll import roll_frame, up_direction  # noqa: E402
+from reduced.model.loading import load_robot  # noqa: E402
+from reduced.model.roll import roll_frame, up_direction  # noqa: E402
 from righting.controller import Controller, Imu  # noqa: E402
 from righting.planner import build_plan  # noqa: E402
 

@@ -4,7 +4,7 @@ For the 0 and 11 cm reference robots, 36 shapes (three amplitudes × two ξ × s
 two-wave gait) are put down near inverted (a seeded roll offset within ±0.5 rad) on a floor
 tilted by θ about the body axis, descended to rest by :func:`landscape.descent.descend`, and
 held still by the servos in PyBullet for 3 s on the same tilted floor (gravity tilted, μ = 1 so
-that nothing slides; :func:`validation.statics.hold` with the rest state's downhill
+that nothing slides; :func:`validation.held_shapes.hold` with the rest state's downhill
 direction). Printed per robot and θ:
 
 - **slope rests held**: shapes whose floor normal stayed within 2° of the predicted one;
@@ -31,10 +31,10 @@ import numpy as np  # noqa: E402
 
 from landscape.descent import descend  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
-from reduced.robot import load_robot  # noqa: E402
-from reduced.roll import roll_frame, up_direction  # noqa: E402
+from reduced.model.loading import load_robot  # noqa: E402
+from reduced.model.roll import roll_frame, up_direction  # noqa: E402
+from validation.held_shapes import hold  # noqa: E402
 from validation.sim import SimConfig, Simulator  # noqa: E402
-from validation.statics import hold  # noqa: E402
 
 AMPLITUDES = (math.pi / 8, math.pi / 4, math.pi / 3)  # [rad]
 XIS = (0.0, 0.3)

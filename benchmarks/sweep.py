@@ -22,11 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced.engine import LocalEngine
 from reduced.gait import Gait
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS, Cell, Protocol
+from reduced.run.engine import LocalEngine
 from validation.sim import SimConfig, Simulator
 from validation.sweep import cell_jobs, run_job, sweep
 

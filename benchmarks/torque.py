@@ -3,7 +3,7 @@
 **Model vs PyBullet.** For a few two-wave gaits of the 0 and 11 cm reference robots, 16
 shapes along the cycle are each put down in three orientations (inverted, on the side,
 upright), descended to their exact rest state and held still in PyBullet for 5 s
-(:func:`validation.statics.hold`). Shapes that come to rest where predicted are kept, and
+(:func:`validation.held_shapes.hold`). Shapes that come to rest where predicted are kept, and
 the servos' applied torques are compared with
 
 - the elastic-plate model of :func:`landscape.statics.rest_torques` (shares balanced), and
@@ -36,15 +36,15 @@ import numpy as np  # noqa: E402
 
 from landscape.descent import descend  # noqa: E402
 from landscape.statics import rest_torques  # noqa: E402
-from optimize.righting import SolverFailure  # noqa: E402
+from optimize.nlp import SolverFailure  # noqa: E402
 from optimize.search import Optimum, Searcher  # noqa: E402
 from optimize.symbolic import SymbolicRobot  # noqa: E402
 from reduced.gait import Gait  # noqa: E402
+from reduced.model.loading import load_robot  # noqa: E402
+from reduced.model.roll import roll_frame, up_direction  # noqa: E402
 from reduced.protocol import TRIALS, perturbation, trial_seed  # noqa: E402
-from reduced.robot import load_robot  # noqa: E402
-from reduced.roll import roll_frame, up_direction  # noqa: E402
+from validation.held_shapes import hold  # noqa: E402
 from validation.sim import SimConfig, Simulator  # noqa: E402
-from validation.statics import hold  # noqa: E402
 
 CASES = [(0.0, 0.0736, 0.0), (0.0, math.pi / 4, 0.0), (0.11, 0.4091, 0.2), (0.11, math.pi / 4, 0.5)]
 PHASES = np.linspace(0.0, 2 * math.pi, 17)[:-1]  # [rad]

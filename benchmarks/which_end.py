@@ -2,15 +2,15 @@
 
 For the 11 cm robot at A = π/4, ξ = 0.6, one trial (trial 0 of the cell: its seeded
 perturbation) per gait convention (index_from × phase_index × vertical_sign = 8) in PyBullet
-and in the quasi-static rollout. The per-link roll γ_k(t) (:func:`reduced.roll.link_rolls`:
+and in the quasi-static rollout. The per-link roll γ_k(t) (:func:`reduced.model.roll.link_rolls`:
 each link's dorsal axis about the body axis, in the body roll's frame) is read in PyBullet
 from the link frames every few steps by an observer of :meth:`validation.sim.Simulator.trial`,
 and in the rollout from the model's forward kinematics at each sample's shape and
-orientation. The first link to pass π/2 (|γ_k − γ_k(0)| ≥ π/2, :func:`reduced.roll.first_turned`;
-γ_k(0) = the settled inverted start) is printed with its time, and the end it belongs to
-(head = link 0, tail = link 9). ``--plot PNG`` draws γ_k(t) − γ_k(0) of the default
-convention and of (head, position, −1) on both sides. Where no link reaches π/2 the link with
-the largest turn in the first cycle is printed too (the end that leads the rocking).
+orientation. The first link to pass π/2 (|γ_k − γ_k(0)| ≥ π/2,
+:func:`reduced.model.roll.first_turned`; γ_k(0) = the settled inverted start) is printed with its
+time, and the end it belongs to (head = link 0, tail = link 9). ``--plot PNG`` draws γ_k(t) − γ_k(0)
+of the default convention and of (head, position, −1) on both sides. Where no link reaches π/2 the
+link with the largest turn in the first cycle is printed too (the end that leads the rocking).
 
 Results are cached in ``CACHE/which_end.npz``.
 
@@ -33,10 +33,10 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__)
 import numpy as np  # noqa: E402
 
 from landscape.rollout import rollout  # noqa: E402
-from reduced.model import RobotModel  # noqa: E402
-from reduced.morphology import Morphology  # noqa: E402
+from reduced.model.morphology import Morphology  # noqa: E402
+from reduced.model.robot import RobotModel  # noqa: E402
+from reduced.model.roll import first_turned, link_rolls, rotation_from_up  # noqa: E402
 from reduced.protocol import STANDARD, Cell, Protocol  # noqa: E402
-from reduced.roll import first_turned, link_rolls, rotation_from_up  # noqa: E402
 from validation.sim import REVISION, Simulator  # noqa: E402
 
 LEG_CM = 11.0  # [cm]

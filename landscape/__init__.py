@@ -30,8 +30,8 @@ from landscape.maps import (
     roll_profile,
 )
 from landscape.outputs import write_outputs
+from landscape.predicted_margins import cell_margins, margin_map
 from landscape.rest import RestState
-from landscape.robustness import cell_margins, margin_map
 from landscape.rollout import Rollout, rollouts
 from landscape.sphere import GridPass, grid_pass
 

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from landscape.robustness_cli import add_robustness
-from reduced.options import (
+from reduced.cli.options import (
     angle,
     convention_arguments,
     engine_arguments,
@@ -25,12 +25,12 @@ from reduced.options import (
     robots_arguments,
     robots_from_args,
 )
-from reduced.runner import OneLineParser, run_main
+from reduced.cli.runner import OneLineParser, run_main
 
 if TYPE_CHECKING:
-    from reduced.engine import Engine
-    from reduced.model import RobotModel
+    from reduced.model.robot import RobotModel
     from reduced.protocol import Grid, Protocol
+    from reduced.run.engine import Engine
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
@@ -104,9 +104,9 @@ def _cmd_compute(args: argparse.Namespace) -> int:
     from landscape.compute import compute
     from landscape.outputs import write_outputs
     from landscape.plot_process import PlotProcess
+    from reduced.cli.options import conventions_from_args, robot_from_args
+    from reduced.cli.runner import output_folder, writing
     from reduced.gait import Gait
-    from reduced.options import conventions_from_args, robot_from_args
-    from reduced.runner import output_folder, writing
 
     out = output_folder(args.out)
     model = robot_from_args(args)
@@ -124,7 +124,7 @@ def _cmd_compute(args: argparse.Namespace) -> int:
 
 
 def _print_compute(info: dict, out: object, n_files: int) -> None:
-    from reduced.units import format_angle
+    from reduced.model.units import format_angle
 
     st, gait = info["straight"], info["gait"]
     leg = "user robot" if info["leg_m"] is None else f"legs {info['leg_m'] * 100:g} cm"
@@ -229,8 +229,8 @@ def steps_argument(parser: argparse.ArgumentParser) -> None:
 
 def _sweep_legs(args: argparse.Namespace) -> list[float]:
     """Leg lengths [cm] of ``--leg-sweep``."""
+    from reduced.cli.runner import UsageError
     from reduced.errors import InvalidValue
-    from reduced.runner import UsageError
 
     if args.leg:
         raise UsageError("landscape diagram: use --leg or --leg-sweep, not both")
@@ -242,10 +242,10 @@ def _sweep_legs(args: argparse.Namespace) -> list[float]:
 
 
 def _cmd_diagram(args: argparse.Namespace) -> int:
-    from reduced.limits import check_amplitudes
-    from reduced.lock import folder_lock
-    from reduced.options import engine_from_args
-    from reduced.runner import output_folder
+    from reduced.cli.options import engine_from_args
+    from reduced.cli.runner import output_folder
+    from reduced.model.limits import check_amplitudes
+    from reduced.run.lock import folder_lock
 
     legs = None if args.leg_sweep is None else _sweep_legs(args)
     out = output_folder(args.out or (DIAGRAM_OUT if legs is None else CHART_OUT))
@@ -278,8 +278,8 @@ def _run_diagram(
 
     from landscape.diagram import design_chart, predict_diagram
     from landscape.diagram_plots import plot_design_chart, plot_efficiency, plot_heatmap
-    from reduced.progress import progress_bar, progress_callback
-    from reduced.runner import writing
+    from reduced.cli.progress import progress_bar, progress_callback
+    from reduced.cli.runner import writing
 
     start = time.perf_counter()
     chart = None
@@ -335,7 +335,7 @@ def _run_diagram(
 
 
 def _print_diagram(result: dict, elapsed: float) -> None:
-    from reduced.units import format_angle as _angle_text
+    from reduced.model.units import format_angle as _angle_text
 
     legs = [f"{leg:g}" for leg in result["legs_cm"]]
     if result["robot"].lower().endswith(".urdf"):
@@ -373,8 +373,8 @@ PARAM_HELP = (
 
 
 def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
-    from reduced.options import typed
-    from reduced.params import parse_param
+    from reduced.cli.options import typed
+    from reduced.experiment.params import parse_param
     from reduced.protocol import TRIALS
 
     p = sub.add_parser(
@@ -416,12 +416,12 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
     import json
     import time
 
-    from landscape.sensitivity import plan, predict_sensitivity
-    from reduced.lock import folder_lock
-    from reduced.options import engine_from_args
-    from reduced.progress import progress_bar, progress_callback
-    from reduced.runner import output_folder, writing
-    from reduced.sensitivity import report_lines, write_outputs
+    from landscape.predicted_sensitivity import plan, predict_sensitivity
+    from reduced.cli.options import engine_from_args
+    from reduced.cli.progress import progress_bar, progress_callback
+    from reduced.cli.runner import output_folder, writing
+    from reduced.experiment.sensitivity import report_lines, write_outputs
+    from reduced.run.lock import folder_lock
 
     out = output_folder(args.out)
     grid, protocol = grid_from_args(args), protocol_from_args(args)

@@ -25,8 +25,8 @@ from landscape.rest import roll_pitch
 from landscape.sphere import GridPass, grid_pass
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
-from reduced.limits import check_gait
-from reduced.model import RobotModel
+from reduced.model.limits import check_gait
+from reduced.model.robot import RobotModel
 
 ROLLS = 360  # roll samples of every U(γ)
 GRID_POINTS = 40_000  # points of the sphere grid that checks the exact barrier

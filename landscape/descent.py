@@ -26,9 +26,9 @@ a strict local minimum of h). No step size, no tolerance on the energy: only tie
 is still a hull face holding the foot (one pass over the points); otherwise the descent starts
 from that triangle's normal in the new shape (the contact held until some instant of the
 step; the start is that instant's nearest sample). Points inside their own link's hull can
-never touch down and are dropped (:attr:`reduced.model.RobotModel.extreme_points`).
+never touch down and are dropped (:attr:`reduced.model.robot.RobotModel.extreme_points`).
 
-**Tilted floor** (:mod:`reduced.floor`). On a floor tilted by θ the state also carries the
+**Tilted floor** (:mod:`reduced.model.floor`). On a floor tilted by θ the state also carries the
 tilt τ: the in-floor component of gravity per unit of its normal component (|τ| = tan θ,
 pointing downhill, in the head frame), which turns with the body like d. When the body tips
 about an axis in the floor plane, its CoM moves downhill at h times its turning rate whatever
@@ -46,7 +46,7 @@ body may roll away down a slope (a hexagonal prism beyond 30°): a descent that 
 settle within :data:`MAX_EVENTS` touch-downs is then reported, not raised. The model has no
 sliding: whether tan θ ≤ μ holds is the caller's question.
 
-**Compiled.** The descent and the following of rest states are :func:`reduced.compiled.kernel`
+**Compiled.** The descent and the following of rest states are :func:`reduced.model.compiled.kernel`
 functions: one trial at a time, event after event, in machine code (written with explicit
 loops and comparisons rather than NumPy calls, slice assignments and min/max, which cost
 numba compile time). The contacts of a tie
@@ -60,8 +60,8 @@ import math
 
 import numpy as np
 
-from reduced.compiled import kernel
 from reduced.errors import SelfRightError
+from reduced.model.compiled import kernel
 
 ACTIVE_TOL = 1e-10  # [m] points this close to the lowest are in contact
 GRAD_TOL = 1e-12  # [m] a minimum-norm subgradient this short is zero (the foot is on the face)

@@ -6,7 +6,8 @@ protocol draws for it, exactly as dynamic trial k of the simulated diagram does.
 γ(t) is counted by :func:`reduced.protocol.count_rolls` and the cell's P_sr is
 :func:`reduced.protocol.p_sr` of the trials' rolls per cycle. All cells of one leg length run as
 one batch: each cell's shapes over one cycle are computed once and serve all its trials and
-cycles. The result is a :class:`reduced.diagram.Diagram`, the type the simulated side makes too.
+cycles. The result is a :class:`reduced.diagram.table.Diagram`, the type the simulated side makes
+too.
 
 The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid whose cell has
 :math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR` (``None``/NaN when none does).
@@ -26,12 +27,12 @@ import numpy as np
 
 from landscape.rollout import STEPS_PER_CYCLE
 from landscape.trials import cell_rolls, engine_rolls
-from reduced.diagram import TRIAL_MEASURES, Diagram, cell_median, first_righting
-from reduced.engine import Engine
+from reduced.diagram.table import TRIAL_MEASURES, Diagram, cell_median, first_righting
 from reduced.errors import InvalidValue
-from reduced.limits import check_amplitudes
-from reduced.model import RobotModel
+from reduced.model.limits import check_amplitudes
+from reduced.model.robot import RobotModel
 from reduced.protocol import FULL_GRID, STANDARD, Cell, Grid, Protocol, p_sr
+from reduced.run.engine import Engine
 
 Progress = Callable[[int, int], None]
 

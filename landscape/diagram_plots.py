@@ -1,4 +1,5 @@
-"""Pictures of the predicted diagram: P_sr heatmaps (reduced.heatmap) and the design chart."""
+"""Pictures of the predicted diagram: P_sr heatmaps (reduced.diagram.heatmap) and the design
+chart."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from landscape.diagram import DesignChart
-from reduced.diagram import Diagram
-from reduced.heatmap import save_efficiency_maps, save_heatmap
+from reduced.diagram.heatmap import save_efficiency_maps, save_heatmap
+from reduced.diagram.table import Diagram
 
 
 def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> Path:

@@ -24,9 +24,9 @@ import numpy as np
 
 from landscape.rollout import Rollout
 from landscape.statics import rest_torques
-from reduced.diagram import TRIAL_MEASURES
+from reduced.diagram.table import TRIAL_MEASURES
 from reduced.gait import GaitLike
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import Perturbation, first_righting_sample
 
 
@@ -43,7 +43,7 @@ def holding_torques(
 def trial_measures(
     model: RobotModel, gait: GaitLike, run: Rollout, perturbation: Perturbation
 ) -> dict[str, float]:
-    """The :data:`reduced.diagram.TRIAL_MEASURES` of one rollout (module docstring)."""
+    """The :data:`reduced.diagram.table.TRIAL_MEASURES` of one rollout (module docstring)."""
     Q, tau = holding_torques(model, gait, run, perturbation)
     steps = np.abs(0.5 * (tau[1:] + tau[:-1]) * np.diff(Q, axis=0)).sum(axis=1)  # [J]
     work = float(steps.sum())

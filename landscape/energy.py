@@ -7,8 +7,8 @@ support function
 
 .. math:: h(u) = \max_i\, (-u)\cdot(p_i - c), \qquad U = m\,g\,h(u)
 
-Orientations are written in the roll frame of :func:`reduced.roll.roll_frame` (x_B head → tail,
-z_B mean dorsal axis): u(γ, θ) with roll γ and pitch θ, so that γ here *is* the roll measure
+Orientations are written in the roll frame of :func:`reduced.model.roll.roll_frame` (x_B head →
+tail, z_B mean dorsal axis): u(γ, θ) with roll γ and pitch θ, so that γ here *is* the roll measure
 that the rollout and the dynamic simulation report.
 """
 
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reduced.model import GRAVITY, RobotModel
-from reduced.roll import roll_frame, up_direction
+from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.roll import roll_frame, up_direction
 
 
 @dataclass

@@ -1,7 +1,7 @@
 r"""Exact heights of a body with curved pieces (cylinders, spheres, capsules).
 
 The hull machinery (:mod:`landscape.hull`) works on a body's bounding points; a curved shape
-enters it as an inscribed sampling (:mod:`reduced.shapes`), whose hull is the *skeleton*: it
+enters it as an inscribed sampling (:mod:`reduced.model.shapes`), whose hull is the *skeleton*: it
 says which rest states and passes a body has and roughly where. Every height reported for such
 a body is then made exact with the pieces' analytic support functions. In the mirrored frame
 of :mod:`landscape.hull` (q = −(p − c), CoM at the origin) each exact bounding point and each

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from landscape.quickhull import find_root, plane_of, quickhull
-from reduced.compiled import kernel
+from reduced.model.compiled import kernel
 
 
 @kernel

@@ -1,7 +1,7 @@
 r"""Energy landscapes of one shape: U(γ) with pitch relaxed, and the map over roll × pitch.
 
 Orientations are u(γ, θ) = cos θ (cos γ z_B + sin γ y_B) + sin θ x_B in the roll frame
-(:func:`reduced.roll.up_direction`), γ ∈ [−π, π) the roll measure, θ ∈ [−π/2, π/2] the pitch
+(:func:`reduced.model.roll.up_direction`), γ ∈ [−π, π) the roll measure, θ ∈ [−π/2, π/2] the pitch
 of the body axis.
 
 **Pitch relaxed, exactly.** For fixed γ the orientations θ ∈ [−π/2, π/2] form a half great
@@ -15,7 +15,7 @@ minimum over the meridian lies where it crosses a tipping edge's arc (or at an e
 skeleton (:mod:`landscape.exact`): every U here is the exact one, the map and the grid directly
 from the exact heights, U(γ) by a golden-section search of the exact heights over the pitch
 within :data:`PITCH_WINDOW` of the skeleton's minimising θ*(γ) (the skeleton is below the body
-by at most the sampling bound of :mod:`reduced.shapes`, so only a second minimum that close in
+by at most the sampling bound of :mod:`reduced.model.shapes`, so only a second minimum that close in
 height could be missed).
 """
 
@@ -27,8 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.hull import ARC_TOL, HullGraph, support
-from reduced.model import GRAVITY
-from reduced.roll import up_direction
+from reduced.model.robot import GRAVITY
+from reduced.model.roll import up_direction
 
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]
 SWEEP_TOL = 1e-9  # [rad] slack when deciding which meridians an arc crosses

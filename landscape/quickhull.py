@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from reduced.compiled import kernel
+from reduced.model.compiled import kernel
 
 PLANE_EPS = 1e-13  # coplanarity slack, relative to the cloud's largest coordinate
 FLAT = 1  # status of a cloud that spans no volume

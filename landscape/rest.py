@@ -1,7 +1,7 @@
 r"""Rest states of one shape: the hull faces that hold the CoM, with their kind and roll.
 
 **Kinds.** A rest state's orientation is written as roll γ and pitch θ in the roll frame of
-:func:`reduced.roll.roll_frame`, so γ is the roll measure the rollout and the simulation
+:func:`reduced.model.roll.roll_frame`, so γ is the roll measure the rollout and the simulation
 report. With :data:`reduced.protocol.CAPTURE` = π/4 (the band the roll counting uses):
 ``upright`` when |γ| < π/4, ``inverted`` when |γ| > 3π/4, ``side`` otherwise — unless the
 body axis is nearer vertical than horizontal (|θ| > :data:`END_PITCH` = π/4): then ``end``
@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.hull import HullGraph
-from reduced.model import GRAVITY
+from reduced.model.robot import GRAVITY
 from reduced.protocol import CAPTURE
 
 KINDS = ("upright", "inverted", "side", "end")

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from reduced.options import (
+from reduced.cli.options import (
     grid_from_args,
     margin_arguments,
     margin_values,
@@ -20,9 +20,9 @@ from reduced.options import (
 )
 
 if TYPE_CHECKING:
-    from reduced.model import RobotModel
+    from reduced.experiment.robustness import Axis
+    from reduced.model.robot import RobotModel
     from reduced.protocol import Grid, Protocol
-    from reduced.robustness import Axis
 
 Values = tuple[float, ...] | None  # --values [axis unit], None for the bisection
 
@@ -33,10 +33,10 @@ SIDE = "predicted (quasi-static)"
 def add_robustness(sub: argparse._SubParsersAction) -> None:
     """The ``robustness`` subcommand of ``landscape``."""
     from landscape.cli import steps_argument
-    from landscape.robustness import AXES, UNSUPPORTED
+    from landscape.predicted_margins import AXES, UNSUPPORTED
+    from reduced.experiment.robustness import AXES as ALL_AXES
+    from reduced.experiment.robustness import describe
     from reduced.protocol import TRIALS
-    from reduced.robustness import AXES as ALL_AXES
-    from reduced.robustness import describe
 
     axes = describe([a for a in ALL_AXES.values() if a.name in AXES])
     p = sub.add_parser(
@@ -70,9 +70,9 @@ def add_robustness(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from landscape.robustness import quasi_static_axis
-    from reduced.limits import check_amplitudes
-    from reduced.runner import UsageError, json_safe, output_folder
+    from landscape.predicted_margins import quasi_static_axis
+    from reduced.cli.runner import UsageError, json_safe, output_folder
+    from reduced.model.limits import check_amplitudes
 
     axis = quasi_static_axis(args.axis)
     values = margin_values(args, axis.check)
@@ -101,7 +101,7 @@ def _run_cell(
     model: RobotModel, args: argparse.Namespace, proto: Protocol, axis: Axis, values: Values
 ) -> dict[str, Any]:
     """One cell's margin as plain data (the JSON)."""
-    from landscape.robustness import cell_margins
+    from landscape.predicted_margins import cell_margins
     from reduced.protocol import Cell
 
     start = time.perf_counter()
@@ -127,11 +127,11 @@ def _run_map(
     args: argparse.Namespace,
 ) -> dict[str, Any]:
     """Every leg's map: one CSV of all legs' rows, one heatmap per leg."""
-    from landscape.robustness import margin_map
-    from reduced.lock import folder_lock
-    from reduced.progress import progress_bar
-    from reduced.robustness_report import CSV_COLUMNS, csv_line, save_margin_heatmap
-    from reduced.runner import writing
+    from landscape.predicted_margins import margin_map
+    from reduced.cli.progress import progress_bar
+    from reduced.cli.runner import writing
+    from reduced.experiment.robustness_report import CSV_COLUMNS, csv_line, save_margin_heatmap
+    from reduced.run.lock import folder_lock
 
     start = time.perf_counter()
     maps, rows = [], [",".join(CSV_COLUMNS)]
@@ -172,8 +172,8 @@ def _run_map(
 
 
 def _print(result: dict[str, Any], is_map: bool) -> None:
-    from landscape.robustness import note
-    from reduced.robustness_report import map_lines, margin_lines
+    from landscape.predicted_margins import note
+    from reduced.experiment.robustness_report import map_lines, margin_lines
 
     if is_map:
         for summary in result["maps"]:

@@ -43,7 +43,7 @@ from landscape.descent import (
     _scratch,
     _tilts,
 )
-from reduced.compiled import kernel
+from reduced.model.compiled import kernel
 
 GAP = 1e-10  # [m] exact height above the polytope's at a rest state that ends the refinement
 REFINE_ROUNDS = 256  # refinement rounds of one settle before it has not settled (docstring)

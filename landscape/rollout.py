@@ -28,9 +28,9 @@ doubling it changes the predicted diagram only in a few cells at the edges of th
 regions (``benchmarks/diagram.py --steps-per-cycle``); the tests check M against 2M on cells
 away from those edges.
 
-**Roll.** γ(t) is :func:`reduced.roll.held_roll`: :func:`reduced.roll.roll_angles` of the link
-rotations turned into the world by :func:`reduced.roll.rotation_from_up`, unwrapped, and counted by
-:func:`reduced.protocol.count_rolls`, exactly as the dynamic simulation is.
+**Roll.** γ(t) is :func:`reduced.model.roll.held_roll`: :func:`reduced.model.roll.roll_angles` of
+the link rotations turned into the world by :func:`reduced.model.roll.rotation_from_up`, unwrapped,
+and counted by :func:`reduced.protocol.count_rolls`, exactly as the dynamic simulation is.
 """
 
 from __future__ import annotations
@@ -45,13 +45,13 @@ import numpy as np
 
 from landscape.descent import RolloutError, descend, follow
 from landscape.rolling import descend_exact, follow_exact
-from reduced.floor import gravity_direction
+from reduced.experiment.robustness import MAX_SLOPE_DEG
 from reduced.gait import GaitLike
-from reduced.limits import check_reach
-from reduced.model import RobotModel
+from reduced.model.floor import gravity_direction
+from reduced.model.limits import check_reach
+from reduced.model.robot import RobotModel
+from reduced.model.roll import held_roll, roll_frame, unwrap_roll, up_direction
 from reduced.protocol import CYCLES, Perturbation, RollCount, check_start, count_rolls
-from reduced.robustness import MAX_SLOPE_DEG
-from reduced.roll import held_roll, roll_frame, unwrap_roll, up_direction
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 # shapes per table: cells are rolled out in batches this size, one thread per core (a small
@@ -68,7 +68,7 @@ class Rollout:
         t: Sample times (T,) [s], 0 at the gait's start (the ramp of a straight start before).
         phase: Gait phase ωt (T,) [rad] (the perturbation's offset φ0 not included; the start
             phase during a ramp).
-        gamma: Unwrapped body roll (T,) [rad] by :mod:`reduced.roll`.
+        gamma: Unwrapped body roll (T,) [rad] by :mod:`reduced.model.roll`.
         up: World up expressed in the head frame (T, 3) [unit].
         count: The rolls counted from γ by :func:`reduced.protocol.count_rolls`.
         ramp: Leading samples that are a straight start's ramp (shapes s·q(ψ0), not the
@@ -156,8 +156,9 @@ def rollouts(
         start: Start state, ``settled`` or ``straight`` (reduced.protocol.STARTS).
         start_phase: Gait phase ωt at which the run begins [rad].
         tilts: For each gait, the floor's tilt (``floor_roll``, ``floor_pitch``) [rad] of
-            :mod:`reduced.floor`, each within ±:data:`reduced.robustness.MAX_SLOPE_DEG`
-            (``None``: level floors). No slip is assumed: the friction cone is the caller's.
+            :mod:`reduced.model.floor`, each within
+            ±:data:`reduced.experiment.robustness.MAX_SLOPE_DEG` (``None``: level floors). No slip
+            is assumed: the friction cone is the caller's.
 
     Returns:
         For each gait, one :class:`Rollout` per perturbation.
@@ -297,7 +298,7 @@ def _tilt_vectors(
 
     The world frame at the start is the dynamic side's (validation.state.start_pose): z = up,
     x = the body axis ``axis`` (roll_frame's x_B) made horizontal, y = z × x. With g the unit
-    gravity of the tilted floor (:func:`reduced.floor.gravity_direction`, z its normal),
+    gravity of the tilted floor (:func:`reduced.model.floor.gravity_direction`, z its normal),
     τ = (g_x x + g_y y) / (−g_z): the foot of the gravity line lies h·τ from the CoM's foot,
     h the CoM height; |τ| = tan θ."""
     if not any(r or p for r, p in tilts):
@@ -349,7 +350,7 @@ def rollout(
         steps_per_cycle: Shapes per cycle M.
         start: Start state, ``settled`` or ``straight``.
         start_phase: Gait phase ωt at which the run begins [rad].
-        tilt: The floor's tilt (``floor_roll``, ``floor_pitch``) [rad] (:mod:`reduced.floor`).
+        tilt: The floor's tilt (``floor_roll``, ``floor_pitch``) [rad] (:mod:`reduced.model.floor`).
     """
     pert = Perturbation.none() if perturbation is None else perturbation
     runs = rollouts(

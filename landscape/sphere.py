@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from landscape.hull import HullGraph, support
-from reduced.model import GRAVITY
+from reduced.model.robot import GRAVITY
 
 GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))  # [rad]
 GRID_VERSION = 1  # bump when the grid's points or triangulation change: a new cache file
@@ -48,8 +48,8 @@ def _grid_edges(points: np.ndarray) -> np.ndarray:
 
 def grid_cache_file(n: int) -> Path:
     """The file caching the neighbour edges of the ``n``-point grid (per user, beside the
-    compiled kernels of :mod:`reduced.compiled`)."""
-    from reduced.compiled import cache_dir
+    compiled kernels of :mod:`reduced.model.compiled`)."""
+    from reduced.model.compiled import cache_dir
 
     return cache_dir() / f"sphere_grid_{GRID_VERSION}_{n}.npy"
 

@@ -18,7 +18,7 @@ axis, of the gravity and the floor's shares acting on the links beyond it (towar
           - M \sum_{i\ \text{beyond}\ j} f_i\,(p_i - o_j)\Big)\times u\Big]
 
 ``benchmarks/torque.py`` compares these torques with the servo torques PyBullet applies to
-settled shapes held still (:func:`validation.statics.hold`). The smooth model of the NLP
+settled shapes held still (:func:`validation.held_shapes.hold`). The smooth model of the NLP
 (:attr:`optimize.symbolic.SymbolicRobot.supported_torques`, shares = the softmax weights of
 h_β) is balanced at the rest states of h_β, where the NLP evaluates it (∇h_β = 0 there is the
 moment condition), but not at the exact rest states of the rollout, where its shares leave the
@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from reduced.compiled import kernel
-from reduced.model import GRAVITY, RobotModel
+from reduced.model.compiled import kernel
+from reduced.model.robot import GRAVITY, RobotModel
 
 CONTACT_TOL = 1e-9  # [m] points this close to the lowest touch the floor
 PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on one edge only)

@@ -15,10 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.rollout import STEPS_PER_CYCLE, Rollout, rollouts
-from reduced.diagram import TRIAL_MEASURES
-from reduced.engine import Engine
-from reduced.model import RobotModel
+from reduced.diagram.table import TRIAL_MEASURES
+from reduced.model.robot import RobotModel
 from reduced.protocol import Cell, Protocol
+from reduced.run.engine import Engine
 
 CELLS_PER_JOB = 48  # cells per engine job: a job's fixed cost is then small against its work
 
@@ -61,7 +61,8 @@ def trial_rollouts(
 @dataclass
 class CellTrials:
     """The trials of cells: seeds (..., R), signed rolls per cycle (..., R) and, when asked
-    for, their :data:`reduced.diagram.TRIAL_MEASURES` (..., R, M) (:mod:`landscape.efficiency`)."""
+    for, their :data:`reduced.diagram.table.TRIAL_MEASURES` (..., R, M)
+    (:mod:`landscape.efficiency`)."""
 
     seeds: np.ndarray
     rolls: np.ndarray

@@ -2,8 +2,8 @@
 
 from optimize.confirm import Verdict, verdicts
 from optimize.families import FAMILIES, Family, FamilyGait
-from optimize.rest import Branch, RestCalculus, track
-from optimize.righting import Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.nlp import Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.rest_branches import Branch, RestCalculus, track
 from optimize.search import Optimum, Searcher
 from optimize.symbolic import SymbolicRobot
 

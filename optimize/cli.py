@@ -14,7 +14,7 @@ from typing import Any
 from tqdm import tqdm
 
 from optimize.families import FAMILIES
-from optimize.righting import SolverFailure
+from optimize.nlp import SolverFailure
 from optimize.schedule import (
     optimum_record,
     plot_barrier,
@@ -23,10 +23,7 @@ from optimize.schedule import (
     write_schedule,
 )
 from optimize.search import TORQUE_FRACTION, Optimum, Searcher
-from reduced.errors import InvalidValue, SelfRightError
-from reduced.gait import DEFAULT_PERIOD
-from reduced.model import RobotModel
-from reduced.options import (
+from reduced.cli.options import (
     convention_arguments,
     conventions_from_args,
     number,
@@ -35,10 +32,13 @@ from reduced.options import (
     robot_from_args,
     typed,
 )
-from reduced.progress import progress_bar
+from reduced.cli.progress import progress_bar
+from reduced.cli.runner import OneLineParser, output_folder, run_main, writing
+from reduced.errors import InvalidValue, SelfRightError
+from reduced.gait import DEFAULT_PERIOD
+from reduced.model.robot import RobotModel
+from reduced.model.units import format_angle, parse_float
 from reduced.protocol import GRID_XIS
-from reduced.runner import OneLineParser, output_folder, run_main, writing
-from reduced.units import format_angle, parse_float
 
 
 def _fraction(text: str) -> float | None:

@@ -51,7 +51,7 @@ from landscape.efficiency import holding_torques
 from landscape.rollout import Rollout
 from landscape.trials import trial_rollouts
 from reduced.gait import GaitLike
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import STANDARD, SUCCESS_P_SR, Cell, Protocol, p_sr, perturbation
 
 BRACKET_STEP = math.pi / 96  # [rad] spacing of the first round and of bracket moves

@@ -10,12 +10,12 @@ smooth CoM height is the log-sum-exp
 with :math:`\nabla_u h_\beta = -\bar p`,
 :math:`\nabla^2_u h_\beta = \beta(\sum_i w_i p_i p_i^\top - \bar p\bar p^\top)`, w the softmax
 weights and :math:`\bar p = \sum_i w_i p_i`, chained through u(z) (the same closed form as
-:class:`optimize.rest.RestCalculus`). :func:`newton_at` runs, for many shapes, the damped Newton
-iteration that finds the rest state (local minimum of f) nearest a guess: at most
+:class:`optimize.rest_branches.RestCalculus`). :func:`newton_at` runs, for many shapes, the damped
+Newton iteration that finds the rest state (local minimum of f) nearest a guess: at most
 :data:`NEWTON_STEPS` steps, H shifted to be positive definite, the step clamped to
 :data:`STEP_MAX`, at most :data:`BACKTRACKS` halvings until the Armijo condition holds, stopping
 when :math:`\|\nabla f\| <` :data:`GRAD_TOL`. Each shape runs independently (one pass of
-compiled code for all of them; see :mod:`reduced.compiled`).
+compiled code for all of them; see :mod:`reduced.model.compiled`).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from reduced.compiled import kernel
+from reduced.model.compiled import kernel
 
 NEWTON_STEPS = 12
 STEP_MAX = 0.08  # [rad] Newton step clamp

@@ -27,7 +27,7 @@ import numpy as np
 from landscape.barrier import gait_barriers
 from optimize.search import Optimum
 from reduced.joint_waves import JointWaves
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import roll_states
 
 BARRIER_PHASES = 48  # gait phases of the barrier plot

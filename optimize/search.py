@@ -1,10 +1,10 @@
 r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact rollout.
 
 For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
-(:func:`optimize.rest.track`, with falls) from the inverted state on an amplitude grid, in
+(:func:`optimize.rest_branches.track`, with falls) from the inverted state on an amplitude grid, in
 ascending batches, keeping the smallest amplitude at which the body leaves the inverted
 capture band (a gait is tracked only until it has left it; see :meth:`Searcher._scan`), (2)
-solves the righting NLP (:func:`optimize.righting.solve_righting`) from it, and (3) moves its
+solves the righting NLP (:func:`optimize.nlp.solve_righting`) from it, and (3) moves its
 amplitudes to the lower edge of the righting interval by the protocol's trials
 (:mod:`optimize.confirm`): "rights in the rollout" means P_sr ≥ SUCCESS_P_SR over the seeded
 trials, exactly as in the predicted diagram. Over a grid of ξ the NLPs run one after the
@@ -33,11 +33,11 @@ import numpy as np
 from landscape.rollout import Rollout
 from optimize.confirm import Problem, Verdict, refine, trial_torques, verdicts
 from optimize.families import Family, FamilyGait
-from optimize.rest import Branch, RestCalculus, track
-from optimize.righting import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.nlp import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.rest_branches import Branch, RestCalculus, track
 from optimize.symbolic import SymbolicRobot
 from reduced.gait import DEFAULT_PERIOD
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_XIS, Cell, Protocol
 
 SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
@@ -154,14 +154,14 @@ class Searcher:
 
     def _scan(self, families: list[Family]) -> list[tuple[list[tuple[float, Branch, bool]], bool]]:
         """Per family, the smallest scanned amplitude found whose smooth rollout from the
-        inverted state leaves its capture band (:meth:`optimize.rest.Branch.exit_segment`) and
-        whose inverted branch holds the torque limit, as ([(amplitude, exit piece, exit flag)],
+        inverted state leaves its capture band (:meth:`optimize.rest_branches.Branch.exit_segment`)
+        and whose inverted branch holds the torque limit, as ([(amplitude, exit piece, exit flag)],
         True); when no leaving gait holds it, the smallest leaving one and False; ([], True) if
         none leaves.
 
         The first :data:`SCAN_BATCH` amplitudes are tracked, then every :data:`SCAN_STRIDE`-th,
         in ascending batches of SCAN_BATCH for all families still without a start in one
-        :func:`optimize.rest.track` call; then, in one more call for all families, the
+        :func:`optimize.rest_branches.track` call; then, in one more call for all families, the
         amplitude skipped below a family's first leaving one. This finds the smallest leaving
         amplitude of the full grid unless a skipped one leaves while the next tracked one stays.
         """

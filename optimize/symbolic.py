@@ -1,8 +1,8 @@
 r"""The chain's kinematics as CasADi expressions, built from the Pinocchio model's own data.
 
 The PyPI ``pin`` wheel has no ``pinocchio.casadi``, so the forward kinematics is rebuilt here
-symbolically from what the loaded :class:`~reduced.model.RobotModel` holds: the joint
-placements and axes (:attr:`~reduced.model.RobotModel.joint_frames`), the link inertias (mass
+symbolically from what the loaded :class:`~reduced.model.robot.RobotModel` holds: the joint
+placements and axes (:attr:`~reduced.model.robot.RobotModel.joint_frames`), the link inertias (mass
 and lever of ``pin_model.inertias``) and the bounding points (``points_local``, ``point_link``).
 Nothing is re-typed. Everything is in the head link's frame, as in ``RobotModel``:
 
@@ -10,7 +10,7 @@ Nothing is re-typed. Everything is in the head link's frame, as in ``RobotModel`
           p_{j+1} = p_j + R_j\,t^\text{pl}_j, \qquad R_0 = I,\ p_0 = 0
 
 Orientations on the ground are written as the world's up direction u in the head frame, in
-the roll frame of :func:`reduced.roll.roll_frame` (built here symbolically too), so that γ is
+the roll frame of :func:`reduced.model.roll.roll_frame` (built here symbolically too), so that γ is
 the roll measure the rollout reports.
 
 The smooth CoM height is the log-sum-exp support function with sharpness β [1/m]
@@ -19,7 +19,7 @@ The smooth CoM height is the log-sum-exp support function with sharpness β [1/m
           \qquad h(u) \le h_\beta(u) \le h(u) + \frac{\log n}{\beta}
 
 over the n *contact points*: the bounding points that are vertices of their own link's hull
-(:attr:`reduced.model.RobotModel.extreme_points`; the others never touch the ground, so h is
+(:attr:`reduced.model.robot.RobotModel.extreme_points`; the others never touch the ground, so h is
 unchanged). Its softmax weights :math:`w_i = \partial h_\beta/\partial(\beta\,d\cdot
 p_i)` are used as the ground reaction's distribution over the points (see
 :attr:`SymbolicRobot.supported_torques`).
@@ -30,7 +30,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from reduced.model import GRAVITY, RobotModel
+from reduced.model.robot import GRAVITY, RobotModel
 
 
 def _rotation(axis: np.ndarray, angle: ca.SX) -> ca.SX:
@@ -53,7 +53,7 @@ class SymbolicRobot:
         points: ``q -> P (n_points, 3)``: bounding points [m] (rows match ``point_link``).
         contact_index: Rows of ``points`` that can touch the ground (hull vertices per link).
         contacts: ``q -> P_c - c (n_contacts, 3)``: those points relative to the CoM [m].
-        frame: ``q -> (x_B, y_B, z_B)``: the roll frame of :func:`reduced.roll.roll_frame`.
+        frame: ``q -> (x_B, y_B, z_B)``: the roll frame of :func:`reduced.model.roll.roll_frame`.
         up: ``(q, γ, θ) -> u (3,)``: world up for roll γ and pitch θ [rad] in that frame.
         height: ``(q, u, β) -> h_β``: smooth CoM height [m] above the ground (log-sum-exp).
         gravity_torques: ``(q, u) -> τ (n,)``: gravity torques [N·m] with the head link held

@@ -1,11 +1,20 @@
-"""Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll."""
+"""Reduced-order model of an elongate legged robot: morphology, URDF, kinematics, gait, roll.
+
+Its rooms: :mod:`reduced.model` (the robot: morphology, URDF, Pinocchio model, kinematics,
+roll, limits, units), :mod:`reduced.gait` and :mod:`reduced.joint_waves` (the gaits),
+:mod:`reduced.protocol` (the experiment both sides run), :mod:`reduced.diagram` (the
+behaviour diagram and its one file format), :mod:`reduced.schema` (the one typed loader),
+:mod:`reduced.experiment` (the studies: parameters, sensitivity, robustness),
+:mod:`reduced.run` (executors, folder lock, journal) and :mod:`reduced.cli` (the command-line
+kit every console script shares).
+"""
 
 from __future__ import annotations
 
-import importlib
+from reduced._imports import lazy
 
 _EXPORTS = {  # name → the module that defines it, imported on first use
-    "Diagram": "reduced.diagram",
+    "Diagram": "reduced.diagram.table",
     "FolderLocked": "reduced.errors",
     "InvalidMorphology": "reduced.errors",
     "InvalidRobot": "reduced.errors",
@@ -17,11 +26,11 @@ _EXPORTS = {  # name → the module that defines it, imported on first use
     "one_shot": "reduced.gait",
     "rolling": "reduced.gait",
     "sequential": "reduced.gait",
-    "GRAVITY": "reduced.model",
-    "RobotModel": "reduced.model",
-    "Legs": "reduced.morphology",
-    "Morphology": "reduced.morphology",
-    "ServoModule": "reduced.morphology",
+    "GRAVITY": "reduced.model.robot",
+    "RobotModel": "reduced.model.robot",
+    "Legs": "reduced.model.morphology",
+    "Morphology": "reduced.model.morphology",
+    "ServoModule": "reduced.model.morphology",
     "FULL_GRID": "reduced.protocol",
     "STANDARD": "reduced.protocol",
     "Cell": "reduced.protocol",
@@ -33,28 +42,14 @@ _EXPORTS = {  # name → the module that defines it, imported on first use
     "p_sr": "reduced.protocol",
     "perturbation": "reduced.protocol",
     "trial_seed": "reduced.protocol",
-    "load_robot": "reduced.robot",
-    "first_turned": "reduced.roll",
-    "link_rolls": "reduced.roll",
-    "roll_angles": "reduced.roll",
-    "roll_frame": "reduced.roll",
-    "roll_series": "reduced.roll",
-    "unwrap_roll": "reduced.roll",
-    "write_urdf": "reduced.urdf",
+    "load_robot": "reduced.model.loading",
+    "first_turned": "reduced.model.roll",
+    "link_rolls": "reduced.model.roll",
+    "roll_angles": "reduced.model.roll",
+    "roll_frame": "reduced.model.roll",
+    "roll_series": "reduced.model.roll",
+    "unwrap_roll": "reduced.model.roll",
+    "write_urdf": "reduced.model.urdf",
 }
 __all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> object:
-    """The package's names, each imported from its module on first use (PEP 562): importing
-    ``reduced.errors`` or ``reduced.units`` alone, as the robot-side plan reader does, does
-    not pull in Pinocchio, Numba or the rest of the model."""
-    if name not in _EXPORTS:
-        raise AttributeError(f"module 'reduced' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})
+__getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -2,6 +2,6 @@
 
 import sys
 
-from reduced.cli import main
+from reduced.cli.summary import main
 
 sys.exit(main())

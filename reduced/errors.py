@@ -54,7 +54,7 @@ class InvalidValue(SelfRightError, ValueError):
 
 
 class FolderLocked(SelfRightError):
-    """Another run holds the lock of the output folder (see :mod:`reduced.lock`).
+    """Another run holds the lock of the output folder (see :mod:`reduced.run.lock`).
 
     Attributes:
         folder: The locked folder.

@@ -6,9 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from reduced.options import robot_arguments, robot_from_args
-from reduced.runner import OneLineParser, output_folder, run_main, writing
-from reduced.units import format_angle
+from reduced.cli.options import robot_arguments, robot_from_args
+from reduced.cli.runner import OneLineParser, output_folder, run_main, writing
+from reduced.model.units import format_angle
 
 PLAN_FILE = "plan.json"
 
@@ -37,7 +37,7 @@ def _summary(plan: object, path: Path) -> dict:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
-    from reduced.runner import json_safe
+    from reduced.cli.runner import json_safe
     from righting.planner import build_plan
 
     out = Path(args.out)

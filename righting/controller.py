@@ -12,8 +12,8 @@ gyroscope each tick (u ← u − (ω × u)Δt) and pulled towards minus the acce
 with time constant ``detection.filter_s``, the pull skipped while the measured |g| is more than
 :data:`ACCEPT_GRAVITY` off 9.81 m/s² (free fall, impacts). The chain's forward kinematics in
 NumPy, from the plan's joint placements and axes, gives every link's rotation and origin in the
-head frame; γ is the chord measure of :mod:`reduced.roll` (a: head → tail origins, e₁ = up minus
-its a-component, e₂ = a × e₁, γ = atan2(Σ d_k·e₂, Σ d_k·e₁) with d_k the links' dorsal axes),
+head frame; γ is the chord measure of :mod:`reduced.model.roll` (a: head → tail origins, e₁ = up
+minus its a-component, e₂ = a × e₁, γ = atan2(Σ d_k·e₂, Σ d_k·e₁) with d_k the links' dorsal axes),
 unwrapped tick to tick. |γ| wrapped to [0, π] is the distance from upright δ.
 
 **States** (:attr:`Controller.state`) and **rules**, checked each tick in this order:
@@ -116,14 +116,14 @@ class Kinematics:
 def chord_roll(
     rotations: np.ndarray, head: np.ndarray, tail: np.ndarray, up: np.ndarray, dorsal: np.ndarray
 ) -> float:
-    """The chord roll measure γ [rad] (:mod:`reduced.roll`) with world up ``up``, all in one
+    """The chord roll measure γ [rad] (:mod:`reduced.model.roll`) with world up ``up``, all in one
     frame: link rotations (K, 3, 3), head and tail origins (3,) [m], links' dorsal axes in
     their own frames (K, 3). NaN where undefined (body axis vertical, dorsal axes cancel)."""
     a = tail - head
     a = a / math.sqrt(a @ a)
     e1 = up - (up @ a) * a
     norm = math.sqrt(e1 @ e1)
-    if norm <= math.sin(math.radians(1.0)):  # reduced.roll.VERTICAL_TOLERANCE
+    if norm <= math.sin(math.radians(1.0)):  # reduced.model.roll.VERTICAL_TOLERANCE
         return math.nan
     e1 = e1 / norm
     e2 = np.cross(a, e1)

@@ -5,7 +5,7 @@ from the toolkit's predictions and read on the robot by :func:`load_plan`. It ho
 
 - ``robot``: the chain's kinematics as the controller's NumPy forward kinematics needs them —
   per joint its placement in the parent link (rotation, translation [m]) and unit axis (child
-  frame), exported from :class:`reduced.model.RobotModel`; per link its dorsal axis (the link
+  frame), exported from :class:`reduced.model.robot.RobotModel`; per link its dorsal axis (the link
   z axis for the generated robot); the head and tail links; per joint the limits [rad], the
   servo speed [rad/s] and stall torque [N·m], the role and the gait's phase index
   (:func:`reduced.gait.phase_indices`), the vertical sign and the number N of lateral joints.
@@ -30,8 +30,8 @@ from typing import Any
 
 import numpy as np
 
+from reduced.cli.runner import json_safe
 from reduced.errors import InvalidValue
-from reduced.runner import json_safe
 
 PLAN_VERSION = 1
 STRATEGIES = ("one-shot", "sequential", "rolling")

@@ -7,7 +7,7 @@ the medians of the predicted time to right, servo work and peak holding torque o
 small grid of candidate gaits (:data:`PLAN_AMPLITUDES` × :data:`PLAN_XIS`), and the same for
 the one-shot strategy (half a cycle of ξ = 0; a trial succeeds when it rights once in it, as
 in :func:`landscape.diagram.one_shot_minimal_amplitude`). A*(ξ) is the diagram's minimal
-righting amplitude (:meth:`reduced.diagram.Diagram.minimal_amplitudes`). Every prediction is
+righting amplitude (:meth:`reduced.diagram.table.Diagram.minimal_amplitudes`). Every prediction is
 made for the start the controller meets: the protocol's ``straight`` start (the body at rest
 straight, then moved into the gait's first posture at the servos' speed, as the controller's
 blend does), inverted with the protocol's perturbations, and — :func:`side_times` — the same
@@ -45,10 +45,10 @@ import numpy as np
 from landscape.diagram import predict_diagram
 from landscape.efficiency import trial_measures
 from landscape.rollout import rollouts
-from reduced.diagram import first_righting
+from reduced.diagram.table import first_righting
 from reduced.errors import InvalidValue
 from reduced.gait import phase_indices
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import STANDARD, Grid, Protocol
 from righting.plan import PLAN_VERSION, Attempt, Detection, Plan, PlanRobot
 

@@ -13,8 +13,8 @@ from types import ModuleType
 
 import pytest
 
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 
 
 def _load_robots() -> ModuleType:
@@ -72,7 +72,7 @@ def cluster() -> Iterator[str]:
 
 HOLD = """
 import sys
-from reduced.lock import folder_lock
+from reduced.run.lock import folder_lock
 with folder_lock(sys.argv[1]):
     print("locked", flush=True)
     sys.stdin.readline()
@@ -81,7 +81,7 @@ with folder_lock(sys.argv[1]):
 
 @pytest.fixture
 def holder(tmp_path: Path) -> Iterator[subprocess.Popen]:
-    """A separate process holding the run lock of ``tmp_path / "out"`` (reduced.lock) until
+    """A separate process holding the run lock of ``tmp_path / "out"`` (reduced.run.lock) until
     it reads a line on stdin (or is killed)."""
     with subprocess.Popen(
         [sys.executable, "-c", HOLD, str(tmp_path / "out")],

@@ -14,12 +14,12 @@ from pathlib import Path
 import numpy as np
 
 from reduced import protocol
-from reduced.engine import Engine, LocalEngine
+from reduced.cli.progress import progress_bar
 from reduced.errors import InvalidValue
 from reduced.joint_waves import JointWaves
-from reduced.limits import check_cycle_speed, check_gait, check_reach
-from reduced.model import RobotModel
-from reduced.progress import progress_bar
+from reduced.model.limits import check_cycle_speed, check_gait, check_reach
+from reduced.model.robot import RobotModel
+from reduced.run.engine import Engine, LocalEngine
 from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_medians, cell_p_sr

@@ -8,10 +8,7 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
-from reduced.engine import LocalEngine
-from reduced.gait import DEFAULT_PERIOD
-from reduced.limits import check_gait
-from reduced.options import (
+from reduced.cli.options import (
     angle,
     engine_arguments,
     engine_from_args,
@@ -28,9 +25,12 @@ from reduced.options import (
     robots_arguments,
     robots_from_args,
 )
+from reduced.cli.runner import OneLineParser, UsageError, output_folder, run_main
+from reduced.gait import DEFAULT_PERIOD
+from reduced.model.limits import check_gait
+from reduced.model.loading import load_robot
 from reduced.protocol import GRID_XIS, TRIALS, Cell
-from reduced.robot import load_robot
-from reduced.runner import OneLineParser, UsageError, output_folder, run_main
+from reduced.run.engine import LocalEngine
 from validation import cli_righting, cli_studies, commands
 from validation.options import UNITS, gif_size_argument, sim_arguments, sim_config, writable
 from validation.store import json_safe
@@ -295,8 +295,8 @@ def _add_sidewind(sub: argparse._SubParsersAction) -> None:
 
 # ---- validate robustness ------------------------------------------------------------------
 def _cmd_robustness(args: argparse.Namespace) -> int:
-    from reduced.robustness import axis_named
-    from validation.robustness_map import DEFAULT_OUT, robustness_map
+    from reduced.experiment.robustness import axis_named
+    from validation.margin_map import DEFAULT_OUT, robustness_map
 
     axis = axis_named(args.axis)
     values = margin_values(args, axis.check)
@@ -325,8 +325,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
 
 
 def _add_robustness(sub: argparse._SubParsersAction) -> None:
-    from reduced.robustness import AXES, describe
-    from validation.robustness_map import DEFAULT_OUT
+    from reduced.experiment.robustness import AXES, describe
+    from validation.margin_map import DEFAULT_OUT
 
     p = sub.add_parser(
         "robustness",

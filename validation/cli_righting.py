@@ -6,7 +6,7 @@ import argparse
 import json
 import time
 
-from reduced.options import (
+from reduced.cli.options import (
     engine_arguments,
     engine_from_args,
     positive_int,
@@ -14,7 +14,7 @@ from reduced.options import (
     robot_arguments,
     robot_from_args,
 )
-from reduced.progress import progress_bar
+from reduced.cli.progress import progress_bar
 from validation.options import gif_size_argument, writable
 from validation.store import json_safe
 
@@ -36,7 +36,7 @@ def _plan(args: argparse.Namespace, model: object) -> tuple[object, str]:
 
 
 def _cmd_righting(args: argparse.Namespace) -> int:
-    from validation.righting import (
+    from validation.closed_loop import (
         BUDGET_S,
         RightingJob,
         run_controller,

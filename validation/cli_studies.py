@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from reduced.options import (
+from reduced.cli.options import (
     engine_arguments,
     engine_from_args,
     grid_arguments,
@@ -17,8 +17,8 @@ from reduced.options import (
     robots_arguments,
     robots_from_args,
 )
+from reduced.cli.runner import output_folder, writing
 from reduced.protocol import TRIALS
-from reduced.runner import output_folder, writing
 from validation.options import UNITS, sim_arguments, sim_config
 from validation.store import json_safe
 
@@ -29,8 +29,8 @@ SENSITIVITY_OUT = "sensitivity-sim"
 def _cmd_sensitivity(args: argparse.Namespace) -> int:
     import time
 
-    from reduced.sensitivity import report_lines, write_outputs
-    from validation.sensitivity import plan, read_predicted, simulate_sensitivity
+    from reduced.experiment.sensitivity import report_lines, write_outputs
+    from validation.simulated_sensitivity import plan, read_predicted, simulate_sensitivity
 
     out = output_folder(args.out)
     grid, protocol, config = grid_from_args(args), protocol_from_args(args), sim_config(args)
@@ -69,8 +69,8 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
 
 def add_sensitivity(sub: argparse._SubParsersAction) -> None:
-    from reduced.options import typed
-    from reduced.params import parse_param
+    from reduced.cli.options import typed
+    from reduced.experiment.params import parse_param
 
     p = sub.add_parser(
         "sensitivity",
@@ -116,8 +116,8 @@ def add_sensitivity(sub: argparse._SubParsersAction) -> None:
 
 # ---- validate recommend -------------------------------------------------------------------
 def _cmd_recommend(args: argparse.Namespace) -> int:
-    from reduced.diagram import Diagram
-    from reduced.robustness_report import read_margins
+    from reduced.diagram.table import Diagram
+    from reduced.experiment.robustness_report import read_margins
     from validation.recommend import choices, recommend
     from validation.store import write_atomic
 
@@ -145,7 +145,7 @@ def _cmd_recommend(args: argparse.Namespace) -> int:
 
 
 def _print_recommend(result: dict) -> None:
-    from reduced.units import format_angle
+    from reduced.model.units import format_angle
 
     print(f"recommended gaits, legs {result['leg_cm']:g} cm (simulated, {result['simulated']}):")
     for name, what in (("cheapest", "lowest work per righting"), ("fastest", "quickest to right"),

@@ -12,18 +12,18 @@ from typing import Any
 
 import numpy as np
 
-from reduced.diagram import Diagram
-from reduced.engine import Engine
+from reduced.cli.progress import progress_bar
+from reduced.cli.runner import UsageError
+from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
+from reduced.experiment.robustness import Axis
+from reduced.experiment.robustness_report import map_lines, margin_lines
 from reduced.joint_waves import JointWaves
-from reduced.lock import locks_folder
-from reduced.model import RobotModel
-from reduced.progress import progress_bar
+from reduced.model.robot import RobotModel
+from reduced.model.units import format_angle
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
-from reduced.robustness import Axis
-from reduced.robustness_report import map_lines, margin_lines
-from reduced.runner import UsageError
-from reduced.units import format_angle
+from reduced.run.engine import Engine
+from reduced.run.lock import locks_folder
 from validation import cell as cells
 from validation.cell import run_cells
 from validation.compare import compare, invalid_cells
@@ -36,8 +36,8 @@ from validation.plots import (
     plot_sidewind,
 )
 from validation.render import HEIGHT, WIDTH
-from validation.robustness import cell_margin
 from validation.sim import SimConfig
+from validation.simulated_margins import cell_margin
 from validation.store import DIAGRAM, json_safe, write_atomic
 from validation.sweep import sweep
 
@@ -437,7 +437,7 @@ def run_robustness(
     engine: Engine,
     quiet: bool = True,
 ) -> dict[str, Any]:
-    """The margin of one cell along ``axis`` (validation.robustness), as plain data with the
+    """The margin of one cell along ``axis`` (validation.simulated_margins), as plain data with the
     cell, the protocol, the settings and the wall time [s]."""
     start = time.perf_counter()
     expected = len(values) if values is not None else math.ceil(math.log2(len(axis.grid()))) + 2
@@ -460,5 +460,5 @@ def print_robustness(r: dict[str, Any]) -> None:
 
 
 def print_robustness_map(s: dict[str, Any]) -> None:
-    """Readable summary of :func:`validation.robustness_map.robustness_map`."""
+    """Readable summary of :func:`validation.margin_map.robustness_map`."""
     print("\n".join(map_lines(s)))

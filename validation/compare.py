@@ -1,6 +1,6 @@
 """Predicted (quasi-static) versus simulated (PyBullet) behaviour diagrams.
 
-Both sides write ``DIR/diagram.csv`` (:class:`reduced.diagram.Diagram` reads either).
+Both sides write ``DIR/diagram.csv`` (:class:`reduced.diagram.table.Diagram` reads either).
 Nothing else of either side is imported: the comparison reads the two files.
 
 **Agreement** per leg length, over the cells both diagrams hold with a defined P_sr:
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced.diagram import MATCH_DIGITS, Diagram
+from reduced.diagram.table import MATCH_DIGITS, Diagram
 from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
 from validation.health import state_of
@@ -40,7 +40,7 @@ class Correlation:
     """Predicted against simulated per-cell medians of one measure, for one leg length.
 
     Attributes:
-        measure: The measure (a :data:`reduced.diagram.TRIAL_MEASURES` name).
+        measure: The measure (a :data:`reduced.diagram.table.TRIAL_MEASURES` name).
         predicted: Predicted medians of the cells where both sides have one.
         simulated: Simulated medians of the same cells.
         pearson_r: Pearson's correlation coefficient (NaN with fewer than 3 cells).

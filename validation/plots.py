@@ -1,5 +1,5 @@
 """Validation plots: simulated and compared P_sr heatmaps and the simulated efficiency maps
-(reduced.heatmap), sidewinding."""
+(reduced.diagram.heatmap), sidewinding."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced.diagram import Diagram
-from reduced.heatmap import save_comparison, save_efficiency_maps, save_heatmap
+from reduced.diagram.heatmap import save_comparison, save_efficiency_maps, save_heatmap
+from reduced.diagram.table import Diagram
 from validation.compare import Agreement
 
 
@@ -22,7 +22,8 @@ UNMEASURED = "run, no valid trial righted or run before the effort measures"
 
 
 def plot_efficiency(d: Diagram, leg_cm: float, out_dir: str | Path) -> list[Path]:
-    """The simulated efficiency maps of one leg (:func:`reduced.heatmap.save_efficiency_maps`,
+    """The simulated efficiency maps of one leg
+    (:func:`reduced.diagram.heatmap.save_efficiency_maps`,
     e.g. ``work_leg11cm.png``), each with the P_sr boundary; their paths.
 
     The grey cells' legend says :data:`NO_RIGHTING`, or :data:`UNMEASURED` when some cell that

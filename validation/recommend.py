@@ -18,11 +18,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from reduced.diagram import Diagram
+from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
+from reduced.experiment.robustness import axis_named
+from reduced.experiment.robustness_report import margin_key
 from reduced.protocol import SUCCESS_P_SR
-from reduced.robustness import axis_named
-from reduced.robustness_report import margin_key
 
 ROBUST_AXES = ("slope", "torque")  # the axes of "most robust", in order of precedence
 

@@ -3,7 +3,7 @@
 :class:`GifRecorder` is an observer for :meth:`validation.sim.Simulator.trial`. Every
 :attr:`GifRecorder.every` physics steps it stores where each visual box of the loaded URDF is
 (PyBullet's own visual shapes in the URDF link frames of :meth:`validation.state.SimState.frames`)
-and the body roll γ (reduced.roll); :meth:`GifRecorder.save` then draws the frames, with a
+and the body roll γ (reduced.model.roll); :meth:`GifRecorder.save` then draws the frames, with a
 progress bar, and writes an animated GIF that plays in real time.
 
 Pictures. Each link's first visual (its module box) is coloured head → tail along viridis;
@@ -26,10 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
+from reduced.cli.progress import progress_bar
 from reduced.errors import InvalidValue
-from reduced.progress import progress_bar
+from reduced.model.roll import roll_angles, unwrap_roll
 from reduced.protocol import count_rolls
-from reduced.roll import roll_angles, unwrap_roll
 
 FRAME_RATE = 10.0  # [frames per simulated second]: 100 ms, a whole number of GIF centiseconds
 WIDTH, HEIGHT = 640, 480  # [px] default image size

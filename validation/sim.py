@@ -1,7 +1,7 @@
 r"""One dynamic trial in PyBullet: the robot description of reduced/, a gait, a floor.
 
-**World.** The URDF text of the :class:`~reduced.model.RobotModel` is loaded with inertias from
-the file (``URDF_USE_INERTIA_FROM_FILE``) and a free base on the plane z = 0, gravity
+**World.** The URDF text of the :class:`~reduced.model.robot.RobotModel` is loaded with inertias
+from the file (``URDF_USE_INERTIA_FROM_FILE``) and a free base on the plane z = 0, gravity
 9.81 m/s² along −z. Self-collision is on between non-adjacent links (parent–child pairs are
 excluded, since adjacent boxes overlap at large bends); pairs that the *commanded* gait brings
 into contact somewhere in its cycle (checked at 96 phases: the curl of the rolling gait closing
@@ -27,7 +27,7 @@ is invalid (health state ``tracking``).
 **Protocol** (reduced.protocol). The gait runs from the phase ωt = ``start_phase`` (plus the
 trial's phase offset φ0); its starting posture is q0 = q(start_phase + φ0). The body is placed
 with roll γ = π (inverted; 0 for an upright start) plus the perturbation's roll and pitch
-offsets, in the frame of reduced.roll.roll_frame, its lowest point
+offsets, in the frame of reduced.model.roll.roll_frame, its lowest point
 :attr:`SimConfig.drop_height` above the floor, head → tail along world +x, with its joints at
 q0 (start ``settled``) or straight, q = 0 (start ``straight``). It then settles with the
 joints held until at rest. From the straight start every joint then moves linearly to q0 at
@@ -67,12 +67,12 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from reduced.errors import InvalidValue, SelfRightError
-from reduced.floor import FLOOR_FRICTION, gravity_direction
+from reduced.experiment.robustness import MAX_SLOPE_DEG
 from reduced.gait import GaitLike
-from reduced.limits import check_reach
-from reduced.model import GRAVITY, RobotModel
+from reduced.model.floor import FLOOR_FRICTION, gravity_direction
+from reduced.model.limits import check_reach
+from reduced.model.robot import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, Perturbation, check_start
-from reduced.robustness import MAX_SLOPE_DEG
 from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose
 
@@ -167,8 +167,8 @@ class SimConfig:
 
 def gravity(config: SimConfig) -> tuple[float, float, float]:
     """Gravity [m/s²] in the floor's frame for the floor tilt of ``config``
-    (:func:`reduced.floor.gravity_direction`: a positive ``floor_roll`` puts the body's −y side
-    downhill, a positive ``floor_pitch`` its tail (+x))."""
+    (:func:`reduced.model.floor.gravity_direction`: a positive ``floor_roll`` puts the body's −y
+    side downhill, a positive ``floor_pitch`` its tail (+x))."""
     down = gravity_direction(config.floor_roll, config.floor_pitch)
     return (GRAVITY * down[0], GRAVITY * down[1], GRAVITY * down[2])
 

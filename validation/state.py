@@ -3,7 +3,7 @@
 PyBullet reports a base's pose at its *inertial* frame (the URDF ``<inertial>`` origin) and a
 child link's URDF frame as ``worldLinkFrame{Position,Orientation}``. :class:`SimState` converts
 the base pose back to the head link's URDF frame, so the link frames it returns are those of
-:meth:`reduced.model.RobotModel.link_placements` (checked in the tests), and the roll measure,
+:meth:`reduced.model.robot.RobotModel.link_placements` (checked in the tests), and the roll measure,
 CoM and body points are computed exactly as on the quasi-static side.
 """
 
@@ -16,9 +16,9 @@ import numpy as np
 import pinocchio as pin
 
 from reduced.gait import GaitLike
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
+from reduced.model.roll import roll_frame, roll_series, rotation_from_up, up_direction
 from reduced.protocol import Perturbation, RollCount, count_rolls, first_righting_sample
-from reduced.roll import roll_frame, roll_series, rotation_from_up, up_direction
 from validation.effort import ServoMeter
 from validation.health import Health, assess, tracking_error
 
@@ -58,7 +58,7 @@ def start_pose(
     """Head-frame rotation (world ← head) and origin [m] of the start pose.
 
     The body is rolled to ``gamma0`` + the roll offset [rad] and pitched by the pitch offset
-    [rad] in the frame of :func:`reduced.roll.roll_frame` of the shape ``q0`` [rad], turned
+    [rad] in the frame of :func:`reduced.model.roll.roll_frame` of the shape ``q0`` [rad], turned
     about the vertical so its axis points along world +x, its CoM above the origin and its
     lowest point ``drop_height`` [m] above the floor.
     """
@@ -83,7 +83,7 @@ class Trial:
 
     Attributes:
         t: Sample times [s], shape (S,).
-        gamma: Unwrapped body roll γ by reduced.roll [rad], shape (S,).
+        gamma: Unwrapped body roll γ by reduced.model.roll [rad], shape (S,).
         com: CoM path in the world [m], shape (S, 3).
         count: Rolls counted by reduced.protocol.count_rolls (``None`` if invalid).
         health: The health verdict (physics and tracking); an invalid trial never counts.

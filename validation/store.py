@@ -6,7 +6,7 @@
   on reading (field count, types): a bad last line is a write torn by a kill and is dropped,
   and the file is rewritten without it (temporary file + rename) before anything is appended;
   a bad line elsewhere is refused. A key is appended at most once per run, one run at a time
-  holds the folder (reduced.lock), and on reading the first complete row of a key wins (a
+  holds the folder (reduced.run.lock), and on reading the first complete row of a key wins (a
   journal of an older version, written by two runs at once, may hold a trial twice; the
   rewrite leaves each trial once), so no trial is ever counted twice.
 - A trial the engine could not run (its function raised, or its worker died on every retry)
@@ -21,7 +21,7 @@
 - ``diagram.csv`` — the tidy result, rows sorted by (leg_cm, A_rad, xi, trial), with the
   cell's P_sr repeated on each of its rows (reduced.protocol.p_sr over the cell's valid
   trials; NaN when none is valid). Written to a temporary file, then renamed. Its measure
-  columns give :class:`reduced.diagram.Diagram` the cells' medians (:func:`cell_medians`).
+  columns give :class:`reduced.diagram.table.Diagram` the cells' medians (:func:`cell_medians`).
 - ``meta.json`` — robot description hashes, package versions, protocol and settings.
 
 Floats are written with ``repr`` so that they read back bit for bit.
@@ -39,10 +39,10 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from reduced.diagram import TRIAL_MEASURES, cell_median
+from reduced.cli.runner import json_safe as json_safe  # re-exported: validation reads it here
+from reduced.diagram.table import TRIAL_MEASURES, cell_median
 from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
-from reduced.runner import json_safe as json_safe  # re-exported: validation reads it here
 
 JOURNAL = "trials.csv"
 DIAGRAM = "diagram.csv"
@@ -223,7 +223,7 @@ def cell_p_sr(rows: Iterable[TrialRow]) -> float:
 
 def cell_medians(rows: Iterable[TrialRow]) -> dict[str, float]:
     """The cell's median of each measure, ``{median_<measure>: value}``, over its valid trials
-    where the measure is defined (reduced.diagram.cell_median): for the time and work to
+    where the measure is defined (reduced.diagram.table.cell_median): for the time and work to
     right and the work per righting that is over the valid trials that righted; NaN when no
     trial has a value."""
     valid = [r for r in rows if r.valid]

@@ -3,7 +3,7 @@
 Trial k of a cell uses the seed and perturbation that :class:`reduced.protocol.Protocol`
 gives it — the same definition as the quasi-static trials — so a trial is a pure function of
 its :class:`TrialJob`, whichever worker runs it and in whatever order. Jobs go through a
-:class:`reduced.engine.Engine` (local processes or a Dask cluster); each result is journaled
+:class:`reduced.run.engine.Engine` (local processes or a Dask cluster); each result is journaled
 the moment it arrives (validation.store), so an interrupted sweep resumes where it stopped. A
 trial the engine cannot run is journaled as failed-to-run with its error (:func:`failed_row`)
 and the sweep goes on.
@@ -22,12 +22,12 @@ from importlib import metadata
 from pathlib import Path
 
 from reduced import protocol
-from reduced.engine import Engine, LocalEngine, Outcome
+from reduced.cli.progress import progress_bar
 from reduced.gait import DEFAULT_PERIOD, Gait
-from reduced.limits import check_amplitudes, check_speed, overspeed
-from reduced.lock import locks_folder
-from reduced.model import RobotModel
-from reduced.progress import progress_bar
+from reduced.model.limits import check_amplitudes, check_speed, overspeed
+from reduced.model.robot import RobotModel
+from reduced.run.engine import Engine, LocalEngine, Outcome
+from reduced.run.lock import locks_folder
 from validation import health
 from validation.sim import SimConfig, Simulator
 from validation.state import Trial
@@ -285,7 +285,7 @@ def sweep(
         grid: Amplitudes A = A_lat = A_vert [rad] (within every robot's joint limits) and ξ.
         proto: Trials, cycles, seed, perturbation size and period.
         config: Simulation settings.
-        engine: Executor (default: :class:`~reduced.engine.LocalEngine` on every CPU).
+        engine: Executor (default: :class:`~reduced.run.engine.LocalEngine` on every CPU).
         on_row: Called with (row, finished, total) after each trial is stored.
         quiet: No progress bar (the bar is on stderr, only when it is a terminal).
         allow_overspeed: Run gaits whose peak commanded speed exceeds the servos' no-load
@@ -297,7 +297,7 @@ def sweep(
         The diagram's rows (this grid only), sorted.
 
     Raises:
-        FolderLocked: Another run holds ``out_dir`` (reduced.lock).
+        FolderLocked: Another run holds ``out_dir`` (reduced.run.lock).
     """
     config = config or SimConfig()
     fastest = check_sweep(models, grid, proto, allow_overspeed)

@@ -12,7 +12,7 @@ of three :data:`KINDS` with equal probability and its parameters (uniform unless
   roll of ±:data:`SLOPE_ROLL_RAD`, on a floor tilted in a random direction (gravity tilted,
   validation.sim) by up to :data:`MAX_SLOPE_RAD` (20°), and left there. The tilt is drawn
   uniformly up to the smaller of 20° and the trial floor's sliding angle arctan μ less
-  :data:`SLIDE_MARGIN_RAD` (:func:`reduced.floor.slides`: at μ = 0.4 × 0.7, the slipperiest
+  :data:`SLIDE_MARGIN_RAD` (:func:`reduced.model.floor.slides`: at μ = 0.4 × 0.7, the slipperiest
   trial floor, a straight body slides beyond 15.6°), because on the unbounded plane a sliding
   body would slide for ever — a runaway, not a tip-over to right;
 

@@ -13,8 +13,8 @@ from landscape.maps import roll_barrier
 from landscape.sphere import grid_pass
 from reduced.errors import InvalidValue
 from reduced.gait import Gait, rolling
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 
 GRID_POINTS = 40_000
 ATOL_EXACT = 1e-12  # [J] the grid can never beat the exact minimax

@@ -13,8 +13,8 @@ import pytest
 
 from landscape.barrier import straight
 from landscape.cli import main
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 
 FILES = [
     "landscape.csv",

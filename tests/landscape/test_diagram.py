@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from landscape.diagram import design_chart, minimal_righting_amplitude, predict_diagram
-from reduced.diagram import CSV_HEADER, Diagram
+from reduced.diagram.table import CSV_HEADER, Diagram
 from reduced.errors import InvalidValue
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_AMPLITUDES, Grid, Protocol, p_sr, perturbation, trial_seed
 
 AMPLITUDES = GRID_AMPLITUDES[::3]  # π/24, π/6, 7π/24, 5π/12 [rad]

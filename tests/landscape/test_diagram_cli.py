@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from landscape.cli import main
-from reduced.diagram import CSV_HEADER
+from reduced.diagram.table import CSV_HEADER
 
 SMALL = ["--amplitudes", "pi/24,pi/4", "--xis", "0,1", "--trials", "1", "--steps-per-cycle", "48"]
 

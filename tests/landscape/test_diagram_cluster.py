@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from landscape.cli import main
-from reduced.engine import INSTALL_HINT
+from reduced.run.engine import INSTALL_HINT
 
 ARGS = ["diagram", "--amplitudes", "pi/6,pi/3", "--xis", "0,0.5,1", "--trials", "2"]
 ARGS += ["--steps-per-cycle", "48"]

@@ -13,9 +13,9 @@ from landscape.diagram import predict_diagram
 from landscape.efficiency import trial_measures
 from landscape.energy import Shapes, energy
 from landscape.rollout import rollout
-from reduced.diagram import CSV_HEADER, TRIAL_MEASURES, Diagram, cell_median
+from reduced.diagram.table import CSV_HEADER, TRIAL_MEASURES, Diagram, cell_median
 from reduced.gait import Gait
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import STANDARD, Cell, Grid, Perturbation, first_righting_sample
 
 RTOL_LIFT = 1e-3  # quasi-static joint work of a lift without tipping = its ΔU (virtual work)

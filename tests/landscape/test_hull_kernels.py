@@ -13,8 +13,8 @@ from landscape.energy import Shapes
 from landscape.hull import NORMAL_TOL, OFFSET_TOL, hull_graph
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 
 ATOL_NORMAL = 1e-12  # unit-normal components, compiled hull vs Qhull
 ATOL_HEIGHT = 1e-13  # [m] face heights, compiled hull vs Qhull

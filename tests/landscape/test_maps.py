@@ -11,8 +11,8 @@ from landscape.barrier import analyse
 from landscape.energy import Shapes, energy
 from landscape.maps import energy_map, roll_grid, roll_profile, roll_profile_grid
 from reduced.gait import rolling
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 
 PITCHES = 1801  # brute-force pitch samples over [−π/2, π/2]
 ATOL_EXACT = 1e-12  # [J]

@@ -7,7 +7,7 @@ import pytest
 
 from landscape.barrier import straight
 from landscape.plots import _mountain_pass
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 
 ATOL_MJ = 1e-9  # [mJ] a line drawn at an energy
 

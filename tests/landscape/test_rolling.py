@@ -16,9 +16,9 @@ from landscape.energy import Shapes
 from landscape.exact import Exact
 from landscape.rolling import GAP, descend_exact
 from reduced.gait import Gait
-from reduced.imported import import_urdf
-from reduced.model import RobotModel
-from reduced.shapes import shape_geometry
+from reduced.model.imported import import_urdf
+from reduced.model.robot import RobotModel
+from reduced.model.shapes import shape_geometry
 
 RADIUS = 0.05  # [m] of the cylinder and the sphere
 ABOUT_Y = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # coal's z → x

@@ -13,8 +13,8 @@ from landscape.energy import Shapes, height
 from landscape.rollout import STEPS_PER_CYCLE, rollout, rollouts
 from reduced.errors import SelfRightError
 from reduced.gait import Gait
+from reduced.model.roll import roll_angles, rotation_from_up
 from reduced.protocol import CYCLES, GRID_AMPLITUDES, Perturbation, perturbation, trial_seed
-from reduced.roll import roll_angles, rotation_from_up
 
 ATOL_ROLL = 1e-9  # [rad]
 ATOL_UP = 1e-8  # unit-vector components
@@ -116,7 +116,7 @@ def test_rest_states_are_hull_faces(legged_run) -> None:
 
 
 def test_gamma_is_the_roll_measure_of_pinocchio_placements(legged, legged_run) -> None:
-    """γ at a sample equals reduced.roll of Pinocchio's link placements with the head turned
+    """γ at a sample equals reduced.model.roll of Pinocchio's link placements with the head turned
     so that the rollout's up direction is world +z."""
     run, shapes = legged_run
     for k in (0, len(run.t) // 3, len(run.t) - 1):

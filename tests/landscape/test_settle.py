@@ -2,7 +2,7 @@
 
 Each shape is held by stiff position-controlled joints, dropped 5 mm above the floor tilted
 0.05 rad off a predicted rest orientation, and simulated for 2 s at 240 Hz. The settled CoM
-height (from PyBullet's link states and masses) and the settled roll (reduced.roll on
+height (from PyBullet's link states and masses) and the settled roll (reduced.model.roll on
 PyBullet's link frames) must match the predicted rest state.
 """
 
@@ -16,9 +16,9 @@ import pytest
 from landscape.barrier import analyse
 from landscape.energy import Shapes
 from reduced.gait import rolling
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
-from reduced.roll import roll_angles, rotation_from_up
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.model.roll import roll_angles, rotation_from_up
 
 pybullet = pytest.importorskip("pybullet")
 

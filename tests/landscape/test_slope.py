@@ -12,8 +12,8 @@ from scipy.spatial import ConvexHull
 
 from landscape.descent import RolloutError, descend
 from landscape.rollout import rollout
-from reduced.floor import FLOOR_FRICTION, gravity_direction, slides
 from reduced.gait import Gait
+from reduced.model.floor import FLOOR_FRICTION, gravity_direction, slides
 from reduced.protocol import perturbation, trial_seed
 
 ATOL_DOWN = 1e-9  # unit-vector components

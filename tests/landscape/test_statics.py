@@ -10,11 +10,11 @@ import pytest
 from landscape.descent import descend
 from landscape.statics import CONTACT_TOL, reaction_shares, rest_torques
 from reduced.gait import Gait
-from reduced.model import RobotModel
-from reduced.robot import load_robot
-from reduced.roll import roll_frame, up_direction
+from reduced.model.loading import load_robot
+from reduced.model.robot import RobotModel
+from reduced.model.roll import roll_frame, up_direction
+from validation.held_shapes import hold
 from validation.sim import SimConfig, Simulator
-from validation.statics import hold
 
 ATOL_SHARE = 1e-9  # of the weight
 ATOL_MOMENT = 1e-7  # [m]: Σ f_i r_i (the plate system's regularisation)

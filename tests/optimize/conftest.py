@@ -8,7 +8,7 @@ from functools import cache
 import pytest
 
 from optimize.search import Optimum, Searcher
-from reduced.robot import load_robot
+from reduced.model.loading import load_robot
 
 
 @cache

@@ -12,7 +12,7 @@ from optimize.families import FAMILIES, Family, FamilyGait
 from optimize.search import Optimum, Searcher
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
-from reduced.robot import load_robot
+from reduced.model.loading import load_robot
 
 ATOL_ANGLE = 1e-12  # [rad]
 ATOL_PEAK = 1e-4  # [rad] dense sampling of the peak

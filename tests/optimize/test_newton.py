@@ -11,11 +11,11 @@ from scipy.special import logsumexp
 
 from landscape.energy import Shapes
 from optimize.newton import local, newton_at
-from optimize.rest import BETA, FALL_ROUNDS
+from optimize.rest_branches import BETA, FALL_ROUNDS
 from reduced.gait import Gait
-from reduced.model import RobotModel
-from reduced.robot import load_robot
-from reduced.roll import up_direction
+from reduced.model.loading import load_robot
+from reduced.model.robot import RobotModel
+from reduced.model.roll import up_direction
 
 RTOL_HEIGHT = 1e-12  # relative, of f against the NumPy log-sum-exp
 STEP_GRAD = 1e-5  # [rad] central-difference step of ∇f

@@ -16,8 +16,8 @@ import pytest
 from optimize.cli import main
 from reduced.gait import Gait
 from reduced.joint_waves import JointWaves
+from reduced.model.loading import load_robot
 from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr
-from reduced.robot import load_robot
 
 ATOL_DEG = 1e-3  # [deg] schedule.csv is written with 3 decimals
 RATE = 20.0  # [Hz]

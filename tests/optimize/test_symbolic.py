@@ -9,8 +9,8 @@ from scipy.spatial.transform import Rotation
 
 from landscape.energy import height
 from optimize.symbolic import SymbolicRobot
-from reduced.robot import load_robot
-from reduced.roll import roll_frame, up_direction
+from reduced.model.loading import load_robot
+from reduced.model.roll import roll_frame, up_direction
 
 ATOL_KIN = 1e-10  # [m] and [-]: symbolic vs Pinocchio
 ATOL_TORQUE = 1e-10  # [N·m]
@@ -52,7 +52,7 @@ def test_placements_com_points_equal_pinocchio(robot: SymbolicRobot, seed: int) 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_roll_frame_and_up_equal_reduced(robot: SymbolicRobot, seed: int) -> None:
-    """The symbolic roll frame and up direction equal reduced.roll's for random shapes."""
+    """The symbolic roll frame and up direction equal reduced.model.roll's for random shapes."""
     q = _q(robot, seed)
     R_pin, p_pin = robot.model.link_placements(q)
     expected = roll_frame(R_pin, p_pin[0], p_pin[-1])

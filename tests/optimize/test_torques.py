@@ -11,8 +11,8 @@ from landscape.statics import rest_torques
 from optimize.confirm import trial_torques
 from optimize.search import Searcher
 from reduced.gait import Gait
+from reduced.model.loading import load_robot
 from reduced.protocol import perturbation, trial_seed
-from reduced.robot import load_robot
 
 
 def test_trial_torques_use_the_trials_own_shapes() -> None:

@@ -17,8 +17,8 @@ from reduced.gait import (
     rolling,
     sequential,
 )
-from reduced.model import RobotModel
-from reduced.morphology import Legs, Morphology
+from reduced.model.morphology import Legs, Morphology
+from reduced.model.robot import RobotModel
 
 ROLES = Morphology.reference().roles
 ATOL = 1e-12  # [rad]

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import STANDARD
 from righting.plan import PLAN_VERSION, Attempt, Detection, Plan
 from righting.planner import plan_robot

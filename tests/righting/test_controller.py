@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from reduced.gait import Gait
-from reduced.model import RobotModel
-from reduced.roll import roll_angles, roll_frame, rotation_from_up, up_direction
+from reduced.model.robot import RobotModel
+from reduced.model.roll import roll_angles, roll_frame, rotation_from_up, up_direction
 from righting.controller import Controller, Imu, Kinematics, chord_roll
 from righting.plan import Plan
 
@@ -81,7 +81,7 @@ def test_numpy_kinematics_matches_pinocchio(plan: Plan, legged: RobotModel, seed
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_chord_roll_is_reduced_roll(legged: RobotModel, seed: int) -> None:
-    """γ from head-frame placements and the head-frame up equals reduced.roll's γ of the same
+    """γ from head-frame placements and the head-frame up equals reduced.model.roll's γ of the same
     body in the world, for a random head orientation and shape."""
     rng = np.random.default_rng(seed)
     q = rng.uniform(-1.0, 1.0, legged.n_joints)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from reduced.model import RobotModel
+from reduced.model.robot import RobotModel
 from righting.cli import main
 from righting.plan import load_plan
 from righting.planner import MARGIN_RAD, TORQUE_FRACTION, build_plan

@@ -16,9 +16,9 @@ from pathlib import Path
 import pytest
 
 from reduced import protocol
-from reduced.engine import INSTALL_HINT, DaskEngine, Engine, LocalEngine, Outcome
+from reduced.model.loading import load_robot
 from reduced.protocol import Grid, Protocol
-from reduced.robot import load_robot
+from reduced.run.engine import INSTALL_HINT, DaskEngine, Engine, LocalEngine, Outcome
 from validation.cli import main
 from validation.store import DIAGRAM, FAILED, JOURNAL, read_rows
 from validation.sweep import TrialJob, sweep

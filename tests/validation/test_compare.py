@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reduced.diagram import Diagram
+from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
 from validation.compare import agreement, compare, correlation, invalid_cells
 from validation.plots import plot_comparison, plot_efficiency_comparison

@@ -10,7 +10,7 @@ import pytest
 
 from reduced import protocol
 from reduced.gait import Gait
-from reduced.model import GRAVITY, RobotModel
+from reduced.model.robot import GRAVITY, RobotModel
 from validation.sim import SimConfig, Simulator
 
 ATOL_WORK_STILL = 1e-3  # [J] work of servos holding a body at rest (contact jitter: 7e-5 J); a

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reduced import heatmap
-from reduced.diagram import Diagram
+from reduced.diagram import heatmap
+from reduced.diagram.table import Diagram
 from validation import plots
 
 P_SR = np.array([[[0.0, 1.0]]])  # one leg, one amplitude, two ξ: both cells run

@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reduced.diagram import Diagram
-from reduced.robustness_report import read_margins
+from reduced.diagram.table import Diagram
+from reduced.experiment.robustness_report import read_margins
 from validation.cli import main
 from validation.recommend import choices, recommend
 

@@ -10,7 +10,7 @@ import pytest
 
 from reduced import protocol
 from reduced.errors import InvalidValue
-from reduced.robot import load_robot
+from reduced.model.loading import load_robot
 from validation.render import (
     FRAME_RATE,
     HEIGHT,

@@ -11,11 +11,11 @@ import pytest
 from reduced import protocol
 from reduced.errors import SelfRightError
 from reduced.gait import Gait
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.model.roll import roll_frame, up_direction
+from reduced.model.urdf import rpy_matrix
 from reduced.protocol import Perturbation
-from reduced.roll import roll_frame, up_direction
-from reduced.urdf import rpy_matrix
 from validation import state as state_module
 from validation.health import (
     PENETRATION_DEPTH,
@@ -126,7 +126,7 @@ def test_perturbation_sets_the_start_roll(limbless_sim: Simulator) -> None:
     q0 = np.zeros(model.n_joints)
     rotation, _ = state_module.start_pose(model, q0, math.pi, pert, 0.002)
     R, o = model.link_placements(q0, rotation)
-    from reduced.roll import roll_angles
+    from reduced.model.roll import roll_angles
 
     gamma, _ = roll_angles(R, o[0], o[-1])
     assert math.remainder(float(gamma) - (math.pi + 0.08), 2 * math.pi) == pytest.approx(
@@ -319,7 +319,7 @@ def test_a_still_body_slides_exactly_beyond_the_friction_angle(leg_m: float, req
     """A straight body held still on its back on a floor tilted about its axis stays put 2°
     below arctan μ (μ = 0.4: 21.8°) and slides 2° above it: the floor's μ is the one PyBullet
     applies (half of it acted before the links' friction was set in its own call)."""
-    from validation.statics import hold
+    from validation.held_shapes import hold
 
     model = request.getfixturevalue("legged" if leg_m else "limbless")
     q = np.zeros(model.n_joints)

@@ -11,9 +11,9 @@ import pytest
 
 from landscape.descent import descend
 from reduced.gait import Gait
-from reduced.roll import roll_frame, up_direction
+from reduced.model.roll import roll_frame, up_direction
+from validation.held_shapes import hold
 from validation.sim import SimConfig, Simulator
-from validation.statics import hold
 
 SLOPE = math.radians(20.0)  # [rad] floor tilted about the body axis at the start
 HELD_S = 2.0  # [s] of holding each shape still

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from reduced.diagram import TRIAL_MEASURES, Diagram
+from reduced.diagram.table import TRIAL_MEASURES, Diagram
 from reduced.errors import InvalidValue
 from validation.store import (
     COLUMNS,

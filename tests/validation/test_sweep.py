@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 
 from reduced import protocol
-from reduced.diagram import Diagram
-from reduced.engine import LocalEngine
+from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
-from reduced.model import RobotModel
-from reduced.morphology import Morphology
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
 from reduced.protocol import Grid, Protocol
+from reduced.run.engine import LocalEngine
 from validation import health
 from validation.store import COLUMNS, DIAGRAM, JOURNAL, LEGACY_COLUMNS, META, Journal, read_rows
 from validation.sweep import sweep

@@ -1,0 +1,16 @@
+"""Running many jobs and owning their folders: executors, the folder lock."""
+
+from __future__ import annotations
+
+from reduced._imports import lazy
+
+_EXPORTS = {  # name → the module that defines it, imported on first use
+    "DaskEngine": "reduced.run.engine",
+    "Engine": "reduced.run.engine",
+    "LocalEngine": "reduced.run.engine",
+    "Outcome": "reduced.run.engine",
+    "folder_lock": "reduced.run.lock",
+    "make_engine": "reduced.run.engine",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy(__name__, _EXPORTS)

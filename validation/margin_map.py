@@ -1,0 +1,187 @@
+"""The robustness margin of every cell of a grid, as resumable jobs on an engine.
+
+One job is one cell's whole margin search (:func:`validation.simulated_margins.cell_margin`, its
+trials run serially in the worker), so the cells run in parallel. Each finished cell is
+journaled the moment it arrives as one JSON line of ``DIR/robustness_<axis>.jsonl``; a rerun
+with the same settings (checked against ``DIR/robustness_<axis>.meta.json``) skips the
+journaled cells, and ``DIR/robustness_<axis>.csv`` (:mod:`reduced.experiment.robustness_report`) and
+the heatmap ``DIR/robustness_<axis>_leg<L>cm.png`` are rewritten from the journal at the end.
+A cell whose job fails is not journaled (a rerun tries it again) and is listed as failed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from reduced.cli.progress import progress_bar
+from reduced.experiment.robustness import axis_named
+from reduced.experiment.robustness_report import map_csv, margin_key, save_margin_heatmap
+from reduced.model.robot import RobotModel
+from reduced.protocol import Cell, Grid, Protocol
+from reduced.run.engine import Engine, LocalEngine
+from reduced.run.lock import locks_folder
+from validation.sim import SimConfig
+from validation.simulated_margins import cell_margin
+from validation.store import check_meta, json_safe, write_atomic
+from validation.sweep import robot_hash
+
+DEFAULT_OUT = "robustness"  # the map's folder when --out is not given
+
+
+@dataclass(frozen=True)
+class MarginJob:
+    """One cell's margin search (picklable; the robot travels as its URDF text).
+
+    Attributes:
+        urdf: Robot description (URDF text).
+        roles: Joint roles by joint name.
+        base_link: Head link name.
+        cell: The cell.
+        proto: The protocol.
+        config: Simulation settings.
+        axis: Axis name.
+        values: Given values [axis unit], or ``None`` for the bisection.
+    """
+
+    urdf: str
+    roles: tuple[tuple[str, str], ...]
+    base_link: str
+    cell: Cell
+    proto: Protocol
+    config: SimConfig
+    axis: str
+    values: tuple[float, ...] | None = None
+
+
+def run_margin_job(job: MarginJob) -> dict[str, Any]:
+    """The journal record of one cell: its (A [rad], ξ) and its margin as plain data."""
+    model = RobotModel.from_urdf_text(job.urdf, dict(job.roles), job.base_link)
+    margin = cell_margin(model, job.cell, job.proto, job.config, axis_named(job.axis), job.values)
+    return {"A_rad": job.cell.A_lat, "xi": job.cell.xi, **margin.to_dict()}
+
+
+def _journaled(path: Path) -> dict[tuple[float, float], dict[str, Any]]:
+    """Records of the journal by cell; a torn last line (a killed run) is ignored."""
+    records: dict[tuple[float, float], dict[str, Any]] = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            records[margin_key(record["A_rad"], record["xi"])] = record
+    return records
+
+
+def _append(path: Path, record: dict[str, Any]) -> None:
+    with open(path, "a") as fh:
+        fh.write(json.dumps(json_safe(record)) + "\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+@locks_folder("out")
+def robustness_map(
+    model: RobotModel,
+    out: Path,
+    grid: Grid,
+    proto: Protocol,
+    config: SimConfig,
+    axis: str,
+    values: tuple[float, ...] | None = None,
+    engine: Engine | None = None,
+    quiet: bool = True,
+) -> dict[str, Any]:
+    """Run (or resume) the margins of every cell of ``grid`` along ``axis``; write the CSV and
+    the heatmap.
+
+    Args:
+        model: The robot (its leg label enters the seeds).
+        out: Output folder (``robustness_<axis>.{jsonl,meta.json,csv}``, the PNG).
+        grid: The cells (amplitudes [rad] within the robot's joint limits, ξ).
+        proto: The protocol.
+        config: Simulation settings.
+        axis: Axis name (validation.simulated_margins.AXES).
+        values: Given values [axis unit] instead of the bisection.
+        engine: Executor of the cells (default: every CPU).
+        quiet: No progress bar.
+
+    Returns:
+        A summary: the files, the cells run now and before, the failed cells with their
+        errors, the wall time [s].
+
+    Raises:
+        FolderLocked: Another run holds ``out`` (reduced.run.lock).
+        InvalidValue: ``out`` holds a map of this axis with other settings.
+    """
+    spec = axis_named(axis)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = f"robustness_{axis}"
+    fingerprint = {
+        "robot": robot_hash(model),
+        "leg_cm": model.leg_cm,
+        "config": config.fingerprint(),
+        "protocol": proto.constants(),
+        "axis": axis,
+        "values": None if values is None else list(values),
+        "resolution": spec.resolution,
+        "range": [spec.lo, spec.hi],
+    }
+    check_meta(out / f"{stem}.meta.json", fingerprint)
+    meta = {
+        "fingerprint": fingerprint,
+        "grid": {"A_rad": list(grid.amplitudes), "xi": list(grid.xis)},
+        "command": sys.argv,
+        "started_unix": time.time(),
+    }
+    write_atomic(out / f"{stem}.meta.json", json.dumps(json_safe(meta), indent=2) + "\n")
+    journal = out / f"{stem}.jsonl"
+    done = _journaled(journal)
+    roles = tuple(zip(model.joint_names, model.roles, strict=True))
+    cells = grid.cells(model.leg_cm)
+    jobs = [
+        MarginJob(model.urdf, roles, model.chain.base_link, c, proto, config, axis, values)
+        for c in cells
+        if margin_key(c.A_lat, c.xi) not in done
+    ]
+    failed = []
+    wall0 = time.perf_counter()
+    with progress_bar(len(cells), "cells", quiet, "cell", initial=len(cells) - len(jobs)) as bar:
+        for outcome in (engine or LocalEngine()).outcomes(run_margin_job, jobs):
+            if outcome.ok:
+                _append(journal, outcome.result)
+                done[margin_key(outcome.result["A_rad"], outcome.result["xi"])] = outcome.result
+            else:
+                cell = outcome.job.cell
+                failed.append({"A_rad": cell.A_lat, "xi": cell.xi, "error": outcome.error})
+            bar.update()
+    records = [done[k] for k in (margin_key(c.A_lat, c.xi) for c in cells) if k in done]
+    csv = out / f"{stem}.csv"
+    write_atomic(csv, map_csv(model.leg_cm, records, spec.severe))
+    png = out / f"{stem}_leg{model.leg_cm:g}cm.png"
+    grid_axes = (grid.amplitudes, grid.xis)
+    save_margin_heatmap(records, model.leg_cm, spec, grid_axes, png, "simulated (PyBullet)")
+    return {
+        "out": str(out),
+        "csv": str(csv),
+        "png": str(png),
+        "axis": axis,
+        "unit": spec.unit,
+        "meaning": spec.meaning,
+        "leg_cm": model.leg_cm,
+        "cells": len(cells),
+        "ran": len(jobs) - len(failed),
+        "resumed": len(cells) - len(jobs),
+        "failed": failed,
+        "margins": [{k: r[k] for k in ("A_rad", "xi", "margin", "censored")} for r in records],
+        "protocol": proto.constants(),
+        "config": asdict(config),
+        "run_wall_s": time.perf_counter() - wall0,
+    }
