@@ -7,22 +7,6 @@ class SelfRightError(Exception):
     """Base class of every error raised on purpose by selfright."""
 
 
-class InvalidMorphology(SelfRightError, ValueError):
-    """A morphology field holds a value that is not physical or not of the right type.
-
-    Attributes:
-        field: Dotted name of the offending field (e.g. ``legs.length``).
-        value: The value that was rejected.
-        reason: Why it was rejected.
-    """
-
-    def __init__(self, field: str, value: object, reason: str) -> None:
-        self.field = field
-        self.value = value
-        self.reason = reason
-        super().__init__(f"invalid {field} = {value!r}: {reason}")
-
-
 class InvalidRobot(SelfRightError, ValueError):
     """A robot description (URDF plus joint roles) cannot be used as a serial chain.
 
@@ -51,6 +35,48 @@ class InvalidValue(SelfRightError, ValueError):
         self.value = value
         self.reason = reason
         super().__init__(f"invalid {name} {value!r}: {reason}")
+
+
+SHOWN = 60  # characters of a rejected value an error message shows
+
+
+def shown(value: object) -> str:
+    """A rejected value as an error message shows it: its repr, cut to :data:`SHOWN`."""
+    text = repr(value)
+    return text if len(text) <= SHOWN else text[: SHOWN - 1] + "…"
+
+
+class InvalidField(InvalidValue):
+    """A field of a file or configuration does not hold what its schema allows
+    (:mod:`reduced.schema`).
+
+    Attributes:
+        field: Path of the field (``legs.length``, ``attempts[1].xi``, ``line 7 P_sr``), or
+            ``file`` when the file itself cannot be read (then ``value`` is its path).
+        value: The value that was rejected.
+        reason: What is allowed (``must be a number ≥ 0 [s]``) or what is wrong.
+        source: The file it was read from (``None`` for a value given in Python).
+    """
+
+    def __init__(self, field: str, value: object, reason: str, *, source: str | None = None):
+        super().__init__(field, value, reason)
+        self.field = field
+        self.source = source
+        where = f"{source}: " if source else "invalid "
+        if field == "file" and source is None:
+            self.args = (f"{value}: {reason}",)
+        else:
+            self.args = (f"{where}{field} = {shown(value)}: {reason}",)
+
+
+class InvalidMorphology(InvalidField):
+    """A morphology field holds a value that is not physical or not of the right type.
+
+    Attributes:
+        field: Dotted name of the offending field (e.g. ``legs.length``).
+        value: The value that was rejected.
+        reason: Why it was rejected.
+    """
 
 
 class FolderLocked(SelfRightError):

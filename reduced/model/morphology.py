@@ -22,27 +22,35 @@ describe:
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
-from reduced.errors import InvalidMorphology
+from reduced.errors import InvalidField, InvalidMorphology
+from reduced.schema import (
+    Choice,
+    Instance,
+    Integer,
+    ListOf,
+    Maybe,
+    Number,
+    Rule,
+    Spec,
+    check,
+    dataclass_table,
+    read_toml,
+    validate,
+    with_source,
+)
 
 ROLES = ("vertical", "lateral")
 
 ACRYLIC_DENSITY = 1180.0  # [kg/m^3] PMMA
 
 
-def _check_number(
-    name: str, value: object, *, positive: bool = True, zero_ok: bool = False
-) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InvalidMorphology(name, value, "must be a number")
-    if not math.isfinite(value):
-        raise InvalidMorphology(name, value, "must be finite")
-    if positive and (value < 0 or (value == 0 and not zero_ok)):
-        raise InvalidMorphology(name, value, "must be " + ("≥ 0" if zero_ok else "> 0"))
+def _distinct(values: dict[str, Any], _: object) -> bool:
+    modules = values["modules"]
+    return modules is None or len(set(modules)) == len(modules)
 
 
 @dataclass(frozen=True)
@@ -69,17 +77,26 @@ class ServoModule:
     no_load_speed: float = 57.0 * 2.0 * math.pi / 60.0  # [rad/s]
     joint_limit: float = 2.0 * math.pi / 3.0  # [rad]
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "length": Number(gt=0, unit="m"),
+        "width": Number(gt=0, unit="m"),
+        "height": Number(gt=0, unit="m"),
+        "mass": Number(gt=0, unit="kg"),
+        "pitch": Number(gt=0, unit="m"),
+        "stall_torque": Number(gt=0, unit="N·m"),
+        "no_load_speed": Number(gt=0, unit="rad/s"),
+        "joint_limit": Number(gt=0, le=math.pi, unit="rad"),
+    }
+    _rules: ClassVar[tuple[Rule, ...]] = (
+        Rule(
+            "pitch",
+            lambda v, _: v["pitch"] >= v["length"],
+            "must be ≥ module.length (boxes overlap)",
+        ),
+    )
+
     def __post_init__(self) -> None:
-        for f in fields(self):
-            _check_number(f"module.{f.name}", getattr(self, f.name))
-        if self.pitch < self.length:
-            raise InvalidMorphology(
-                "module.pitch",
-                self.pitch,
-                f"must be ≥ module.length = {self.length} (boxes overlap)",
-            )
-        if self.joint_limit > math.pi:
-            raise InvalidMorphology("module.joint_limit", self.joint_limit, "must be ≤ π rad")
+        validate(self, InvalidMorphology, "module.")
 
 
 @dataclass(frozen=True)
@@ -110,29 +127,20 @@ class Legs:
     mount: float = 0.0  # fraction of the side face, ventral (0) → dorsal (1)
     pairs: int = 1
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "length": Number(ge=0, unit="m"),
+        "width": Number(gt=0, unit="m"),
+        "thickness": Number(gt=0, unit="m"),
+        "density": Number(gt=0, unit="kg/m^3"),
+        "tilt": Number(ge=-math.pi / 2, le=math.pi / 2, unit="rad"),
+        "modules": Maybe(ListOf(Integer(ge=0))),
+        "mount": Number(ge=0, le=1, unit="0 ventral edge … 1 dorsal edge"),
+        "pairs": Integer(ge=1),
+    }
+    _rules: ClassVar[tuple[Rule, ...]] = (Rule("modules", _distinct, "has repeated indices"),)
+
     def __post_init__(self) -> None:
-        if isinstance(self.pairs, bool) or not isinstance(self.pairs, int) or self.pairs < 1:
-            raise InvalidMorphology("legs.pairs", self.pairs, "must be an integer ≥ 1")
-        _check_number("legs.length", self.length, zero_ok=True)
-        _check_number("legs.mount", self.mount, zero_ok=True)
-        if self.mount > 1:
-            raise InvalidMorphology(
-                "legs.mount", self.mount, "must be within 0 (ventral edge) … 1 (dorsal edge)"
-            )
-        for name in ("width", "thickness", "density"):
-            _check_number(f"legs.{name}", getattr(self, name))
-        _check_number("legs.tilt", self.tilt, positive=False)
-        if abs(self.tilt) > math.pi / 2:
-            raise InvalidMorphology("legs.tilt", self.tilt, "must be within ±π/2 rad (±90°)")
-        if self.modules is not None:
-            if isinstance(self.modules, list):
-                object.__setattr__(self, "modules", tuple(self.modules))
-            if not isinstance(self.modules, tuple) or not all(
-                isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in self.modules
-            ):
-                raise InvalidMorphology("legs.modules", self.modules, "must be link indices ≥ 0")
-            if len(set(self.modules)) != len(self.modules):
-                raise InvalidMorphology("legs.modules", self.modules, "has repeated indices")
+        validate(self, InvalidMorphology, "legs.")
 
     @property
     def bar_mass(self) -> float:
@@ -158,34 +166,34 @@ class Morphology:
     legs: Legs = field(default_factory=Legs)
     first_role: str = "vertical"
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "n_servos": Integer(ge=2),
+        "module": Instance(ServoModule),
+        "tail_mass": Number(gt=0, unit="kg"),
+        "legs": Instance(Legs),
+        "first_role": Choice(ROLES),
+    }
+    _rules: ClassVar[tuple[Rule, ...]] = (
+        Rule(
+            "legs.modules",
+            lambda v, _: max(v["legs"].modules or (0,)) <= v["n_servos"],
+            "link indices must be ≤ n_servos",
+            lambda v: v["legs"].modules,
+        ),
+        Rule(
+            "legs.pairs",
+            lambda v, _: v["legs"].pairs * v["legs"].width <= v["module"].length,
+            "that many bars of legs.width do not fit side by side on a module of module.length",
+            lambda v: v["legs"].pairs,
+        ),
+    )
+
     def __post_init__(self) -> None:
-        if isinstance(self.n_servos, bool) or not isinstance(self.n_servos, int):
-            raise InvalidMorphology("n_servos", self.n_servos, "must be an integer")
-        if self.n_servos < 2:
-            raise InvalidMorphology("n_servos", self.n_servos, "must be ≥ 2")
-        if not isinstance(self.module, ServoModule):
-            raise InvalidMorphology("module", self.module, "must be a ServoModule")
-        if not isinstance(self.legs, Legs):
-            raise InvalidMorphology("legs", self.legs, "must be a Legs")
-        _check_number("tail_mass", self.tail_mass)
-        if self.first_role not in ROLES:
-            raise InvalidMorphology("first_role", self.first_role, f"must be one of {ROLES}")
-        if self.legs.modules is not None and any(k > self.n_servos for k in self.legs.modules):
-            raise InvalidMorphology(
-                "legs.modules", self.legs.modules, f"link indices must be ≤ {self.n_servos}"
-            )
-        if self.legs.pairs * self.legs.width > self.module.length:
-            raise InvalidMorphology(
-                "legs.pairs",
-                self.legs.pairs,
-                f"{self.legs.pairs} bars {self.legs.width:g} m wide do not fit side by side on "
-                f"a module {self.module.length:g} m long",
-            )
+        validate(self, InvalidMorphology)
 
     @classmethod
     def reference(cls, leg_cm: float = 0.0) -> Morphology:
         """The reference robot of the specification with legs ``leg_cm`` centimetres long."""
-        _check_number("legs.length", leg_cm, zero_ok=True)
         return cls(legs=Legs(length=leg_cm / 100.0))
 
     def with_leg_length(self, length: float) -> Morphology:
@@ -246,47 +254,26 @@ class Morphology:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Morphology:
-        """Build from the nested layout of :meth:`to_dict`; unknown keys are rejected."""
-        if not isinstance(data, dict):
-            raise InvalidMorphology("<root>", data, "must be a table")
-        top = {"n_servos", "tail_mass", "first_role", "module", "legs"}
-        _reject_unknown("", data, top)
-        kwargs: dict[str, Any] = {
-            k: data[k] for k in ("n_servos", "tail_mass", "first_role") if k in data
-        }
-        for name, klass in (("module", ServoModule), ("legs", Legs)):
-            if name in data:
-                table = data[name]
-                if not isinstance(table, dict):
-                    raise InvalidMorphology(name, table, "must be a table")
-                _reject_unknown(name + ".", table, {f.name for f in fields(klass)})
-                if name == "legs" and "modules" in table:
-                    mods = table["modules"]
-                    table = {**table, "modules": tuple(mods) if isinstance(mods, list) else mods}
-                kwargs[name] = klass(**table)
-        return cls(**kwargs)
+        """Build from the nested layout of :meth:`to_dict` (:data:`TABLE`); missing keys take
+        the reference values, unknown keys are refused."""
+        values = check(TABLE, data, error=InvalidMorphology)
+        module, legs = ServoModule(**values.pop("module", {})), Legs(**values.pop("legs", {}))
+        return cls(**values, module=module, legs=legs)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Morphology:
-        """Read a morphology TOML file (missing keys take the reference values)."""
-        path = Path(path)
+        """Read a morphology TOML file (missing keys take the reference values); a bad key or
+        value is one error naming the file and the key."""
+        data = read_toml(path, error=InvalidMorphology)
         try:
-            data = tomllib.loads(path.read_text())
-        except tomllib.TOMLDecodeError as err:
-            raise InvalidMorphology(str(path), "<file>", f"not valid TOML ({err})") from err
-        except OSError as err:
-            raise InvalidMorphology(
-                str(path), "<file>", f"cannot be read ({err.strerror})"
-            ) from err
-        return cls.from_dict(data)
+            return cls.from_dict(data)
+        except InvalidField as err:
+            raise with_source(err, path) from err
 
 
-def _reject_unknown(prefix: str, table: dict[str, Any], known: set[str]) -> None:
-    for key in table:
-        if key not in known:
-            raise InvalidMorphology(
-                prefix + key, table[key], f"unknown key (known: {sorted(known)})"
-            )
+TABLE = dataclass_table(
+    Morphology, {"module": dataclass_table(ServoModule), "legs": dataclass_table(Legs)}
+)  # the morphology file: what Morphology.from_dict and from_toml accept
 
 
 def _toml_value(value: object) -> str:

@@ -83,7 +83,7 @@ def test_leg_below_1_cm_gets_a_note(tmp_path: Path, capsys: pytest.CaptureFixtur
 
 def test_subprocess(tmp_path: Path) -> None:
     """A real ``python -m reduced`` run succeeds, and a bad one exits 2 without a traceback."""
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[3])}
     ok = subprocess.run(
         [sys.executable, "-m", "reduced", "--leg", "11", "--urdf", "r.urdf"],
         cwd=tmp_path,

@@ -18,7 +18,7 @@ import pytest
 from reduced.errors import FolderLocked, InvalidValue
 from reduced.run.lock import LOCK, folder_lock, locks_folder
 
-ROOT = str(Path(__file__).resolve().parents[2])  # holds reduced/, for the helper processes
+ROOT = str(Path(__file__).resolve().parents[3])  # holds reduced/, for the helper processes
 TRY = """
 import sys
 from reduced.errors import FolderLocked
