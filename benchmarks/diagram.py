@@ -23,20 +23,15 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 import time
-from pathlib import Path
 
-# benchmarks/landscape.py would shadow the landscape package: keep this folder off the path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.diagram import predict_diagram  # noqa: E402
-from landscape.rollout import STEPS_PER_CYCLE  # noqa: E402
-from reduced.model.morphology import Morphology  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.protocol import (  # noqa: E402
+from landscape.diagram import predict_diagram
+from landscape.rollout import STEPS_PER_CYCLE
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.protocol import (
     CYCLES,
     GRID_AMPLITUDES,
     GRID_LEGS_CM,
@@ -46,9 +41,9 @@ from reduced.protocol import (  # noqa: E402
     Grid,
     Protocol,
 )
-from reduced.run.engine import LocalEngine  # noqa: E402
-from validation.sim import SimConfig  # noqa: E402
-from validation.sweep import cell_jobs, run_job  # noqa: E402
+from reduced.run.engine import LocalEngine
+from validation.sim import SimConfig
+from validation.sweep import cell_jobs, run_job
 
 SIM_WORKERS = 2  # validate sweep's default on this 2-core machine
 

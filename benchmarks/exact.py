@@ -30,24 +30,20 @@ from __future__ import annotations
 
 import importlib.util
 import math
-import sys
 import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape import rollout as rollout_module  # noqa: E402
-from landscape.barrier import analyse_all  # noqa: E402
-from landscape.energy import Shapes  # noqa: E402
-from landscape.sphere import grid_pass  # noqa: E402
-from reduced.gait import Gait  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.protocol import (  # noqa: E402
+from landscape import rollout as rollout_module
+from landscape.barrier import analyse_all
+from landscape.energy import Shapes
+from landscape.sphere import grid_pass
+from reduced.gait import Gait
+from reduced.model.robot import RobotModel
+from reduced.protocol import (
     CYCLES,
     GRID_AMPLITUDES,
     GRID_XIS,

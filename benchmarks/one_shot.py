@@ -16,22 +16,17 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
-from pathlib import Path
 
-# benchmarks/landscape.py would shadow the landscape package: keep this folder off the path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.diagram import one_shot_minimal_amplitude  # noqa: E402
-from landscape.trials import cell_rolls  # noqa: E402
-from reduced.gait import INDEX_FROM, PHASE_INDEX, Gait  # noqa: E402
-from reduced.model.morphology import Morphology  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.model.units import format_angle  # noqa: E402
-from reduced.protocol import (  # noqa: E402
+from landscape.diagram import one_shot_minimal_amplitude
+from landscape.trials import cell_rolls
+from reduced.gait import INDEX_FROM, PHASE_INDEX, Gait
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.model.units import format_angle
+from reduced.protocol import (
     GRID_AMPLITUDES_TUPLE,
     GRID_LEGS_CM,
     STARTS,
@@ -39,8 +34,8 @@ from reduced.protocol import (  # noqa: E402
     Cell,
     Protocol,
 )
-from reduced.run.engine import LocalEngine  # noqa: E402
-from validation.cell import run_cells  # noqa: E402
+from reduced.run.engine import LocalEngine
+from validation.cell import run_cells
 
 SIGNS = (1, -1)
 START_PHASES = {"0": 0.0, "π/2": math.pi / 2, "π": math.pi, "3π/2": 3 * math.pi / 2}  # [rad]

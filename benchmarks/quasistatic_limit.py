@@ -26,19 +26,16 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from reduced.diagram.table import Diagram  # noqa: E402
-from reduced.model.morphology import Morphology  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.protocol import FULL_GRID, STANDARD, SUCCESS_P_SR, Cell, Grid, Protocol  # noqa: E402
-from reduced.run.engine import LocalEngine  # noqa: E402
-from validation.sim import REVISION  # noqa: E402
-from validation.store import Journal, TrialRow, cell_p_sr, read_rows, trial_key  # noqa: E402
-from validation.sweep import cell_jobs, failed_row, run_job  # noqa: E402
+from reduced.diagram.table import Diagram
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.protocol import FULL_GRID, STANDARD, SUCCESS_P_SR, Cell, Grid, Protocol
+from reduced.run.engine import LocalEngine
+from validation.sim import REVISION
+from validation.store import Journal, TrialRow, cell_p_sr, read_rows, trial_key
+from validation.sweep import cell_jobs, failed_row, run_job
 
 PERIODS = (2.0, 4.0, 8.0, 16.0)  # [s]
 CACHE = Path(f"/tmp/selfright-study-r{REVISION}")  # a new simulation, a new cache

@@ -12,19 +12,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
-from pathlib import Path
 
-# benchmarks/landscape.py would shadow the landscape package: keep this folder off the path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from reduced.model.loading import load_robot  # noqa: E402
-from reduced.model.roll import roll_frame, up_direction  # noqa: E402
-from righting.controller import Controller, Imu  # noqa: E402
-from righting.planner import build_plan  # noqa: E402
+from reduced.model.loading import load_robot
+from reduced.model.roll import roll_frame, up_direction
+from righting.controller import Controller, Imu
+from righting.planner import build_plan
 
 TICK = 1.0 / 80.0  # [s]
 G = 9.81  # [m/s²]

@@ -12,20 +12,15 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
-from pathlib import Path
 
-# benchmarks/landscape.py would shadow the landscape package: keep this folder off the path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
-
-from landscape.predicted_sensitivity import predict_sensitivity  # noqa: E402
-from reduced.experiment.params import parse_param  # noqa: E402
-from reduced.experiment.sensitivity import variants  # noqa: E402
-from reduced.model.morphology import Morphology  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.protocol import GRID_LEGS_CM, STANDARD  # noqa: E402
-from reduced.run.engine import LocalEngine  # noqa: E402
+from landscape.predicted_sensitivity import predict_sensitivity
+from reduced.experiment.params import parse_param
+from reduced.experiment.sensitivity import variants
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.protocol import GRID_LEGS_CM, STANDARD
+from reduced.run.engine import LocalEngine
 
 PARAMS = (
     "legs.tilt=0,10deg,20deg,30deg",

@@ -20,21 +20,16 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 import time
-from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.descent import descend  # noqa: E402
-from reduced.gait import Gait  # noqa: E402
-from reduced.model.loading import load_robot  # noqa: E402
-from reduced.model.roll import roll_frame, up_direction  # noqa: E402
-from validation.held_shapes import hold  # noqa: E402
-from validation.sim import SimConfig, Simulator  # noqa: E402
+from landscape.descent import descend
+from reduced.gait import Gait
+from reduced.model.loading import load_robot
+from reduced.model.roll import roll_frame, up_direction
+from validation.held_shapes import hold
+from validation.sim import SimConfig, Simulator
 
 AMPLITUDES = (math.pi / 8, math.pi / 4, math.pi / 3)  # [rad]
 XIS = (0.0, 0.3)

@@ -25,26 +25,21 @@ Run: ``python benchmarks/torque.py`` (several minutes; the machine may be shared
 from __future__ import annotations
 
 import math
-import sys
 import time
-from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.descent import descend  # noqa: E402
-from landscape.statics import rest_torques  # noqa: E402
-from optimize.nlp import SolverFailure  # noqa: E402
-from optimize.search import Optimum, Searcher  # noqa: E402
-from optimize.symbolic import SymbolicRobot  # noqa: E402
-from reduced.gait import Gait  # noqa: E402
-from reduced.model.loading import load_robot  # noqa: E402
-from reduced.model.roll import roll_frame, up_direction  # noqa: E402
-from reduced.protocol import TRIALS, perturbation, trial_seed  # noqa: E402
-from validation.held_shapes import hold  # noqa: E402
-from validation.sim import SimConfig, Simulator  # noqa: E402
+from landscape.descent import descend
+from landscape.statics import rest_torques
+from optimize.nlp import SolverFailure
+from optimize.search import Optimum, Searcher
+from optimize.symbolic import SymbolicRobot
+from reduced.gait import Gait
+from reduced.model.loading import load_robot
+from reduced.model.roll import roll_frame, up_direction
+from reduced.protocol import TRIALS, perturbation, trial_seed
+from validation.held_shapes import hold
+from validation.sim import SimConfig, Simulator
 
 CASES = [(0.0, 0.0736, 0.0), (0.0, math.pi / 4, 0.0), (0.11, 0.4091, 0.2), (0.11, math.pi / 4, 0.5)]
 PHASES = np.linspace(0.0, 2 * math.pi, 17)[:-1]  # [rad]

@@ -15,15 +15,11 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import sys
 from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from validation.health import TRACKING_ERROR_MAX  # noqa: E402
+from validation.health import TRACKING_ERROR_MAX
 
 PERCENTILES = (50, 90, 95, 99, 99.5, 100)
 LARGEST = 10  # largest errors listed per leg

@@ -23,19 +23,15 @@ Run: ``python benchmarks/transition.py [--cache /tmp/selfright-study-r2] [--pred
 from __future__ import annotations
 
 import importlib.util
-import sys
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.diagram import predict_diagram  # noqa: E402
-from landscape.rollout import rollouts  # noqa: E402
-from reduced.protocol import FULL_GRID, STANDARD, Cell, Protocol, p_sr  # noqa: E402
+from landscape.diagram import predict_diagram
+from landscape.rollout import rollouts
+from reduced.protocol import FULL_GRID, STANDARD, Cell, Protocol, p_sr
 
 _spec = importlib.util.spec_from_file_location(
     "quasistatic_limit", Path(__file__).with_name("quasistatic_limit.py")

@@ -23,21 +23,17 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import sys
 from dataclasses import replace
 from pathlib import Path
 
-# benchmarks/ holds scripts named like the packages: keep this folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.rollout import rollout  # noqa: E402
-from reduced.model.morphology import Morphology  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.model.roll import first_turned, link_rolls, rotation_from_up  # noqa: E402
-from reduced.protocol import STANDARD, Cell, Protocol  # noqa: E402
-from validation.sim import REVISION, Simulator  # noqa: E402
+from landscape.rollout import rollout
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.model.roll import first_turned, link_rolls, rotation_from_up
+from reduced.protocol import STANDARD, Cell, Protocol
+from validation.sim import REVISION, Simulator
 
 LEG_CM = 11.0  # [cm]
 AMPLITUDE = math.pi / 4  # [rad]

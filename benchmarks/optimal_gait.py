@@ -8,27 +8,22 @@ tracking (and of the brute force on the protocol's π/24 grid for scale), then t
 families started from the best two-wave gait, and the quasi-static joint torque at the
 optimum against the 1/5-of-stall limit.
 
-Run: ``python benchmarks/optimize.py`` (a few minutes; the machine may be shared).
+Run: ``python benchmarks/optimal_gait.py`` (a few minutes; the machine may be shared).
 """
 
 from __future__ import annotations
 
 import math
 import os
-import sys
 import time
-from pathlib import Path
 
-# this script is named like the package it measures: keep its own folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.diagram import minimal_righting_amplitude, predict_diagram  # noqa: E402
-from optimize.nlp import SolverFailure  # noqa: E402
-from optimize.search import Searcher  # noqa: E402
-from reduced.model.loading import load_robot  # noqa: E402
-from reduced.protocol import GRID_XIS  # noqa: E402
+from landscape.diagram import minimal_righting_amplitude, predict_diagram
+from optimize.nlp import SolverFailure
+from optimize.search import Searcher
+from reduced.model.loading import load_robot
+from reduced.protocol import GRID_XIS
 
 REFERENCE_AMPLITUDES = math.pi / 96 * np.arange(1, 49)  # [rad]
 AGREEMENT = math.pi / 48  # [rad]

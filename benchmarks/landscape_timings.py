@@ -2,7 +2,7 @@
 (`landscape diagram --leg-sweep 0:12:1`) processes, first run on an empty kernel cache and
 cached; U(γ), exact barrier, 2-D map, gait-phase scans and the 12 × 16 grid of scans.
 
-Run: ``python benchmarks/landscape.py``. Prints best-of-repeats and median wall times; the
+Run: ``python benchmarks/landscape_timings.py``. Prints best-of-repeats and median wall times; the
 machine's load average is printed with them (the machine may be shared).
 """
 
@@ -18,20 +18,17 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-# this script is named like the package it measures: keep its own folder off the import path
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from landscape.barrier import analyse, gait_barriers  # noqa: E402
-from landscape.energy import Shapes  # noqa: E402
-from landscape.hull import hull_graph  # noqa: E402
-from landscape.maps import energy_map, roll_grid, roll_profile  # noqa: E402
-from landscape.sphere import grid_pass, sphere_grid  # noqa: E402
-from reduced.gait import Gait, rolling  # noqa: E402
-from reduced.model.morphology import Morphology  # noqa: E402
-from reduced.model.robot import RobotModel  # noqa: E402
-from reduced.protocol import GRID_AMPLITUDES, GRID_XIS  # noqa: E402
+from landscape.barrier import analyse, gait_barriers
+from landscape.energy import Shapes
+from landscape.hull import hull_graph
+from landscape.maps import energy_map, roll_grid, roll_profile
+from landscape.sphere import grid_pass, sphere_grid
+from reduced.gait import Gait, rolling
+from reduced.model.morphology import Morphology
+from reduced.model.robot import RobotModel
+from reduced.protocol import GRID_AMPLITUDES, GRID_XIS
 
 SCAN_PHASES = 64  # phases of one gait-phase scan
 COMPUTE_REPEATS = 3  # whole `landscape compute --leg 11` processes timed (median)
