@@ -1,76 +1,47 @@
 """Quasi-static energy landscapes: rest states, mountain-pass barriers, rollouts, diagrams."""
 
-from landscape.barrier import (
-    Barrier,
-    GaitBarriers,
-    ShapeAnalysis,
-    analyse,
-    analyse_all,
-    barrier_path,
-    gait_barriers,
-    straight,
-)
-from landscape.compute import LandscapeReport, compute
-from landscape.descent import RolloutError, descend
-from landscape.diagram import (
-    DesignChart,
-    design_chart,
-    minimal_righting_amplitude,
-    one_shot_minimal_amplitude,
-    predict_diagram,
-)
-from landscape.energy import Shapes, energy, height
-from landscape.hull import HullGraph, hull_graph, hull_graphs
-from landscape.maps import (
-    EnergyMap,
-    RollProfile,
-    energy_map,
-    roll_barrier,
-    roll_grid,
-    roll_profile,
-)
-from landscape.outputs import write_outputs
-from landscape.predicted_margins import cell_margins, margin_map
-from landscape.rest import RestState
-from landscape.rollout import Rollout, rollouts
-from landscape.sphere import GridPass, grid_pass
+from __future__ import annotations
 
-__all__ = [
-    "Barrier",
-    "DesignChart",
-    "EnergyMap",
-    "GaitBarriers",
-    "GridPass",
-    "HullGraph",
-    "LandscapeReport",
-    "RestState",
-    "RollProfile",
-    "Rollout",
-    "RolloutError",
-    "ShapeAnalysis",
-    "Shapes",
-    "analyse",
-    "analyse_all",
-    "barrier_path",
-    "cell_margins",
-    "compute",
-    "descend",
-    "design_chart",
-    "energy",
-    "energy_map",
-    "gait_barriers",
-    "grid_pass",
-    "height",
-    "hull_graph",
-    "hull_graphs",
-    "margin_map",
-    "minimal_righting_amplitude",
-    "one_shot_minimal_amplitude",
-    "predict_diagram",
-    "roll_barrier",
-    "roll_grid",
-    "roll_profile",
-    "rollouts",
-    "straight",
-    "write_outputs",
-]
+from reduced._imports import lazy
+
+_EXPORTS = {  # name → the module that defines it, imported on first use
+    "Barrier": "landscape.barrier",
+    "DesignChart": "landscape.diagram",
+    "EnergyMap": "landscape.maps",
+    "GaitBarriers": "landscape.barrier",
+    "GridPass": "landscape.sphere",
+    "HullGraph": "landscape.hull",
+    "LandscapeReport": "landscape.compute",
+    "RestState": "landscape.rest",
+    "RollProfile": "landscape.maps",
+    "Rollout": "landscape.rollout",
+    "RolloutError": "landscape.descent",
+    "ShapeAnalysis": "landscape.barrier",
+    "Shapes": "landscape.energy",
+    "analyse": "landscape.barrier",
+    "analyse_all": "landscape.barrier",
+    "barrier_path": "landscape.barrier",
+    "cell_margins": "landscape.predicted_margins",
+    "compute": "landscape.compute",
+    "descend": "landscape.descent",
+    "design_chart": "landscape.diagram",
+    "energy": "landscape.energy",
+    "energy_map": "landscape.maps",
+    "gait_barriers": "landscape.barrier",
+    "grid_pass": "landscape.sphere",
+    "height": "landscape.energy",
+    "hull_graph": "landscape.hull",
+    "hull_graphs": "landscape.hull",
+    "margin_map": "landscape.predicted_margins",
+    "minimal_righting_amplitude": "landscape.diagram",
+    "one_shot_minimal_amplitude": "landscape.diagram",
+    "predict_diagram": "landscape.diagram",
+    "roll_barrier": "landscape.maps",
+    "roll_grid": "landscape.maps",
+    "roll_profile": "landscape.maps",
+    "rollouts": "landscape.rollout",
+    "straight": "landscape.barrier",
+    "write_outputs": "landscape.outputs",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -1,26 +1,25 @@
 """optimize: CasADi kinematics, righting as an NLP, gait families and the optimal-gait search."""
 
-from optimize.confirm import Verdict, verdicts
-from optimize.families import FAMILIES, Family, FamilyGait
-from optimize.nlp import Limits, NlpSolution, SolverFailure, solve_righting
-from optimize.rest_branches import Branch, RestCalculus, track
-from optimize.search import Optimum, Searcher
-from optimize.symbolic import SymbolicRobot
+from __future__ import annotations
 
-__all__ = [
-    "FAMILIES",
-    "Branch",
-    "Family",
-    "FamilyGait",
-    "Limits",
-    "NlpSolution",
-    "Optimum",
-    "RestCalculus",
-    "Searcher",
-    "SolverFailure",
-    "SymbolicRobot",
-    "Verdict",
-    "solve_righting",
-    "track",
-    "verdicts",
-]
+from reduced._imports import lazy
+
+_EXPORTS = {  # name → the module that defines it, imported on first use
+    "Branch": "optimize.rest_branches",
+    "FAMILIES": "optimize.families",
+    "Family": "optimize.families",
+    "FamilyGait": "optimize.families",
+    "Limits": "optimize.nlp",
+    "NlpSolution": "optimize.nlp",
+    "Optimum": "optimize.search",
+    "RestCalculus": "optimize.rest_branches",
+    "Searcher": "optimize.search",
+    "SolverFailure": "optimize.nlp",
+    "SymbolicRobot": "optimize.symbolic",
+    "Verdict": "optimize.confirm",
+    "solve_righting": "optimize.nlp",
+    "track": "optimize.rest_branches",
+    "verdicts": "optimize.confirm",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy(__name__, _EXPORTS)

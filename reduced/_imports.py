@@ -59,11 +59,31 @@ MOVED = {  # old module → the module it became (0.3.0; removed in 0.4.0)
 }
 
 
+class _Package(ModuleType):
+    """A package with lazy names: a submodule the import system binds on it never hides the
+    exported name of the same spelling (``landscape.compute`` is the function, not the module
+    ``landscape/compute.py``), as when the names were imported eagerly."""
+
+    _exports: dict[str, str]
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if (
+            isinstance(value, ModuleType)
+            and name in self._exports
+            and value.__name__ == f"{self.__name__}.{name}"
+        ):
+            return
+        super().__setattr__(name, value)
+
+
 def lazy(
     package: str, exports: dict[str, str]
 ) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
     """``__getattr__`` and ``__dir__`` of a package whose names (``exports``: name → module)
     are imported on first use; the value is then cached in the package's namespace."""
+    module = sys.modules[package]
+    module.__class__ = _Package
+    module._exports = exports
 
     def getattr_(name: str) -> object:
         if name not in exports:

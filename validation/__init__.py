@@ -1,28 +1,26 @@
 """PyBullet validation: dynamic trials, the simulated behaviour diagram, comparison plots."""
 
-from validation.cell import CellResult, run_cell, run_cells
-from validation.compare import Agreement, agreement, compare
-from validation.health import Health, assess
-from validation.sim import SimConfig, SimulationError, Simulator
-from validation.state import Trial
-from validation.store import TrialRow
-from validation.sweep import TrialJob, run_job, sweep
+from __future__ import annotations
 
-__all__ = [
-    "Agreement",
-    "CellResult",
-    "Health",
-    "SimConfig",
-    "SimulationError",
-    "Simulator",
-    "Trial",
-    "TrialJob",
-    "TrialRow",
-    "agreement",
-    "assess",
-    "compare",
-    "run_cell",
-    "run_cells",
-    "run_job",
-    "sweep",
-]
+from reduced._imports import lazy
+
+_EXPORTS = {  # name → the module that defines it, imported on first use
+    "Agreement": "validation.compare",
+    "CellResult": "validation.cell",
+    "Health": "validation.health",
+    "SimConfig": "validation.sim",
+    "SimulationError": "validation.sim",
+    "Simulator": "validation.sim",
+    "Trial": "validation.state",
+    "TrialJob": "validation.sweep",
+    "TrialRow": "validation.store",
+    "agreement": "validation.compare",
+    "assess": "validation.health",
+    "compare": "validation.compare",
+    "run_cell": "validation.cell",
+    "run_cells": "validation.cell",
+    "run_job": "validation.sweep",
+    "sweep": "validation.sweep",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy(__name__, _EXPORTS)

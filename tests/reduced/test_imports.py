@@ -37,3 +37,27 @@ def test_light_modules_pull_in_no_pinocchio() -> None:
         "assert 'pinocchio' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize(
+    ("package", "name"),
+    [("landscape", "compute"), ("landscape", "energy"), ("validation", "sweep")],
+)
+def test_an_exported_name_is_not_hidden_by_its_module(package: str, name: str) -> None:
+    """A package's exported function keeps its name when its same-named module is imported
+    (``validation.sweep(...)`` stays the function, as the README shows it)."""
+    importlib.import_module(f"{package}.{name}")
+    value = getattr(importlib.import_module(package), name)
+    assert callable(value) and not isinstance(value, type(sys))
+
+
+def test_importing_a_package_imports_none_of_its_heavy_modules() -> None:
+    """``import landscape, optimize, validation`` alone pulls in no Pinocchio, Numba, SciPy,
+    CasADi, PyBullet or matplotlib: each name is imported on first use."""
+    code = (
+        "import sys, landscape, optimize, validation, righting.plan\n"
+        "mods = ('pinocchio', 'numba', 'scipy', 'casadi', 'pybullet', 'matplotlib')\n"
+        "heavy = [m for m in mods if m in sys.modules]\n"
+        "assert not heavy, heavy\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
