@@ -20,7 +20,7 @@ import numpy as np
 from reduced.cli.runner import UsageError
 from reduced.errors import SelfRightError
 from reduced.gait import INDEX_FROM, PHASE_INDEX, VERTICAL_SIGN
-from reduced.model.imported import parse_dorsal_axis, parse_lock, parse_spine
+from reduced.model.import_options import parse_dorsal_axis, parse_lock, parse_spine
 from reduced.model.loading import load_robot, parse_roles
 from reduced.model.robot import RobotModel
 from reduced.model.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list

@@ -42,22 +42,16 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from reduced.errors import InvalidRobot, InvalidValue
+from reduced.errors import InvalidRobot
 from reduced.model.chain import load_geometry, load_model, parse_urdf
+from reduced.model.inertias import placeholder_warnings
 from reduced.model.morphology import ROLES
 from reduced.model.normal_form import write_normal_form
-from reduced.model.units import parse_angle
 
 ROLE_ANGLE = math.radians(10.0)  # [rad] a joint axis this close to lateral/dorsal has that role
 MIN_JOINTS, MAX_JOINTS = 5, 20  # spine joints the toolkit takes
 FRAME_TOLERANCE = 1e-12  # |C − I| below this: a link frame already is its body frame
-DORSAL_AXES = {
-    f"{sign}{axis}": value * np.eye(3)[k]
-    for k, axis in enumerate("xyz")
-    for sign, value in (("+", 1.0), ("-", -1.0), ("", 1.0))
-}
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
-_LIST_SHOWN = 4  # link names a warning line lists
 
 
 @dataclass(frozen=True)
@@ -81,78 +75,7 @@ class ImportedRobot:
     reversed: tuple[str, ...] = ()
 
 
-# ---- option values -----------------------------------------------------------------------------
-def parse_dorsal_axis(text: str) -> np.ndarray:
-    """The base link's dorsal axis from ``±x``, ``±y`` or ``±z`` (unit vector)."""
-    key = text.strip().lower()
-    if key not in DORSAL_AXES:
-        raise InvalidValue("--dorsal-axis", text, "expected one of +x, -x, +y, -y, +z, -z")
-    return DORSAL_AXES[key]
-
-
-def parse_spine(text: str) -> tuple[str, ...]:
-    """Spine joint names, base to far end, from ``J1,J2,…``."""
-    names = tuple(n.strip() for n in text.split(",") if n.strip())
-    if not names:
-        raise InvalidValue("--spine", text, "expected joint names J1,J2,…")
-    if len(set(names)) != len(names):
-        raise InvalidValue("--spine", text, "names a joint twice")
-    return names
-
-
-def parse_lock(text: str) -> dict[str, float]:
-    """Locked joint angles [rad] from ``NAME=ANGLE,…`` (any angle notation)."""
-    lock = {}
-    for item in text.split(","):
-        if not item.strip():
-            continue
-        name, sep, value = item.partition("=")
-        if not sep or not name.strip():
-            raise InvalidValue("--lock", item, "expected NAME=ANGLE")
-        lock[name.strip()] = parse_angle(value, f"--lock {name.strip()}")
-    return lock
-
-
 # ---- reading ---------------------------------------------------------------------------------
-def _names(names: list[str]) -> str:
-    shown = ", ".join(names[:_LIST_SHOWN])
-    return shown + (f" and {len(names) - _LIST_SHOWN} more" if len(names) > _LIST_SHOWN else "")
-
-
-def _count(names: list[str]) -> str:
-    return f"{len(names)} link" + ("s" if len(names) > 1 else "")
-
-
-def placeholder_warnings(root: ET.Element) -> tuple[str, ...]:
-    """One line per kind of placeholder inertia: 0 kg links, 1 kg unit-inertia links."""
-    massless, unit = [], []
-    for link in root.findall("link"):
-        inertial = link.find("inertial")
-        mass_el = None if inertial is None else inertial.find("mass")
-        mass = 0.0 if mass_el is None else float(mass_el.get("value", "0"))
-        inertia = None if inertial is None else inertial.find("inertia")
-        values = [] if inertia is None else [float(inertia.get(k, "0")) for k in _INERTIA_KEYS]
-        if mass == 0.0:
-            massless.append(link.get("name", ""))
-        elif mass == 1.0 and values == [1.0, 0.0, 0.0, 1.0, 0.0, 1.0]:
-            unit.append(link.get("name", ""))
-    lines = []
-    if massless:
-        lines.append(
-            f"warning: {_count(massless)} of 0 kg (no <inertial> or mass 0; loaded as 0 kg "
-            f"in Pinocchio and PyBullet alike): {_names(massless)}"
-        )
-    if unit:
-        lines.append(
-            f"warning: {_count(unit)} of 1 kg with unit inertia (placeholder values, loaded "
-            f"as given): {_names(unit)}"
-        )
-    return tuple(lines)
-
-
-_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-
-
 def _xml_joints(root: ET.Element) -> dict[str, str]:
     return {j.get("name", ""): j.get("type", "") for j in root.findall("joint")}
 

@@ -17,7 +17,8 @@ import pytest
 from landscape.barrier import straight
 from reduced.cli.summary import main
 from reduced.errors import InvalidRobot
-from reduced.model.imported import import_file, import_urdf, parse_lock
+from reduced.model.import_options import parse_lock
+from reduced.model.imported import import_file, import_urdf
 from reduced.model.robot import RobotModel
 from reduced.model.shapes import CYLINDER_SIDES, SPHERE_SUPPORT_ERROR, shape_points
 

@@ -1,0 +1,46 @@
+"""The import options of a user's URDF as a person types them: ``--dorsal-axis``, ``--spine``,
+``--lock`` (:func:`reduced.model.imported.import_urdf` takes their values)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reduced.errors import InvalidValue
+from reduced.model.units import parse_angle
+
+DORSAL_AXES = {
+    f"{sign}{axis}": value * np.eye(3)[k]
+    for k, axis in enumerate("xyz")
+    for sign, value in (("+", 1.0), ("-", -1.0), ("", 1.0))
+}
+
+
+def parse_dorsal_axis(text: str) -> np.ndarray:
+    """The base link's dorsal axis from ``±x``, ``±y`` or ``±z`` (unit vector)."""
+    key = text.strip().lower()
+    if key not in DORSAL_AXES:
+        raise InvalidValue("--dorsal-axis", text, "expected one of +x, -x, +y, -y, +z, -z")
+    return DORSAL_AXES[key]
+
+
+def parse_spine(text: str) -> tuple[str, ...]:
+    """Spine joint names, base to far end, from ``J1,J2,…``."""
+    names = tuple(n.strip() for n in text.split(",") if n.strip())
+    if not names:
+        raise InvalidValue("--spine", text, "expected joint names J1,J2,…")
+    if len(set(names)) != len(names):
+        raise InvalidValue("--spine", text, "names a joint twice")
+    return names
+
+
+def parse_lock(text: str) -> dict[str, float]:
+    """Locked joint angles [rad] from ``NAME=ANGLE,…`` (any angle notation)."""
+    lock = {}
+    for item in text.split(","):
+        if not item.strip():
+            continue
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise InvalidValue("--lock", item, "expected NAME=ANGLE")
+        lock[name.strip()] = parse_angle(value, f"--lock {name.strip()}")
+    return lock
