@@ -10,14 +10,10 @@ from typing import TYPE_CHECKING
 
 from landscape.robustness_cli import add_robustness
 from reduced.cli.options import (
-    angle,
     convention_arguments,
     engine_arguments,
     grid_arguments,
     grid_from_args,
-    int_within,
-    number,
-    number_list,
     protocol_arguments,
     protocol_from_args,
     quiet_argument,
@@ -26,6 +22,7 @@ from reduced.cli.options import (
     robots_from_args,
 )
 from reduced.cli.runner import OneLineParser, run_main
+from reduced.cli.types import angle, int_within, number, number_list
 
 if TYPE_CHECKING:
     from reduced.model.robot import RobotModel
@@ -373,7 +370,7 @@ PARAM_HELP = (
 
 
 def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
-    from reduced.cli.options import typed
+    from reduced.cli.types import typed
     from reduced.experiment.params import parse_param
     from reduced.protocol import TRIALS
 

@@ -26,14 +26,12 @@ from optimize.search import TORQUE_FRACTION, Optimum, Searcher
 from reduced.cli.options import (
     convention_arguments,
     conventions_from_args,
-    number,
-    positive,
     robot_arguments,
     robot_from_args,
-    typed,
 )
 from reduced.cli.progress import progress_bar
 from reduced.cli.runner import OneLineParser, output_folder, run_main, writing
+from reduced.cli.types import number, positive, typed
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model.robot import RobotModel

@@ -2,6 +2,6 @@
 
 import sys
 
-from reduced.cli.summary import main
+from reduced.cli.parser import main
 
 sys.exit(main())

@@ -23,7 +23,7 @@ def _parser(argv: list[str]) -> tuple[object, list[str]]:
     """The argument parser of a table command and the arguments it gets."""
     from landscape.cli import get_argument_parser as landscape_parser
     from optimize.cli import get_argument_parser as optimal_gait_parser
-    from reduced.cli.summary import get_argument_parser as reduced_parser
+    from reduced.cli.parser import get_argument_parser as reduced_parser
     from righting.cli import get_argument_parser as righting_parser
     from validation.cli import get_argument_parser as validate_parser
 

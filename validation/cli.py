@@ -9,15 +9,12 @@ from dataclasses import replace
 from pathlib import Path
 
 from reduced.cli.options import (
-    angle,
     engine_arguments,
     engine_from_args,
     grid_arguments,
     grid_from_args,
     margin_arguments,
     margin_values,
-    number,
-    positive_int,
     protocol_from_args,
     quiet_argument,
     robot_arguments,
@@ -26,6 +23,7 @@ from reduced.cli.options import (
     robots_from_args,
 )
 from reduced.cli.runner import OneLineParser, UsageError, output_folder, run_main
+from reduced.cli.types import angle, number, positive_int
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model.limits import check_gait
 from reduced.model.loading import load_robot

@@ -9,12 +9,12 @@ import time
 from reduced.cli.options import (
     engine_arguments,
     engine_from_args,
-    positive_int,
     quiet_argument,
     robot_arguments,
     robot_from_args,
 )
 from reduced.cli.progress import progress_bar
+from reduced.cli.types import positive_int
 from validation.options import gif_size_argument, writable
 from validation.store import json_safe
 

@@ -11,13 +11,13 @@ from reduced.cli.options import (
     engine_from_args,
     grid_arguments,
     grid_from_args,
-    positive_or_zero,
     protocol_from_args,
     quiet_argument,
     robots_arguments,
     robots_from_args,
 )
 from reduced.cli.runner import output_folder, writing
+from reduced.cli.types import positive_or_zero
 from reduced.protocol import TRIALS
 from validation.options import UNITS, sim_arguments, sim_config
 from validation.store import json_safe
@@ -69,7 +69,7 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
 
 
 def add_sensitivity(sub: argparse._SubParsersAction) -> None:
-    from reduced.cli.options import typed
+    from reduced.cli.types import typed
     from reduced.experiment.params import parse_param
 
     p = sub.add_parser(

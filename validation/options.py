@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from reduced.cli.options import number, positive, positive_int, protocol_arguments
+from reduced.cli.options import protocol_arguments
 from reduced.cli.runner import UsageError
+from reduced.cli.types import number, positive, positive_int
 from reduced.gait import DEFAULT_PERIOD
 from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig

@@ -5,8 +5,8 @@ from __future__ import annotations
 from reduced._imports import lazy
 
 _EXPORTS = {  # name → the module that defines it, imported on first use
-    "get_argument_parser": "reduced.cli.summary",
-    "main": "reduced.cli.summary",
+    "get_argument_parser": "reduced.cli.parser",
+    "main": "reduced.cli.parser",
 }
 __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

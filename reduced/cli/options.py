@@ -11,131 +11,36 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from collections.abc import Callable, Sequence
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from reduced.cli.runner import UsageError
-from reduced.errors import SelfRightError
+from reduced.cli.types import (
+    _Alias,
+    angle,
+    angle_list,
+    int_within,
+    leg_cm,
+    number,
+    number_list,
+    positive,
+    positive_int,
+    positive_or_zero,
+    typed,
+)
 from reduced.gait import INDEX_FROM, PHASE_INDEX, VERTICAL_SIGN
-from reduced.model.import_options import parse_dorsal_axis, parse_lock, parse_spine
-from reduced.model.loading import load_robot, parse_roles
-from reduced.model.robot import RobotModel
-from reduced.model.units import parse_angle, parse_angle_list, parse_float, parse_leg_cm, parse_list
+from reduced.model.import_options import parse_dorsal_axis, parse_lock, parse_roles, parse_spine
 from reduced.protocol import CYCLES, GRID_LEGS_CM, STARTS, Grid, Protocol
 from reduced.run.engine import Engine, make_engine
+
+if TYPE_CHECKING:
+    from reduced.model.robot import RobotModel
 
 INSTALL_CLUSTER = "pip install 'selfright[cluster]'"
 SCHEDULER_HELP = (
     "run the jobs on this dask.distributed scheduler instead of local processes "
     f"(same results; needs {INSTALL_CLUSTER})"
 )
-
-
-def typed(parse: Callable[[str], Any], name: str) -> Callable[[str], Any]:
-    """An argparse type from a parser that raises SelfRightError (its message is kept)."""
-
-    def convert(text: str) -> Any:
-        try:
-            return parse(text)
-        except SelfRightError as err:
-            raise argparse.ArgumentTypeError(str(err)) from err
-
-    convert.__name__ = name
-    return convert
-
-
-def angle(option: str) -> Callable[[str], float]:
-    """An angle [rad]: radians, ``pi/4``-style or ``45deg``."""
-    return typed(lambda text: parse_angle(text, option), "angle")
-
-
-def angle_list(option: str) -> Callable[[str], np.ndarray]:
-    """Angles [rad]: ``a,b,c`` or ``START:STOP:STEP``, each in any angle notation."""
-    return typed(lambda text: parse_angle_list(text, option), "angle list")
-
-
-def number(option: str) -> Callable[[str], float]:
-    """A finite number."""
-    return typed(lambda text: parse_float(text, option), "number")
-
-
-def number_list(option: str) -> Callable[[str], np.ndarray]:
-    """Numbers: ``a,b,c`` or ``START:STOP:STEP``."""
-    return typed(lambda text: parse_list(text, option), "list")
-
-
-def _non_negative(option: str, zero_allowed: bool) -> Callable[[str], float]:
-    """A finite number > 0 (≥ 0 when ``zero_allowed``)."""
-    bound = "≥ 0" if zero_allowed else "> 0"
-
-    def parse(text: str) -> float:
-        value = parse_float(text, option)
-        if value < 0 or (value == 0 and not zero_allowed):
-            raise argparse.ArgumentTypeError(f"invalid {option} {text!r}: must be {bound}")
-        return value
-
-    return typed(parse, f"number {bound}")
-
-
-def positive(option: str) -> Callable[[str], float]:
-    """A finite number > 0."""
-    return _non_negative(option, zero_allowed=False)
-
-
-def positive_or_zero(option: str) -> Callable[[str], float]:
-    """A finite number ≥ 0."""
-    return _non_negative(option, zero_allowed=True)
-
-
-def int_within(lo: int, hi: int | None = None) -> Callable[[str], int]:
-    """An integer in [lo, hi] (no upper bound when ``hi`` is None)."""
-
-    def convert(text: str) -> int:
-        try:
-            value = int(str(text).strip())
-        except ValueError as err:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from err
-        if value < lo or (hi is not None and value > hi):
-            bound = f"≥ {lo}" if hi is None else f"within {lo} … {hi}"
-            raise argparse.ArgumentTypeError(f"must be {bound}, got {value}")
-        return value
-
-    convert.__name__ = "integer"
-    return convert
-
-
-positive_int = int_within(1)
-
-
-def _leg(text: str) -> float:
-    value = parse_leg_cm(text)
-    if 0 < value < 1:
-        print(f"note: --leg {value:g} cm — did you mean {value * 100:g} cm?", file=sys.stderr)
-    return value
-
-
-leg_cm = typed(_leg, "leg length")
-
-
-class _Alias(argparse.Action):
-    """An old option name kept one release: stores into the new one with a note on stderr."""
-
-    def __init__(self, *args: Any, new: str, **kwargs: Any) -> None:
-        self.new = new
-        super().__init__(*args, **kwargs)
-
-    def __call__(
-        self,
-        parser: argparse.ArgumentParser,
-        namespace: argparse.Namespace,
-        values: Any,
-        option_string: str | None = None,
-    ) -> None:
-        print(f"note: {option_string} is deprecated, use {self.new}", file=sys.stderr)
-        setattr(namespace, self.dest, values)
 
 
 # ---- the robot ----------------------------------------------------------------------------
@@ -198,6 +103,8 @@ def robot_arguments(parser: argparse.ArgumentParser) -> None:
 
 def robot_from_args(args: argparse.Namespace) -> RobotModel:
     """The robot model the shared options select."""
+    from reduced.model.loading import load_robot  # Pinocchio: only once a robot is loaded
+
     leg_m = None if args.leg is None else args.leg / 100.0
     return load_robot(args.robot, leg_m, args.roles, args.base_link, **_urdf_options(args))
 
@@ -232,6 +139,8 @@ def robots_from_args(
     The defaults are the protocol's leg lengths for the reference robot and the file's own legs
     (0 cm for a URDF) for ``--robot``.
     """
+    from reduced.model.loading import load_robot  # Pinocchio: only once a robot is loaded
+
     if legs_cm is None and args.leg:
         legs_cm = list(args.leg)
     if legs_cm is None:
@@ -476,3 +385,8 @@ def margin_values(args: argparse.Namespace, check: Callable[[float], float]) -> 
     ):
         raise UsageError("--amplitudes, --xis and --out apply with --map only")
     return None if args.values is None else tuple(check(float(v)) for v in args.values)
+
+
+def json_argument(parser: argparse.ArgumentParser, what: str = "the result") -> None:
+    """``--json``: the result as one JSON object on stdout (reduced.cli.emit)."""
+    parser.add_argument("--json", action="store_true", help=f"print {what} as one JSON object")

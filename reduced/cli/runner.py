@@ -1,21 +1,26 @@
 """The command-line runner every console script shares: one-line errors, exit codes, outputs.
 
-A handler receives parsed values (the ``type=`` functions of :mod:`reduced.cli.options`), calls
-the library, prints and saves. Any :class:`~reduced.errors.SelfRightError` it lets out becomes
-one line on stderr and exit status 2.
+Every console script has one layout: ``<package>/cli/parser.py`` builds the argument parser,
+each subcommand's ``func`` (in ``<package>/cli/commands.py``) receives parsed values (the
+``type=`` functions of :mod:`reduced.cli.options`), calls the library and returns its result as
+plain data, and the subcommand's ``text`` printer (``<package>/cli/printing.py``) turns that
+into lines; :func:`run_main` emits it (:func:`reduced.cli.emit.emit`: ``--json`` or text). Any
+:class:`~reduced.errors.SelfRightError` a command lets out becomes one line on stderr and exit
+status 2. Default output folders follow one rule, ``./<tool>-<subcommand>-out``
+(:func:`default_folder`).
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import NoReturn
 
+from reduced.cli.emit import emit, json_safe  # noqa: F401 (json_safe: until its callers move)
 from reduced.errors import SelfRightError
 
 
@@ -32,10 +37,14 @@ class OneLineParser(argparse.ArgumentParser):
 
 
 def run_main(parser: argparse.ArgumentParser, argv: list[str] | None) -> int:
-    """Parse ``argv`` and call ``args.func(args)``; selfright errors become one line and 2."""
+    """Parse ``argv``, call ``args.func(args)`` and emit the result it returns (``--json`` or
+    ``args.text``); selfright errors become one line and 2."""
     try:
         args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
+        result = args.func(args)
+        if isinstance(result, Mapping):
+            emit(result, as_json=getattr(args, "json", False), text=getattr(args, "text", None))
+        return 0
     except SelfRightError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -66,12 +75,18 @@ def writing(out: Path) -> Iterator[Path]:
         raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
 
 
-def json_safe(value: object) -> object:
-    """``value`` with non-finite floats replaced by ``None`` (strict JSON)."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_safe(v) for v in value]
-    return value
+def default_folder(given: str | None, command: str, old: str | None = None) -> Path:
+    """The folder a command writes: ``--out`` as given, else ``./<command>-out`` (``command``
+    is ``<tool>-<subcommand>``, e.g. ``validate-sweep``). ``old`` is the 0.2 default: for one
+    release it is taken, with a note, when it exists and the new default does not."""
+    if given is not None:
+        return Path(given)
+    new = Path(f"{command}-out")
+    if old is not None and not new.exists() and Path(old).is_dir():
+        print(
+            f"note: writing to ./{old}, the folder 0.2 wrote by default; the default is now "
+            f"./{new} (rename the folder, or pass --out {old}): from 0.4 ./{old} is not found",
+            file=sys.stderr,
+        )
+        return Path(old)
+    return new

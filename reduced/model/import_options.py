@@ -1,11 +1,12 @@
-"""The import options of a user's URDF as a person types them: ``--dorsal-axis``, ``--spine``,
-``--lock`` (:func:`reduced.model.imported.import_urdf` takes their values)."""
+"""The import options of a user's URDF as a person types them: ``--roles``, ``--dorsal-axis``,
+``--spine``, ``--lock`` (:func:`reduced.model.imported.import_urdf` takes their values)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from reduced.errors import InvalidValue
+from reduced.model.morphology import ROLES
 from reduced.model.units import parse_angle
 
 DORSAL_AXES = {
@@ -44,3 +45,16 @@ def parse_lock(text: str) -> dict[str, float]:
             raise InvalidValue("--lock", item, "expected NAME=ANGLE")
         lock[name.strip()] = parse_angle(value, f"--lock {name.strip()}")
     return lock
+
+
+def parse_roles(text: str) -> dict[str, str]:
+    """Joint roles from ``name=role,name=role`` text (role ``vertical`` or ``lateral``)."""
+    roles = {}
+    for item in text.split(","):
+        if not item.strip():
+            continue
+        name, sep, role = item.partition("=")
+        if not sep or role.strip() not in ROLES or not name.strip():
+            raise InvalidValue("--roles", item, f"expected NAME=ROLE with ROLE in {ROLES}")
+        roles[name.strip()] = role.strip()
+    return roles

@@ -7,23 +7,10 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced.errors import InvalidRobot, InvalidValue
+from reduced.errors import InvalidRobot
 from reduced.model.imported import import_file
-from reduced.model.morphology import ROLES, Morphology
+from reduced.model.morphology import Morphology
 from reduced.model.robot import RobotModel
-
-
-def parse_roles(text: str) -> dict[str, str]:
-    """Joint roles from ``name=role,name=role`` text (role ``vertical`` or ``lateral``)."""
-    roles = {}
-    for item in text.split(","):
-        if not item.strip():
-            continue
-        name, sep, role = item.partition("=")
-        if not sep or role.strip() not in ROLES or not name.strip():
-            raise InvalidValue("--roles", item, f"expected NAME=ROLE with ROLE in {ROLES}")
-        roles[name.strip()] = role.strip()
-    return roles
 
 
 def load_robot(

@@ -15,7 +15,7 @@ import pybullet as pb
 import pytest
 
 from landscape.barrier import straight
-from reduced.cli.summary import main
+from reduced.cli.parser import main
 from reduced.errors import InvalidRobot
 from reduced.model.import_options import parse_lock
 from reduced.model.imported import import_file, import_urdf

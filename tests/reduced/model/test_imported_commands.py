@@ -10,7 +10,7 @@ import pytest
 
 from landscape.cli import main as landscape_main
 from optimize.cli import main as optimal_gait_main
-from reduced.cli.summary import main as reduced_main
+from reduced.cli.parser import main as reduced_main
 from reduced.protocol import GRID_AMPLITUDES
 from validation.cli import main as validate_main
 

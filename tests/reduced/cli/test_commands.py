@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from reduced.cli.options import robots_arguments, robots_from_args
-from reduced.cli.summary import main
+from reduced.cli.parser import main
 from reduced.model.morphology import Legs, Morphology
 from reduced.model.robot import RobotModel
 

@@ -1,0 +1,53 @@
+"""The one way a command's result reaches the user: one JSON object, or lines of text.
+
+Every command returns its result as plain data (a dict of numbers, strings, lists); the runner
+(:func:`reduced.cli.runner.run_main`) hands it to :func:`emit`: with ``--json`` it is printed
+as one strict JSON object on one line (NaN and ±inf become ``null``, NumPy numbers plain
+numbers), else the command's printer turns it into the lines a person reads.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any, TextIO
+
+import numpy as np
+
+Printer = Callable[[Mapping[str, Any]], Iterable[str]]
+
+
+def json_safe(value: object) -> object:
+    """``value`` as strict JSON data: non-finite floats → ``None``, NumPy scalars and arrays
+    → Python numbers and lists, tuples → lists, mappings' keys → strings."""
+    if isinstance(value, np.ndarray):
+        return json_safe(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, Mapping):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    return value
+
+
+def emit(
+    result: Mapping[str, Any],
+    *,
+    as_json: bool,
+    text: Printer | None = None,
+    file: TextIO | None = None,
+) -> None:
+    """Print ``result``: one JSON object with ``as_json``, else the lines of ``text(result)``
+    (nothing when the command has no printer)."""
+    out = sys.stdout if file is None else file
+    if as_json:
+        print(json.dumps(json_safe(result), allow_nan=False), file=out)
+    elif text is not None:
+        for line in text(result):
+            print(line, file=out)
+    out.flush()
