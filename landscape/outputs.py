@@ -1,5 +1,11 @@
-"""The files of ``landscape compute``: ``landscape.csv``, ``rest_states.csv``, ``barriers.csv``,
-``summary.json`` and the PNG plots of :mod:`landscape.plots`.
+"""The files the ``landscape`` commands write, each folder written inside
+:func:`reduced.run.folder.writing` (created, held against a second run, one-line errors).
+
+- ``landscape compute`` (:func:`write_outputs`): ``landscape.csv``, ``rest_states.csv``,
+  ``barriers.csv``, ``summary.json`` and the PNG plots of :mod:`landscape.plots`;
+- ``landscape diagram`` (:func:`write_diagram`): ``diagram.csv`` (the one diagram codec), one
+  ``heatmap_leg<L>cm.png`` per leg, with ``--efficiency`` the work and time maps, with
+  ``--leg-sweep`` ``design_chart.csv`` and ``.png``, and ``meta.json``.
 """
 
 from __future__ import annotations
@@ -10,7 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from landscape.compute import LandscapeReport
+from landscape.diagram import DesignChart
 from landscape.plot_process import PlotProcess
+from reduced.diagram.table import Diagram
+from reduced.run.folder import writing
 
 
 def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
@@ -28,7 +37,11 @@ def write_outputs(
     The plots are drawn by ``plots`` (a :class:`landscape.plot_process.PlotProcess` made
     before the computation) while the files are written, or in this process without one."""
 
-    out.mkdir(parents=True, exist_ok=True)
+    with writing(out, hold=False):  # written in one go, never resumed (reduced.run.folder)
+        return _write_landscape(report, out, plots)
+
+
+def _write_landscape(report: LandscapeReport, out: Path, plots: PlotProcess | None) -> list[Path]:
     if plots is not None:
         plots.start(report, out)
     rows = [
@@ -86,3 +99,33 @@ def write_outputs(
 
         return paths + plot_all(report, out)
     return paths + plots.wait()
+
+
+def write_diagram(
+    out: Path,
+    diagram: Diagram,
+    summary: dict[str, Any],
+    *,
+    chart: DesignChart | None = None,
+    efficiency: bool = False,
+) -> list[str]:
+    """Write a predicted diagram's files into ``out`` (module docstring); ``summary`` (the
+    run's settings and A*, JSON data) goes into ``meta.json`` with the list of files. The
+    paths written, ``meta.json`` last."""
+    from landscape.diagram_plots import plot_design_chart, plot_efficiency, plot_heatmap
+
+    with writing(out):
+        files = [out / "diagram.csv"]
+        diagram.write_csv(files[0])
+        for i, leg in enumerate(diagram.legs_cm):
+            files.append(plot_heatmap(diagram, i, out / f"heatmap_leg{leg:g}cm.png"))
+        if chart is not None:
+            files += [out / "design_chart.csv", out / "design_chart.png"]
+            chart.write_csv(files[-2])
+            plot_design_chart(chart, files[-1])
+        if efficiency:
+            for i in range(len(diagram.legs_cm)):
+                files += plot_efficiency(diagram, i, out)
+        names = [str(f) for f in [*files, out / "meta.json"]]
+        (out / "meta.json").write_text(json.dumps({**summary, "files": names}, indent=2) + "\n")
+    return names

@@ -36,6 +36,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import fields, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -57,6 +58,7 @@ from reduced.experiment.robustness import (
 from reduced.model.floor import FLOOR_FRICTION, slides
 from reduced.model.robot import RobotModel
 from reduced.protocol import Cell, Grid, Protocol, p_sr
+from reduced.run.folder import writing
 
 AXES = ("slope", "slope-across", "roll", "phase", "torque")  # the axes the rollout expresses
 UNSUPPORTED = {
@@ -242,9 +244,8 @@ def margin_map(
     values: Sequence[float] | None = None,
     steps_per_cycle: int = STEPS_PER_CYCLE,
 ) -> tuple[list[dict[str, Any]], float]:
-    """The map records (:mod:`reduced.experiment.robustness_report`) of every cell of ``grid`` and
-    the
-    wall time [s] they took."""
+    """The map records (:mod:`reduced.experiment.robustness_report`) of every cell of ``grid``
+    and the wall time [s] they took."""
     start = time.perf_counter()
     cells = grid.cells(model.leg_cm)
     margins = cell_margins(model, cells, protocol, axis, values, steps_per_cycle)
@@ -252,3 +253,58 @@ def margin_map(
         {"A_rad": c.A_lat, "xi": c.xi, **m.to_dict()} for c, m in zip(cells, margins, strict=True)
     ]
     return records, time.perf_counter() - start
+
+
+SIDE = "predicted (quasi-static)"  # the maps' side, as their heatmaps name it
+
+
+def margin_maps(
+    robots: Sequence[tuple[float, RobotModel]],
+    out: Path,
+    grid: Grid,
+    protocol: Protocol,
+    axis: Axis,
+    values: Sequence[float] | None = None,
+    steps_per_cycle: int = STEPS_PER_CYCLE,
+    *,
+    quiet: bool = True,
+) -> list[dict[str, Any]]:
+    """Every robot's margin map along ``axis``, written into ``out``: one
+    ``robustness_<axis>.csv`` of all legs' rows and one ``robustness_<axis>_leg<L>cm.png`` per
+    leg (label [cm], robot); a summary per leg (the files, its cells' margins, the wall time)."""
+    from reduced.cli.progress import progress_bar
+    from reduced.experiment.robustness_report import CSV_COLUMNS, csv_line, save_margin_heatmap
+
+    maps, rows = [], [",".join(CSV_COLUMNS)]
+    csv = out / f"robustness_{axis.name}.csv"
+    with writing(out), progress_bar(len(robots), "legs", quiet, "leg") as bar:
+        for leg, model in robots:
+            records, wall = margin_map(model, grid, protocol, axis, values, steps_per_cycle)
+            rows += [csv_line(leg, r, axis.severe) for r in records]
+            png = out / f"robustness_{axis.name}_leg{leg:g}cm.png"
+            save_margin_heatmap(records, leg, axis, (grid.amplitudes, grid.xis), png, SIDE)
+            maps.append(
+                {
+                    "out": str(out),
+                    "csv": str(csv),
+                    "png": str(png),
+                    "axis": axis.name,
+                    "unit": axis.unit,
+                    "meaning": axis.meaning,
+                    "leg_cm": leg,
+                    "cells": len(records),
+                    "ran": len(records),
+                    "resumed": 0,
+                    "failed": [],
+                    "margins": [
+                        {"leg_cm": leg, **{k: r[k] for k in ("A_rad", "xi", "margin", "censored")}}
+                        for r in records
+                    ],
+                    "protocol": protocol.constants(),
+                    "steps_per_cycle": steps_per_cycle,
+                    "run_wall_s": wall,
+                }
+            )
+            bar.update()
+        csv.write_text("\n".join(rows) + "\n")
+    return maps

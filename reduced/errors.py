@@ -96,3 +96,17 @@ class FolderLocked(SelfRightError):
         self.command = command
         who = "another process" if pid is None else f"process {pid} on {host} ({command})"
         super().__init__(f"{folder} is in use by {who}: wait for it to end or stop it")
+
+
+class CannotWrite(SelfRightError):
+    """An output folder or file cannot be written (permissions, a full disk, a file in the way).
+
+    Attributes:
+        path: The folder or file.
+        reason: The operating system's reason.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot write to {path}: {reason}")

@@ -180,7 +180,7 @@ def _add_sweep(sub: argparse._SubParsersAction) -> None:
     robots_arguments(p)
     grid_arguments(p)
     sim_arguments(p, TRIALS)
-    engine_arguments(p, default_workers=None)
+    engine_arguments(p)
     p.add_argument(
         "--out", default="simulated", metavar="DIR", help="output directory (default ./simulated)"
     )
@@ -345,7 +345,7 @@ def _add_robustness(sub: argparse._SubParsersAction) -> None:
         "every cell of --amplitudes × --xis",
     )
     sim_arguments(p, TRIALS)
-    engine_arguments(p, default_workers=None)
+    engine_arguments(p)
     quiet_argument(p)
     p.set_defaults(func=_cmd_robustness)
 

@@ -163,6 +163,6 @@ def add_righting(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gif", default=None, metavar="FILE", help="render trial 0's controller run")
     gif_size_argument(p)
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    engine_arguments(p, default_workers=None)
+    engine_arguments(p)
     quiet_argument(p)
     p.set_defaults(func=_cmd_righting)

@@ -103,7 +103,7 @@ def add_sensitivity(sub: argparse._SubParsersAction) -> None:
         "the same --param options",
     )
     sim_arguments(p, TRIALS)
-    engine_arguments(p, default_workers=None)
+    engine_arguments(p)
     p.add_argument(
         "--out",
         default=SENSITIVITY_OUT,

@@ -19,6 +19,15 @@ import numpy as np
 Printer = Callable[[Mapping[str, Any]], Iterable[str]]
 
 
+class Result(dict):
+    """A command's result whose printer also reads facts its JSON does not carry (e.g. the
+    folder a file was written to, when the JSON must equal that file): ``context``."""
+
+    def __init__(self, data: Mapping[str, Any], **context: Any) -> None:
+        super().__init__(data)
+        self.context = context
+
+
 def json_safe(value: object) -> object:
     """``value`` as strict JSON data: non-finite floats → ``None``, NumPy scalars and arrays
     → Python numbers and lists, tuples → lists, mappings' keys → strings."""

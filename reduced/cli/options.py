@@ -10,7 +10,6 @@ robot (joint range, servo speed) are checked by the library once the robot is kn
 from __future__ import annotations
 
 import argparse
-import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -31,7 +30,7 @@ from reduced.cli.types import (
 from reduced.gait import INDEX_FROM, PHASE_INDEX, VERTICAL_SIGN
 from reduced.model.import_options import parse_dorsal_axis, parse_lock, parse_roles, parse_spine
 from reduced.protocol import CYCLES, GRID_LEGS_CM, STARTS, Grid, Protocol
-from reduced.run.engine import Engine, make_engine
+from reduced.run.engine import Engine, cpu_count, make_engine
 
 if TYPE_CHECKING:
     from reduced.model.robot import RobotModel
@@ -308,18 +307,16 @@ def protocol_from_args(args: argparse.Namespace) -> Protocol:
 
 
 # ---- where the work runs ------------------------------------------------------------------
-def engine_arguments(parser: argparse.ArgumentParser, default_workers: int | None) -> None:
-    """``--workers`` and ``--scheduler``."""
-    cpus = os.cpu_count() or 1
-    default = f"CPU count = {cpus}" if default_workers is None else str(default_workers)
+def engine_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--workers`` (one default for every command: the CPUs this process may use) and
+    ``--scheduler``."""
     parser.add_argument(
         "--workers",
         type=positive_int,
         default=None,
-        help=f"worker processes on this machine (default {default})",
+        help=f"worker processes on this machine (default: its CPUs, {cpu_count()} here)",
     )
     parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help=SCHEDULER_HELP)
-    parser.set_defaults(default_workers=default_workers)
 
 
 def quiet_argument(parser: argparse.ArgumentParser) -> None:
@@ -331,15 +328,14 @@ def engine_from_args(args: argparse.Namespace) -> Engine:
     """The engine ``--workers``/``--scheduler`` select (close it when done)."""
     if args.scheduler is not None and args.workers is not None:
         raise UsageError("--workers does not apply with --scheduler")
-    workers = args.workers if args.workers is not None else args.default_workers
-    return make_engine(None if args.scheduler is not None else workers, args.scheduler)
+    return make_engine(args.workers, args.scheduler)
 
 
 # ---- a robustness margin (validate robustness, landscape robustness) ------------------------
 def margin_arguments(
     parser: argparse.ArgumentParser,
     axes: Sequence[str] | None,
-    default_out: str,
+    command: str,
     values_note: str,
     map_help: str,
 ) -> None:
@@ -369,7 +365,7 @@ def margin_arguments(
     parser.add_argument("--map", action="store_true", help=map_help)
     grid_arguments(parser)
     parser.add_argument(
-        "--out", default=None, metavar="DIR", help=f"--map's folder (./{default_out})"
+        "--out", default=None, metavar="DIR", help=f"--map's folder (default ./{command}-out)"
     )
 
 
@@ -385,6 +381,17 @@ def margin_values(args: argparse.Namespace, check: Callable[[float], float]) -> 
     ):
         raise UsageError("--amplitudes, --xis and --out apply with --map only")
     return None if args.values is None else tuple(check(float(v)) for v in args.values)
+
+
+def out_argument(parser: argparse.ArgumentParser, command: str, also: str = "") -> None:
+    """``--out DIR``: the command's folder, by default ``./<command>-out``
+    (:func:`reduced.cli.runner.default_folder`; ``also``: what else the help says)."""
+    parser.add_argument(
+        "--out",
+        default=None,
+        metavar="DIR",
+        help=f"output directory (default ./{command}-out{also})",
+    )
 
 
 def json_argument(parser: argparse.ArgumentParser, what: str = "the result") -> None:

@@ -75,13 +75,28 @@ def writing(out: Path) -> Iterator[Path]:
         raise UsageError(f"cannot write to {out}: {err.strerror or err}") from err
 
 
-def default_folder(given: str | None, command: str, old: str | None = None) -> Path:
+OLD_FOLDERS = {  # command → its default folder in 0.2 (still found for one release)
+    "landscape-compute": "landscape-out",
+    "landscape-diagram": "diagram-out",
+    "landscape-design-chart": "design-chart-out",
+    "landscape-sensitivity": "sensitivity-out",
+    "landscape-robustness": "robustness-predicted",
+    "validate-sweep": "simulated",
+    "validate-sensitivity": "sensitivity-sim",
+    "validate-robustness": "robustness",
+    "optimal-gait": "optimal-gait",
+}
+
+
+def default_folder(given: str | None, command: str) -> Path:
     """The folder a command writes: ``--out`` as given, else ``./<command>-out`` (``command``
-    is ``<tool>-<subcommand>``, e.g. ``validate-sweep``). ``old`` is the 0.2 default: for one
-    release it is taken, with a note, when it exists and the new default does not."""
+    is ``<tool>-<subcommand>``, e.g. ``validate-sweep``). The command's 0.2 default
+    (:data:`OLD_FOLDERS`) is taken instead, with a note, for one release, when it exists and
+    the new default does not."""
     if given is not None:
         return Path(given)
     new = Path(f"{command}-out")
+    old = OLD_FOLDERS.get(command)
     if old is not None and not new.exists() and Path(old).is_dir():
         print(
             f"note: writing to ./{old}, the folder 0.2 wrote by default; the default is now "

@@ -43,6 +43,7 @@ from reduced.experiment.params import (
 )
 from reduced.model.robot import RobotModel
 from reduced.protocol import SUCCESS_P_SR, Grid, Protocol
+from reduced.run.folder import writing
 
 SENSITIVITY_CSV = "sensitivity.csv"
 SENSITIVITY_JSON = "sensitivity.json"
@@ -339,10 +340,11 @@ def write_outputs(study: Sensitivity, out: Path, extra: dict[str, Any]) -> dict[
     from reduced.experiment.sensitivity_plots import plot_study
 
     files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
-    study.write_csv(files[0])
-    files += plot_study(study, out, extra["side"])
-    extra = {**extra, "files": [str(f) for f in files]}
-    study.write_json(files[1], extra)
+    with writing(out):
+        study.write_csv(files[0])
+        files += plot_study(study, out, extra["side"])
+        extra = {**extra, "files": [str(f) for f in files]}
+        study.write_json(files[1], extra)
     return {**extra, **study.to_dict()}
 
 

@@ -93,6 +93,12 @@ class Engine(Protocol):
                 raise outcome.exception or EngineError(outcome.error)
             yield outcome.result
 
+    @property
+    def serial(self) -> bool:
+        """Whether the jobs run one after another in the calling process (a caller may then
+        run the work itself, unpacked into jobs)."""
+        return False
+
     def close(self) -> None:
         """Release what the engine holds (nothing by default)."""
 
@@ -133,6 +139,11 @@ class LocalEngine(Engine):
         self.workers = _count("workers", cpu_count() if workers is None else workers, 1)
         self.max_pending = _count("max_pending", max_pending, 1)
         self.retries = _count("retries", retries, 0)
+
+    @property
+    def serial(self) -> bool:
+        """One worker: the jobs run in the calling process."""
+        return self.workers == 1
 
     def outcomes(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[Outcome[J, R]]:
         """Yield each job's outcome as it finishes; stops the pool if the consumer stops."""

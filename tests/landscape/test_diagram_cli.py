@@ -117,13 +117,27 @@ def test_leg_between_0_and_1_gets_a_note(tmp_path, capsys) -> None:
 
 
 def test_leg_sweep_default_folder_is_not_the_diagram_folder(tmp_path, monkeypatch) -> None:
-    """Without --out, a design chart goes to ./design-chart-out and a diagram to ./diagram-out."""
+    """Without --out, a design chart goes to ./landscape-design-chart-out and a diagram to
+    ./landscape-diagram-out (the rule ./<tool>-<subcommand>-out)."""
     monkeypatch.chdir(tmp_path)
     assert main(["diagram", "--leg-sweep", "0:11:11", *SMALL]) == 0
     assert main(["diagram", "--leg", "0", *SMALL]) == 0
-    assert (tmp_path / "design-chart-out" / "design_chart.csv").exists()
+    assert (tmp_path / "landscape-design-chart-out" / "design_chart.csv").exists()
+    assert (tmp_path / "landscape-diagram-out" / "diagram.csv").exists()
+    assert not (tmp_path / "landscape-diagram-out" / "design_chart.csv").exists()
+
+
+def test_the_old_default_folder_is_still_found(tmp_path, monkeypatch, capsys) -> None:
+    """A ./diagram-out left by 0.2 (and no ./landscape-diagram-out) is written again, with a
+    note naming the new default; once the new folder exists it wins."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "diagram-out").mkdir()
+    assert main(["diagram", "--leg", "0", *SMALL]) == 0
     assert (tmp_path / "diagram-out" / "diagram.csv").exists()
-    assert not (tmp_path / "diagram-out" / "design_chart.csv").exists()
+    assert "./landscape-diagram-out" in capsys.readouterr().err
+    (tmp_path / "landscape-diagram-out").mkdir()
+    assert main(["diagram", "--leg", "0", *SMALL]) == 0
+    assert (tmp_path / "landscape-diagram-out" / "diagram.csv").exists()
 
 
 def test_diagram_into_a_folder_in_use_exits_2_and_writes_nothing(holder, tmp_path, capsys) -> None:
