@@ -19,6 +19,7 @@ from landscape.compute import LandscapeReport
 from landscape.diagram import DesignChart
 from landscape.plot_process import PlotProcess
 from reduced.diagram.table import Diagram
+from reduced.run.files import write_atomic
 from reduced.run.folder import writing
 
 
@@ -127,5 +128,5 @@ def write_diagram(
             for i in range(len(diagram.legs_cm)):
                 files += plot_efficiency(diagram, i, out)
         names = [str(f) for f in [*files, out / "meta.json"]]
-        (out / "meta.json").write_text(json.dumps({**summary, "files": names}, indent=2) + "\n")
+        write_atomic(out / "meta.json", json.dumps({**summary, "files": names}, indent=2) + "\n")
     return names

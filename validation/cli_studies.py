@@ -118,8 +118,8 @@ def add_sensitivity(sub: argparse._SubParsersAction) -> None:
 def _cmd_recommend(args: argparse.Namespace) -> int:
     from reduced.diagram.table import Diagram
     from reduced.experiment.robustness_report import read_margins
+    from reduced.run.files import write_atomic
     from validation.recommend import choices, recommend
-    from validation.store import write_atomic
 
     leg = float(args.leg)
     diagram = Diagram.read_csv(args.simulated)

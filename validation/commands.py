@@ -23,6 +23,7 @@ from reduced.model.robot import RobotModel
 from reduced.model.units import format_angle
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
 from reduced.run.engine import Engine
+from reduced.run.files import write_atomic
 from reduced.run.lock import locks_folder
 from validation import cell as cells
 from validation.cell import run_cells
@@ -38,7 +39,7 @@ from validation.plots import (
 from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
 from validation.simulated_margins import cell_margin
-from validation.store import DIAGRAM, json_safe, write_atomic
+from validation.store import DIAGRAM, json_safe
 from validation.sweep import sweep
 
 

@@ -25,10 +25,11 @@ from reduced.experiment.robustness_report import map_csv, margin_key, save_margi
 from reduced.model.robot import RobotModel
 from reduced.protocol import Cell, Grid, Protocol
 from reduced.run.engine import Engine, LocalEngine
+from reduced.run.files import write_atomic
 from reduced.run.lock import locks_folder
 from validation.sim import SimConfig
 from validation.simulated_margins import cell_margin
-from validation.store import check_meta, json_safe, write_atomic
+from validation.store import check_meta, json_safe
 from validation.sweep import robot_hash
 
 DEFAULT_OUT = "robustness"  # the map's folder when --out is not given

@@ -30,7 +30,6 @@ Floats are written with ``repr`` so that they read back bit for bit.
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import os
@@ -40,9 +39,11 @@ from pathlib import Path
 from typing import Any
 
 from reduced.cli.runner import json_safe as json_safe  # re-exported: validation reads it here
-from reduced.diagram.table import TRIAL_MEASURES, cell_median
+from reduced.diagram.codec import TRIAL_MEASURES, write_diagram_csv
+from reduced.diagram.table import cell_median
 from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
+from reduced.run.files import csv_line, write_atomic
 
 JOURNAL = "trials.csv"
 DIAGRAM = "diagram.csv"
@@ -111,14 +112,6 @@ DIAGRAM_COLUMNS = [*COLUMNS[:6], "P_sr", *COLUMNS[6:]]
 _TYPES = {f.name: f.type for f in fields(TrialRow)}
 
 
-def _format(value: object) -> str:
-    if isinstance(value, bool):
-        return "1" if value else "0"
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
 def _parse(name: str, text: str) -> object:
     kind = _TYPES[name]
     if kind == "bool":
@@ -133,10 +126,8 @@ def _parse(name: str, text: str) -> object:
 
 
 def _line(data: dict[str, object], columns: list[str] = COLUMNS) -> str:
-    """One CSV line of a row's values (quoted where needed, newline-terminated)."""
-    out = io.StringIO()
-    csv.writer(out, lineterminator="\n").writerow([_format(data[c]) for c in columns])
-    return out.getvalue()
+    """One CSV line of a row's values (reduced.run.files.csv_line)."""
+    return csv_line(data[c] for c in columns)
 
 
 def _row(fields_: list[str], columns: list[str] = COLUMNS) -> TrialRow:
@@ -231,28 +222,15 @@ def cell_medians(rows: Iterable[TrialRow]) -> dict[str, float]:
 
 
 def write_diagram(path: Path, rows: list[TrialRow]) -> None:
-    """Write the tidy diagram (sorted, P_sr per cell repeated) atomically."""
+    """Write the tidy diagram (sorted, P_sr per cell repeated) atomically, through the one
+    codec (:func:`reduced.diagram.codec.write_diagram_csv`)."""
     rows = sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial))
     cells: dict[tuple, list[TrialRow]] = {}
     for row in rows:
         cells.setdefault(row.key()[:3], []).append(row)
     values = {key: cell_p_sr(members) for key, members in cells.items()}
-    text = [_header(DIAGRAM_COLUMNS)]
-    for row in rows:
-        data = asdict(row)
-        data["P_sr"] = values[row.key()[:3]]
-        text.append(_line(data, DIAGRAM_COLUMNS))
-    write_atomic(path, "".join(text))
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a synced temporary file and a rename."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    table = ({**asdict(row), "P_sr": values[row.key()[:3]]} for row in rows)
+    write_diagram_csv(path, DIAGRAM_COLUMNS, ([data[c] for c in DIAGRAM_COLUMNS] for data in table))
 
 
 def check_meta(path: Path, fingerprint: dict[str, Any]) -> None:

@@ -27,6 +27,7 @@ from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.model.limits import check_amplitudes, check_speed, overspeed
 from reduced.model.robot import RobotModel
 from reduced.run.engine import Engine, LocalEngine, Outcome
+from reduced.run.files import write_atomic
 from reduced.run.lock import locks_folder
 from validation import health
 from validation.sim import SimConfig, Simulator
@@ -41,7 +42,6 @@ from validation.store import (
     check_meta,
     json_safe,
     trial_key,
-    write_atomic,
     write_diagram,
 )
 

@@ -2,15 +2,13 @@ r"""The behaviour diagram: P_sr over the (A, ξ) grid per leg length, for both s
 
 The quasi-static prediction (``landscape diagram``) and the PyBullet simulation
 (``validate sweep``) both produce a :class:`Diagram`, and ``validate compare`` reads two of
-them back from their ``diagram.csv`` files. A cell that was not run holds NaN.
+them back from their ``diagram.csv`` files (one codec for both: :mod:`reduced.diagram.codec`).
+A cell that was not run holds NaN.
 
 The **minimal righting amplitude** A*(ξ) is the smallest amplitude of the grid whose cell has
 :math:`P_\text{sr} \ge` :data:`reduced.protocol.SUCCESS_P_SR` (NaN / ``None`` when none does).
 
-Both sides' ``diagram.csv`` are tidy, one row per trial, with at least the columns
-``leg_cm, A_rad, xi, P_sr`` (the cell's value repeated on each of its rows); that is all
-:meth:`Diagram.read_csv` needs. Floats are written with ``repr`` so they read back bit for bit.
-A file may add per-trial measures (:data:`TRIAL_MEASURES`: time to right [s], work [J], work
+A file may hold per-trial measures (:data:`TRIAL_MEASURES`: time to right [s], work [J], work
 to right [J], peak torque [N·m], work per righting [J]; the simulated one has them) and a
 ``valid`` column (0/1); :meth:`Diagram.read_csv` then gives each cell's medians of them
 (:func:`cell_median` over its valid trials).
@@ -18,29 +16,25 @@ to right [J], peak torque [N·m], work per righting [J]; the simulated one has t
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from reduced.diagram.codec import (
+    COMMON_COLUMNS,
+    MATCH_DIGITS,
+    TRIAL_MEASURES,
+    read_cells,
+    write_diagram_csv,
+)
+from reduced.diagram.codec import DIAGRAM_CSV as DIAGRAM_CSV  # re-exported: read here before 0.3.0
+from reduced.diagram.codec import REQUIRED as REQUIRED  # re-exported, as DIAGRAM_CSV
 from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
 
-DIAGRAM_CSV = "diagram.csv"
-REQUIRED = ("leg_cm", "A_rad", "xi", "P_sr")
-# The predicted file's columns. `replica` is the trial index k (the column keeps its name this
-# release so that existing files and scripts read unchanged; see CHANGELOG).
-CSV_HEADER = ("leg_cm", "A_rad", "xi", "replica", "seed", "rolls_per_cycle", "P_sr")
-MATCH_DIGITS = 9  # A and ξ of two files are matched after rounding to this many decimals
-TRIAL_MEASURES = (  # optional per-trial columns of a diagram.csv
-    "time_to_right_s",
-    "work_J",
-    "work_to_right_J",
-    "peak_torque_Nm",
-    "work_per_righting_J",
-)
+CSV_HEADER = COMMON_COLUMNS  # the predicted file's columns (then the measures, when computed)
 
 
 def cell_median(values: list[float]) -> float:
@@ -171,64 +165,37 @@ class Diagram:
         )
 
     def write_csv(self, path: str | Path) -> None:
-        """Write the tidy table of the trials (one row per trial, header :data:`CSV_HEADER`,
-        then the :data:`TRIAL_MEASURES` when :attr:`trial_measures` holds them)."""
+        """Write the tidy table of the trials atomically (:mod:`reduced.diagram.codec`): one
+        row per trial, header :data:`CSV_HEADER`, then the :data:`TRIAL_MEASURES` when
+        :attr:`trial_measures` holds them."""
         if self.seeds is None or self.rolls is None:
             raise InvalidValue("diagram", "P_sr only", "has no trials to write")
         extra = self.trial_measures
-        with Path(path).open("w", newline="") as f:
-            out = csv.writer(f)
-            out.writerow(CSV_HEADER + (() if extra is None else TRIAL_MEASURES))
-            for (i, j, k, r), seed in np.ndenumerate(self.seeds):
-                row = [
-                    f"{self.legs_cm[i]:g}",
-                    repr(float(self.amplitudes[j])),
-                    f"{self.xis[k]:g}",
-                    r,
-                    int(seed),
-                    repr(float(self.rolls[i, j, k, r])),
-                    repr(float(self.p_sr[i, j, k])),
-                ]
-                if extra is not None:
-                    row += [repr(float(v)) for v in extra[i, j, k, r]]
-                out.writerow(row)
+        columns = CSV_HEADER + (() if extra is None else TRIAL_MEASURES)
+        rows = (
+            [
+                float(self.legs_cm[i]),
+                float(self.amplitudes[j]),
+                float(self.xis[k]),
+                r,
+                int(seed),
+                float(self.rolls[i, j, k, r]),
+                float(self.p_sr[i, j, k]),
+                *([] if extra is None else [float(v) for v in extra[i, j, k, r]]),
+            ]
+            for (i, j, k, r), seed in np.ndenumerate(self.seeds)
+        )
+        write_diagram_csv(path, columns, rows)
 
     @classmethod
     def read_csv(cls, path: str | Path) -> Diagram:
-        """The diagram in a ``diagram.csv`` (or a directory holding one), either side's.
+        """The diagram in a ``diagram.csv`` (or a directory holding one), either side's
+        (:func:`reduced.diagram.codec.read_cells`).
 
-        Cells absent from the file are NaN; only ``leg_cm, A_rad, xi, P_sr``, the
-        :data:`TRIAL_MEASURES` present (their per-cell medians become :attr:`measures`) and
-        ``valid`` are read.
+        Cells absent from the file are NaN; the per-cell medians of the
+        :data:`TRIAL_MEASURES` present become :attr:`measures`.
         """
-        path = Path(path)
-        if path.is_dir():
-            path = path / DIAGRAM_CSV
-        values: dict[tuple[float, float, float], float] = {}
-        found: dict[str, dict[tuple[float, float, float], list[float]]] = {}
-        try:
-            with open(path, newline="") as fh:
-                reader = csv.DictReader(fh)
-                missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
-                if missing:
-                    raise InvalidValue(str(path), reader.fieldnames, f"lacks columns {missing}")
-                found = {c: {} for c in TRIAL_MEASURES if c in reader.fieldnames}
-                for line, row in enumerate(reader, start=2):
-                    try:
-                        leg, A, xi = (float(row[c]) for c in REQUIRED[:3])
-                        key = (leg, round(A, MATCH_DIGITS), round(xi, MATCH_DIGITS))
-                        values[key] = _number(row["P_sr"])
-                        valid = row.get("valid", "1") == "1"
-                        for name, cells in found.items():
-                            cells.setdefault(key, []).append(
-                                _number(row[name]) if valid else math.nan
-                            )
-                    except (TypeError, ValueError) as err:
-                        raise InvalidValue(f"{path}:{line}", row, "is not numeric") from err
-        except OSError as err:
-            raise InvalidValue("diagram", str(path), f"cannot be read ({err.strerror})") from err
-        if not values:
-            raise InvalidValue("diagram", str(path), "holds no cell")
+        values, found = read_cells(path)
         legs, amps, xis = (np.array(sorted({key[n] for key in values})) for n in range(3))
         medians = {
             name: {key: cell_median(trials) for key, trials in cells.items()}
@@ -247,11 +214,6 @@ class Diagram:
 def _finite(value: float) -> float | None:
     """A JSON-ready number: None for NaN."""
     return float(value) if math.isfinite(value) else None
-
-
-def _number(text: str) -> float:
-    """A CSV field as a float, NaN when empty."""
-    return math.nan if text in ("", "nan") else float(text)
 
 
 def first_righting(p: np.ndarray, amplitudes: np.ndarray) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Running many jobs and owning their folders: executors, the folder lock."""
+"""Running many jobs and owning their folders: executors, the folder lock, the files they
+write (atomically)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ _EXPORTS = {  # name → the module that defines it, imported on first use
     "Outcome": "reduced.run.engine",
     "folder_lock": "reduced.run.lock",
     "make_engine": "reduced.run.engine",
+    "write_atomic": "reduced.run.files",
 }
 __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -6,8 +6,10 @@ import dataclasses
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from reduced.diagram.codec import COMMON_COLUMNS
 from reduced.diagram.table import TRIAL_MEASURES, Diagram
 from reduced.errors import InvalidValue
 from validation.store import (
@@ -20,6 +22,7 @@ from validation.store import (
     Journal,
     TrialRow,
     cell_medians,
+    cell_p_sr,
     read_rows,
     write_diagram,
 )
@@ -211,3 +214,25 @@ def test_diagram_gives_the_cell_medians(tmp_path: Path) -> None:
     work = d.measures["work_per_righting_J"][0, 0]
     assert work[0] == 5.0 and math.isnan(work[1])
     assert d.measures["work_J"][0, 0, 1] == 5.0
+
+
+def test_both_sides_write_the_common_columns_alike(tmp_path: Path) -> None:
+    """The same trial written by the simulated side (write_diagram) and the predicted side
+    (Diagram.write_csv) has the same common columns, names and text alike."""
+    row = _row(0, A_rad=0.1 + 0.2, xi=1 / 3, seed=2**63 + 5, rolls_per_cycle=-0.7)
+    write_diagram(tmp_path / "simulated.csv", [row])
+    predicted = Diagram(
+        np.array([row.leg_cm]), np.array([row.A_rad]), np.array([row.xi]),
+        np.array([[[cell_p_sr([row])]]]), np.array([[[[row.seed]]]], dtype=np.uint64),
+        np.array([[[[row.rolls_per_cycle]]]]),
+    )  # fmt: skip
+    predicted.write_csv(tmp_path / "predicted.csv")
+    sim_head, sim_row = (line.split(",") for line in _lines(tmp_path / "simulated.csv"))
+    pred_head, pred_row = (line.split(",") for line in _lines(tmp_path / "predicted.csv"))
+    width = len(COMMON_COLUMNS)
+    assert sim_head[:width] == pred_head == list(COMMON_COLUMNS)
+    assert sim_row[:width] == pred_row
+
+
+def _lines(path: Path) -> list[str]:
+    return path.read_text().splitlines()
