@@ -499,6 +499,32 @@ def csv_flag(text: str) -> bool:
     return text == "1"
 
 
+_KINDS = {csv_number: "a number", csv_flag: "0 or 1", int: "an integer", json.loads: "JSON"}
+
+
+def csv_fields(
+    columns: Mapping[str, tuple[Callable[[str], Any], Spec]],
+    row: Mapping[str, str],
+    *,
+    source: str,
+    prefix: str = "",
+    error: type[InvalidField] = InvalidField,
+) -> dict[str, Any]:
+    """The ``columns`` (name → (text parser, :class:`Spec`)) of one CSV row (name → text),
+    parsed and checked. A field that does not parse or check is one error naming ``source``
+    and the field as ``prefix + name`` (e.g. ``line 7 P_sr``)."""
+    values = {}
+    for name, (parse, spec) in columns.items():
+        at = At(source, f"{prefix}{name}", error)
+        raw = row.get(name)
+        try:
+            parsed = parse(raw)
+        except (TypeError, ValueError):
+            raise at.fail(raw, f"is not {_KINDS.get(parse, 'valid')}") from None
+        values[name] = spec.check(parsed, at)
+    return values
+
+
 def read_csv(
     path: str | Path,
     columns: Mapping[str, tuple[Callable[[str], Any], Spec]],
@@ -518,14 +544,4 @@ def read_csv(
         raise error("header", header, f"lacks columns {missing}", source=str(path))
     present = {name: column for name, column in columns.items() if name in header}
     for line, row in enumerate(reader, start=2):
-        values = {}
-        for name, (parse, spec) in present.items():
-            at = At(str(path), f"line {line} {name}", error)
-            raw = row.get(name)
-            try:
-                parsed = parse(raw)
-            except (TypeError, ValueError):
-                kind = {csv_number: "a number", csv_flag: "0 or 1"}.get(parse, "valid")
-                raise at.fail(raw, f"is not {kind}") from None
-            values[name] = spec.check(parsed, at)
-        yield line, values
+        yield line, csv_fields(present, row, source=str(path), prefix=f"line {line} ", error=error)

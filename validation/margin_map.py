@@ -2,17 +2,22 @@
 
 One job is one cell's whole margin search (:func:`validation.simulated_margins.cell_margin`, its
 trials run serially in the worker), so the cells run in parallel. Each finished cell is
-journaled the moment it arrives as one JSON line of ``DIR/robustness_<axis>.jsonl``; a rerun
-with the same settings (checked against ``DIR/robustness_<axis>.meta.json``) skips the
-journaled cells, and ``DIR/robustness_<axis>.csv`` (:mod:`reduced.experiment.robustness_report`) and
-the heatmap ``DIR/robustness_<axis>_leg<L>cm.png`` are rewritten from the journal at the end.
-A cell whose job fails is not journaled (a rerun tries it again) and is listed as failed.
+journaled the moment it arrives as one line of ``DIR/robustness_<axis>.journal``
+(:mod:`reduced.run.journal`: a CSV file with the columns ``A_rad, xi, margin_json``, the last
+the JSON of :meth:`reduced.experiment.robustness.Margin.to_dict`); a rerun with the same
+settings (checked against ``DIR/robustness_<axis>.meta.json``) skips the journaled cells, and
+``DIR/robustness_<axis>.csv`` (:mod:`reduced.experiment.robustness_report`) and the heatmap
+``DIR/robustness_<axis>_leg<L>cm.png`` are rewritten from the journal at the end. A cell whose
+job fails is not journaled (a rerun tries it again) and is listed as failed.
+
+A folder of an earlier release journaled its cells as JSON lines in
+``DIR/robustness_<axis>.jsonl`` (a torn line skipped): its cells are read into the journal
+once, at the next run, and the old file removed (0.3.0; this release only).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -20,13 +25,16 @@ from pathlib import Path
 from typing import Any
 
 from reduced.cli.progress import progress_bar
+from reduced.diagram.codec import COLUMN_SPECS
 from reduced.experiment.robustness import axis_named
 from reduced.experiment.robustness_report import map_csv, margin_key, save_margin_heatmap
 from reduced.model.robot import RobotModel
 from reduced.protocol import Cell, Grid, Protocol
 from reduced.run.engine import Engine, LocalEngine
 from reduced.run.files import write_atomic
+from reduced.run.journal import Journal, Layout
 from reduced.run.lock import locks_folder
+from reduced.schema import Instance
 from validation.sim import SimConfig
 from validation.simulated_margins import cell_margin
 from validation.store import check_meta, json_safe
@@ -67,24 +75,41 @@ def run_margin_job(job: MarginJob) -> dict[str, Any]:
     return {"A_rad": job.cell.A_lat, "xi": job.cell.xi, **margin.to_dict()}
 
 
-def _journaled(path: Path) -> dict[tuple[float, float], dict[str, Any]]:
-    """Records of the journal by cell; a torn last line (a killed run) is ignored."""
-    records: dict[tuple[float, float], dict[str, Any]] = {}
-    if path.exists():
-        for line in path.read_text().splitlines():
+def _encode(record: dict[str, Any]) -> dict[str, object]:
+    margin = {k: v for k, v in record.items() if k not in ("A_rad", "xi")}
+    return {
+        "A_rad": record["A_rad"],
+        "xi": record["xi"],
+        "margin_json": json.dumps(json_safe(margin)),
+    }
+
+
+MARGINS = Layout(  # robustness_<axis>.journal: one line per cell
+    columns={
+        "A_rad": COLUMN_SPECS["A_rad"],
+        "xi": COLUMN_SPECS["xi"],
+        "margin_json": (json.loads, Instance(dict)),
+    },
+    encode=_encode,
+    decode=lambda v: {"A_rad": v["A_rad"], "xi": v["xi"], **v["margin_json"]},
+    key=lambda record: margin_key(record["A_rad"], record["xi"]),
+)
+
+
+def open_journal(out: Path, stem: str) -> Journal[dict[str, Any]]:
+    """The map's journal ``out/<stem>.journal``, holding the cells of an earlier release's
+    ``out/<stem>.jsonl`` (read once, then removed; a torn JSON line is skipped)."""
+    journal = Journal(out / f"{stem}.journal", MARGINS)
+    old = out / f"{stem}.jsonl"
+    if old.exists():
+        for line in old.read_text(encoding="utf-8").splitlines():
             try:
                 record = json.loads(line)
             except json.JSONDecodeError:
-                continue
-            records[margin_key(record["A_rad"], record["xi"])] = record
-    return records
-
-
-def _append(path: Path, record: dict[str, Any]) -> None:
-    with open(path, "a") as fh:
-        fh.write(json.dumps(json_safe(record)) + "\n")
-        fh.flush()
-        os.fsync(fh.fileno())
+                continue  # torn by a kill mid-write
+            journal.append(record)
+        old.unlink()
+    return journal
 
 
 @locks_folder("out")
@@ -104,7 +129,7 @@ def robustness_map(
 
     Args:
         model: The robot (its leg label enters the seeds).
-        out: Output folder (``robustness_<axis>.{jsonl,meta.json,csv}``, the PNG).
+        out: Output folder (``robustness_<axis>.{journal,meta.json,csv}``, the PNG).
         grid: The cells (amplitudes [rad] within the robot's joint limits, ξ).
         proto: The protocol.
         config: Simulation settings.
@@ -143,8 +168,8 @@ def robustness_map(
         "started_unix": time.time(),
     }
     write_atomic(out / f"{stem}.meta.json", json.dumps(json_safe(meta), indent=2) + "\n")
-    journal = out / f"{stem}.jsonl"
-    done = _journaled(journal)
+    journal = open_journal(out, stem)
+    done = {margin_key(r["A_rad"], r["xi"]): r for r in journal.rows}
     roles = tuple(zip(model.joint_names, model.roles, strict=True))
     cells = grid.cells(model.leg_cm)
     jobs = [
@@ -157,7 +182,7 @@ def robustness_map(
     with progress_bar(len(cells), "cells", quiet, "cell", initial=len(cells) - len(jobs)) as bar:
         for outcome in (engine or LocalEngine()).outcomes(run_margin_job, jobs):
             if outcome.ok:
-                _append(journal, outcome.result)
+                journal.append(outcome.result)
                 done[margin_key(outcome.result["A_rad"], outcome.result["xi"])] = outcome.result
             else:
                 cell = outcome.job.cell

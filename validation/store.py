@@ -1,14 +1,16 @@
 """The sweep's files: a resumable journal of finished trials, the tidy diagram, the metadata.
 
-- ``trials.csv`` — the journal. One row per finished trial, appended as one line and flushed
-  to disk (``fsync``) the moment the trial ends, in completion order. A rerun reads it and
-  skips the trials it holds, keyed by (leg_cm, A_rad, xi, trial, seed). Every line is checked
-  on reading (field count, types): a bad last line is a write torn by a kill and is dropped,
-  and the file is rewritten without it (temporary file + rename) before anything is appended;
-  a bad line elsewhere is refused. A key is appended at most once per run, one run at a time
-  holds the folder (reduced.run.lock), and on reading the first complete row of a key wins (a
-  journal of an older version, written by two runs at once, may hold a trial twice; the
-  rewrite leaves each trial once), so no trial is ever counted twice.
+- ``trials.csv`` — the journal (:mod:`reduced.run.journal`, layout :data:`TRIALS`). One row
+  per finished trial, appended as one line and flushed to disk (``fsync``) the moment the
+  trial ends, in completion order. A rerun reads it and skips the trials it holds, keyed by
+  (leg_cm, A_rad, xi, trial, seed). Every line is checked on reading (field count, each
+  column's declared spec, the shared ones the diagram's): a bad last line is a write torn
+  by a kill and is dropped, and the file is rewritten without it (temporary file + rename)
+  before anything is appended; a bad line elsewhere is refused. A key is appended at most
+  once per run, one run at a time holds the folder (reduced.run.lock), and on reading the
+  first complete row of a key wins (a journal of an older version, written by two runs at
+  once, may hold a trial twice; the rewrite leaves each trial once), so no trial is ever
+  counted twice.
 - A trial the engine could not run (its function raised, or its worker died on every retry)
   is stored as *failed-to-run*: ``health = failed-to-run``, ``valid = 0``, ``error`` = the
   one-line error, measures NaN and ``steps = 0``. It is not counted in P_sr (which uses the
@@ -20,8 +22,9 @@
   and is rewritten with the full header when a sweep resumes into it.
 - ``diagram.csv`` — the tidy result, rows sorted by (leg_cm, A_rad, xi, trial), with the
   cell's P_sr repeated on each of its rows (reduced.protocol.p_sr over the cell's valid
-  trials; NaN when none is valid). Written to a temporary file, then renamed. Its measure
-  columns give :class:`reduced.diagram.table.Diagram` the cells' medians (:func:`cell_medians`).
+  trials; NaN when none is valid), written by the one codec (reduced.diagram.codec,
+  atomically). Its measure columns give :class:`reduced.diagram.table.Diagram` the cells'
+  medians (:func:`cell_medians`).
 - ``meta.json`` — robot description hashes, package versions, protocol and settings.
 
 Floats are written with ``repr`` so that they read back bit for bit.
@@ -29,21 +32,21 @@ Floats are written with ``repr`` so that they read back bit for bit.
 
 from __future__ import annotations
 
-import csv
 import json
 import math
-import os
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from reduced.cli.runner import json_safe as json_safe  # re-exported: validation reads it here
-from reduced.diagram.codec import TRIAL_MEASURES, write_diagram_csv
+from reduced.diagram.codec import COLUMN_SPECS, TRIAL_MEASURES, write_diagram_csv
 from reduced.diagram.table import cell_median
 from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
-from reduced.run.files import csv_line, write_atomic
+from reduced.run import journal
+from reduced.run.journal import Layout, read_journal
+from reduced.schema import Integer, Number, Text, csv_number
 
 JOURNAL = "trials.csv"
 DIAGRAM = "diagram.csv"
@@ -109,31 +112,29 @@ COLUMNS = [f.name for f in fields(TrialRow)]
 MEASURES = TRIAL_MEASURES  # the rows' last fields
 LEGACY_COLUMNS = COLUMNS[: -len(MEASURES)]  # a journal written before the measures
 DIAGRAM_COLUMNS = [*COLUMNS[:6], "P_sr", *COLUMNS[6:]]
-_TYPES = {f.name: f.type for f in fields(TrialRow)}
-
-
-def _parse(name: str, text: str) -> object:
-    kind = _TYPES[name]
-    if kind == "bool":
-        if text not in ("0", "1"):
-            raise ValueError(f"{name} = {text!r} is not 0 or 1")
-        return text == "1"
-    if kind == "int":
-        return int(text)
-    if kind == "float":
-        return float(text)
-    return text
-
-
-def _line(data: dict[str, object], columns: list[str] = COLUMNS) -> str:
-    """One CSV line of a row's values (reduced.run.files.csv_line)."""
-    return csv_line(data[c] for c in columns)
-
-
-def _row(fields_: list[str], columns: list[str] = COLUMNS) -> TrialRow:
-    if len(fields_) != len(columns):
-        raise ValueError(f"{len(fields_)} fields, expected {len(columns)}")
-    return TrialRow(**{k: _parse(k, v) for k, v in zip(columns, fields_, strict=True)})
+_SHARED = ("leg_cm", "A_rad", "xi", "trial", "valid", *MEASURES)  # declared by the diagram
+_SPECS = {  # the journal's columns: name → (text parser, spec), the shared ones the diagram's
+    **{name: COLUMN_SPECS[name] for name in _SHARED},
+    "seed": (int, Integer(ge=0)),
+    "rolls_per_cycle": (csv_number, Number(nan=True)),
+    "rightings": (int, Integer()),
+    "health": (str, Text(nonempty=True)),
+    "lateral_bl_per_cycle": (csv_number, Number(nan=True)),
+    "displacement_bl_per_cycle": (csv_number, Number(nan=True)),
+    "tracking_error_rad": (csv_number, Number(nan=True, unit="rad")),
+    "settle_s": (csv_number, Number(ge=0.0, nan=True, unit="s")),
+    "steps": (int, Integer(ge=0)),
+    "wall_s": (csv_number, Number(ge=0.0, nan=True, unit="s")),
+    "error": (str, Text()),
+}
+TRIALS = Layout(  # trials.csv (see the module docstring)
+    columns={name: _SPECS[name] for name in COLUMNS},
+    encode=asdict,
+    decode=lambda values: TrialRow(**values),
+    key=TrialRow.key,
+    settles=lambda row: not row.failed,
+    legacy=(tuple(LEGACY_COLUMNS),),
+)
 
 
 def read_rows(path: Path) -> list[TrialRow]:
@@ -142,69 +143,15 @@ def read_rows(path: Path) -> list[TrialRow]:
     A bad last line is dropped (see the module docstring); a journal with the
     :data:`LEGACY_COLUMNS` reads with the measures NaN.
     """
-    if not path.exists():
-        return []
-    parts = path.read_text().split("\n")
-    lines = [p + "\n" for p in parts[:-1]] + ([parts[-1]] if parts[-1] else [])
-    if not lines:
-        return []
-    header = next(csv.reader(lines[:1]))
-    if header not in (COLUMNS, LEGACY_COLUMNS):
-        raise InvalidValue(str(path), header, f"journal columns must be {COLUMNS}")
-    rows: dict[tuple, TrialRow] = {}
-    for number, text in enumerate(lines[1:], start=2):
-        try:
-            if not text.endswith("\n"):
-                raise ValueError("no end of line")
-            row = _row(next(csv.reader([text])), header)
-        except (ValueError, TypeError, StopIteration) as err:
-            if number == len(lines):
-                break
-            raise InvalidValue(
-                f"{path}:{number}", text.strip(), f"is not a trial row ({err})"
-            ) from err
-        held = rows.get(row.key())
-        if held is None or held.failed:
-            rows.pop(row.key(), None)
-            rows[row.key()] = row
-    return list(rows.values())
+    return list(read_journal(path, TRIALS).values())
 
 
-class Journal:
-    """Append-only, crash-safe journal of finished trials (see the module docstring)."""
+class Journal(journal.Journal[TrialRow]):
+    """The sweep's append-only, crash-safe journal of finished trials, ``trials.csv``
+    (:class:`reduced.run.journal.Journal` of the :data:`TRIALS` layout)."""
 
     def __init__(self, path: Path) -> None:
-        self.path = Path(path)
-        self._rows = {row.key(): row for row in read_rows(self.path)}
-        self.done = {key for key, row in self._rows.items() if not row.failed}
-        text = _header() + "".join(_line(asdict(r)) for r in self.rows)
-        # rewrite when torn or superseded, so the next append starts a fresh, unique line
-        if not self.path.exists() or self.path.read_text() != text:
-            write_atomic(self.path, text)
-
-    @property
-    def rows(self) -> list[TrialRow]:
-        """The stored rows, one per trial, in the order they were stored."""
-        return list(self._rows.values())
-
-    def append(self, row: TrialRow) -> bool:
-        """Store one finished trial now (flushed and fsynced); False if it is already stored."""
-        if row.key() in self.done:
-            return False
-        with open(self.path, "a") as fh:
-            fh.write(_line(asdict(row)))
-            fh.flush()
-            os.fsync(fh.fileno())
-        self._rows.pop(row.key(), None)
-        self._rows[row.key()] = row
-        if not row.failed:
-            self.done.add(row.key())
-        return True
-
-
-def _header(columns: list[str] = COLUMNS) -> str:
-    """The header line of a journal (or of the diagram, with its columns)."""
-    return ",".join(columns) + "\n"
+        super().__init__(path, TRIALS)
 
 
 def cell_p_sr(rows: Iterable[TrialRow]) -> float:

@@ -13,7 +13,7 @@ Reading (:func:`read_cells`) needs only ``leg_cm, A_rad, xi, P_sr`` (:data:`REQU
 also reads the :data:`TRIAL_MEASURES` present and ``valid`` (0/1; a file without it counts
 every trial valid), and checks the trial index, named ``trial`` or, in files written before
 0.3.0 by ``landscape diagram``, ``replica``. Every column is declared once in
-:data:`COLUMNS` (:mod:`reduced.schema`); a bad field is one error naming the file, the line
+:data:`COLUMN_SPECS` (:mod:`reduced.schema`); a bad field is one error naming the file, the line
 and the column.
 """
 
@@ -40,7 +40,7 @@ TRIAL_MEASURES = (  # optional per-trial columns of a diagram.csv
     "work_per_righting_J",
 )
 _MEASURE_UNITS = ("s", "J", "J", "N·m", "J")
-COLUMNS = {  # the columns a diagram is read from: name → (text parser, spec)
+COLUMN_SPECS = {  # the columns a diagram is read from: name → (text parser, spec)
     "leg_cm": (csv_number, Number(ge=0.0, unit="cm")),
     "A_rad": (csv_number, Number(unit="rad")),
     "xi": (csv_number, Number()),
@@ -92,7 +92,7 @@ def read_cells(path: str | Path) -> tuple[dict[Key, float], dict[str, dict[Key, 
         path = path / DIAGRAM_CSV
     values: dict[Key, float] = {}
     measures: dict[str, dict[Key, list[float]]] = {}
-    for _, row in read_csv(path, COLUMNS, required=REQUIRED):
+    for _, row in read_csv(path, COLUMN_SPECS, required=REQUIRED):
         key = (row["leg_cm"], round(row["A_rad"], MATCH_DIGITS), round(row["xi"], MATCH_DIGITS))
         values[key] = row["P_sr"]
         valid = row.get("valid", True)

@@ -3,6 +3,7 @@ that names the file, the field, the value and what is allowed."""
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +17,7 @@ from reduced.schema import (
     Array,
     Choice,
     Flag,
+    Instance,
     Integer,
     ListOf,
     MapOf,
@@ -26,6 +28,7 @@ from reduced.schema import (
     Table,
     Text,
     check,
+    csv_fields,
     csv_flag,
     csv_number,
     read_csv,
@@ -170,3 +173,23 @@ def test_toml_and_csv_files(tmp_path: Path) -> None:
         next(rows)
     with pytest.raises(InvalidField, match=r"lacks columns \['xi'\]"):
         next(read_csv(tmp_path / "c.csv", columns, required=("xi",)))
+
+
+@pytest.mark.parametrize(
+    ("row", "field", "reason"),
+    [({"n": "2.5", "d": "{}"}, "n", "is not an integer"),
+     ({"n": "-1", "d": "{}"}, "n", "must be an integer ≥ 0"),
+     ({"n": "2", "d": "{"}, "d", "is not JSON"),
+     ({"n": "2", "d": "[]"}, "d", "must be a dict")],
+)  # fmt: skip
+def test_one_csv_row_names_its_source_and_field(row: dict, field: str, reason: str) -> None:
+    """A row's fields are parsed and checked one by one; a refusal names the source given
+    (a file:line), the field and why, and a good row gives its values."""
+    columns = {"n": (int, Integer(ge=0)), "d": (json.loads, Instance(dict))}
+    assert csv_fields(columns, {"n": "2", "d": '{"a": [1]}'}, source="j.csv:4") == {
+        "n": 2,
+        "d": {"a": [1]},
+    }
+    with pytest.raises(InvalidField) as err:
+        csv_fields(columns, row, source="j.csv:4")
+    assert str(err.value).startswith(f"j.csv:4: {field} = ") and str(err.value).endswith(reason)
