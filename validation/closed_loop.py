@@ -36,6 +36,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from reduced.diagram.table import cell_median
 from reduced.gait import rolling
 from reduced.model.robot import RobotModel
 from reduced.model.roll import roll_angles
@@ -330,11 +331,6 @@ def run_righting_job(job: RightingJob) -> tuple[int, Run, Run]:
     return job.index, mine, base
 
 
-def _median(values: list[float]) -> float:
-    finite = [v for v in values if math.isfinite(v)]
-    return float(np.median(finite)) if finite else math.nan
-
-
 def _p95(values: list[float]) -> float:
     finite = [v for v in values if math.isfinite(v)]
     return float(np.percentile(finite, 95)) if finite else math.nan
@@ -355,13 +351,13 @@ def summarise(runs: list[Run], prefix: str = "") -> dict[str, object]:
             causes[r.cause] = causes.get(r.cause, 0) + 1
     out = {
         "success_rate": len(won) / len(tipped) if tipped else math.nan,
-        "time_to_right_median_s": _median([r.time_to_right_s for r in won]),
+        "time_to_right_median_s": cell_median([r.time_to_right_s for r in won]),
         "time_to_right_p95_s": _p95([r.time_to_right_s for r in won]),
-        "work_J_median": _median([r.work_J for r in tipped]),
-        "work_to_right_J_median": _median([r.work_to_right_J for r in won]),
-        "peak_torque_Nm_median": _median([r.peak_torque_Nm for r in tipped]),
+        "work_J_median": cell_median([r.work_J for r in tipped]),
+        "work_to_right_J_median": cell_median([r.work_to_right_J for r in won]),
+        "peak_torque_Nm_median": cell_median([r.peak_torque_Nm for r in tipped]),
         "peak_torque_Nm_max": max((r.peak_torque_Nm for r in tipped), default=math.nan),
-        "attempts_median": _median([float(r.attempts) for r in tipped]),
+        "attempts_median": cell_median([float(r.attempts) for r in tipped]),
         "failures": dict(sorted(causes.items())),
         "upright_turned_over": sum(1 for r in runs if not r.started_tipped and not r.success),
     }

@@ -38,7 +38,6 @@ from reduced.schema import Instance
 from validation.sim import SimConfig
 from validation.simulated_margins import cell_margin
 from validation.store import check_meta, json_safe
-from validation.sweep import robot_hash
 
 DEFAULT_OUT = "robustness"  # the map's folder when --out is not given
 
@@ -151,7 +150,7 @@ def robustness_map(
     out.mkdir(parents=True, exist_ok=True)
     stem = f"robustness_{axis}"
     fingerprint = {
-        "robot": robot_hash(model),
+        "robot": model.urdf_sha256,
         "leg_cm": model.leg_cm,
         "config": config.fingerprint(),
         "protocol": proto.constants(),

@@ -11,7 +11,6 @@ and the sweep goes on.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import platform
 import sys
@@ -232,11 +231,6 @@ def cell_jobs(
     ]
 
 
-def robot_hash(model: RobotModel) -> str:
-    """SHA-256 of the robot description (URDF text)."""
-    return hashlib.sha256(model.urdf.encode()).hexdigest()
-
-
 def _versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for dist in ("selfright", "numpy", "scipy", "pybullet", "pin", "matplotlib"):
@@ -305,7 +299,7 @@ def sweep(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     fingerprint = {
-        "robots": {repr(float(leg)): robot_hash(m) for leg, m in sorted(models.items())},
+        "robots": {repr(float(leg)): m.urdf_sha256 for leg, m in sorted(models.items())},
         "config": config.fingerprint(),
         "seed": proto.seed,
         "cycles": proto.cycles,
