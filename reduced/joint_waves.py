@@ -109,6 +109,32 @@ class JointWaves:
         """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
         return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
+    def peak_speed(self) -> float:
+        r"""Largest commanded joint speed :math:`\max_j \max_\varphi |\dot q_j|` [rad/s],
+        exact (no sampling).
+
+        Per joint, :math:`|\dot q_j|` peaks where its derivative
+        :math:`-\omega \sum_k k^2 a_{kj} \sin(k\varphi + \psi_{kj})` vanishes. With
+        :math:`z = e^{i\varphi}` that derivative times :math:`2i z^K` is a polynomial of
+        degree 2K in z, whose roots on the unit circle are the critical phases: the peak is
+        the largest :math:`|\dot q_j|` at the roots' angles.
+        """
+        a, psi = np.asarray(self.amplitudes), np.asarray(self.phases)
+        K = len(a)
+        k = np.arange(1, K + 1)
+        peak = 0.0
+        for j in range(self.n_joints):
+            w = k**2 * a[:, j]
+            if not w.any():
+                continue  # a joint that does not move
+            coefficients = np.zeros(2 * K + 1, dtype=complex)  # highest power z^{2K} first
+            coefficients[K - k] = -w * np.exp(1j * psi[:, j])  # z^{K+k}
+            coefficients[K + k] = w * np.exp(-1j * psi[:, j])  # z^{K-k}
+            phases = np.angle(np.roots(coefficients))
+            rate = (k * a[:, j] * np.cos(np.outer(phases, k) + psi[:, j])).sum(axis=1)
+            peak = max(peak, float(np.abs(rate).max()))
+        return self.omega * peak
+
     @classmethod
     def fit(cls, gait: _PhaseGait, roles: Sequence[str]) -> JointWaves:
         """The harmonics of ``gait`` (anything with ``angles_at_phase`` and ``period``),

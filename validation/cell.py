@@ -17,7 +17,7 @@ from reduced import protocol
 from reduced.cli.progress import progress_bar
 from reduced.errors import InvalidValue
 from reduced.joint_waves import JointWaves
-from reduced.model.limits import check_cycle_speed, check_gait, check_reach
+from reduced.model.limits import check_gait, check_reach, check_speed
 from reduced.model.robot import RobotModel
 from reduced.run.engine import Engine, LocalEngine
 from validation.render import HEIGHT, WIDTH, GifRecorder
@@ -177,7 +177,7 @@ def run_gait(
     played = replace(waves, period=proto.period)
     check_reach(model, played, "--gait")  # before any trial runs
     if not allow_overspeed:
-        check_cycle_speed(model, played)
+        check_speed(model, played.peak_speed(), played.period)
     base = cell_jobs(model, cell, proto, config or SimConfig())
     jobs = [WavesJob(**{f.name: getattr(j, f.name) for f in fields(j)}, waves=waves) for j in base]
     rows = _run(model, jobs, engine or LocalEngine(1), gif, gif_size, quiet)

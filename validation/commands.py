@@ -19,6 +19,7 @@ from reduced.errors import InvalidValue
 from reduced.experiment.robustness import Axis
 from reduced.experiment.robustness_report import map_lines, margin_lines
 from reduced.joint_waves import JointWaves
+from reduced.model.limits import no_load_speed, overspeed
 from reduced.model.robot import RobotModel
 from reduced.model.units import format_angle
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
@@ -43,10 +44,11 @@ from validation.store import DIAGRAM, json_safe
 from validation.sweep import sweep
 
 
-def _speed_note(model_speeds: list[float], peak: float, allowed: bool) -> dict[str, Any]:
-    """The run's peak commanded speed, whether it exceeds the servos', and the warning."""
-    limit = min(model_speeds)
-    over = peak > limit * (1 + 1e-12)
+def _speed_note(models: list[RobotModel], peak: float, allowed: bool) -> dict[str, Any]:
+    """The run's peak commanded speed [rad/s], whether it exceeds a robot's servos
+    (reduced.model.limits.overspeed), and the warning."""
+    limit = min(no_load_speed(m) for m in models)
+    over = any(overspeed(m, peak) for m in models)
     if over and allowed:
         print(
             f"warning: peak commanded joint speed {peak:.3f} rad/s exceeds the servos' no-load "
@@ -98,8 +100,7 @@ def run_cell(
         protocol=proto.constants(),
         config=asdict(config),
     )
-    peak = proto.gait(cell).peak_speed()
-    out.update(_speed_note(list(model.velocity_limit), peak, allow_overspeed))
+    out.update(_speed_note([model], proto.gait(cell).peak_speed(), allow_overspeed))
     out["valid_trials"] = sum(r["valid"] for r in out["trials"])
     out["invalid_by_state"] = invalid_by_state(r["health"] for r in out["trials"])
     if gif is not None:
@@ -399,9 +400,8 @@ def run_sidewind(
         "protocol": proto.constants(),
         "curves": curves,
     }
-    peak = max(abs(a_lat), abs(a_vert)) * 2 * math.pi / proto.period
-    speeds = [float(np.min(m.velocity_limit)) for m in models.values()]
-    result.update(_speed_note(speeds, peak, allow_overspeed))
+    peak = proto.gait(Cell(0.0, a_lat, a_vert, 0.0)).peak_speed()  # the same at every ξ
+    result.update(_speed_note(list(models.values()), peak, allow_overspeed))
     if len(xis) == 1 and len(models) == 1:
         result["lateral_bl_per_cycle"] = curves[0]["lateral_bl_per_cycle"]
         result["xi"] = curves[0]["xi"]

@@ -61,11 +61,26 @@ def check_amplitudes(
             )
 
 
+SPEED_RTOL = 1e-12  # a peak speed this close above the no-load speed is still within it
+
+
+def no_load_speed(model: RobotModel) -> float:
+    """The slowest servo's no-load speed [rad/s]: the speed every joint can reach."""
+    return float(np.min(model.velocity_limit))
+
+
+def overspeed(model: RobotModel, peak_speed: float) -> bool:
+    """Whether a peak commanded speed [rad/s] exceeds the slowest servo's no-load speed (the
+    one comparison every command makes)."""
+    return peak_speed > no_load_speed(model) * (1 + SPEED_RTOL)
+
+
 def check_speed(model: RobotModel, peak_speed: float, period: float) -> None:
     """Raise :class:`InvalidValue` when a gait's peak commanded joint speed [rad/s] exceeds
-    the slowest servo's no-load speed (the period T [s] is named in the message)."""
-    limit = float(np.min(model.velocity_limit))
-    if peak_speed > limit * (1 + 1e-12):
+    the slowest servo's no-load speed (:func:`overspeed`; the period T [s] is named in the
+    message)."""
+    if overspeed(model, peak_speed):
+        limit = no_load_speed(model)
         need = period * peak_speed / limit
         raise InvalidValue(
             "period",
@@ -76,15 +91,11 @@ def check_speed(model: RobotModel, peak_speed: float, period: float) -> None:
         )
 
 
-def overspeed(model: RobotModel, peak_speed: float) -> bool:
-    """Whether a peak commanded speed [rad/s] exceeds the slowest servo's no-load speed."""
-    return peak_speed > float(np.min(model.velocity_limit)) * (1 + 1e-12)
-
-
 def check_gait(model: RobotModel, gait: object, allow_overspeed: bool = False) -> None:
     """Check a two-wave gait's amplitudes (per role) and, unless allowed, its speed.
 
-    ``gait`` needs ``A_lat``, ``A_vert`` [rad], ``peak_speed()`` [rad/s] and ``period`` [s].
+    ``gait`` needs ``A_lat``, ``A_vert`` [rad], ``peak_speed()`` [rad/s] and ``period`` [s]
+    (any gait's speed alone: :func:`check_speed` with its ``peak_speed()``).
     """
     check_amplitudes(model, [gait.A_lat], "A_lat", "lateral")
     check_amplitudes(model, [gait.A_vert], "A_vert", "vertical")
@@ -93,14 +104,6 @@ def check_gait(model: RobotModel, gait: object, allow_overspeed: bool = False) -
 
 
 REACH_SAMPLES = 720  # phases over one cycle at which any gait's joint angles are checked
-
-
-def check_cycle_speed(model: RobotModel, gait: object) -> None:
-    """:func:`check_speed` for any gait (anything with ``velocities_at_phase`` [rad/s] and
-    ``period`` [s]): its peak commanded joint speed, sampled at REACH_SAMPLES phases."""
-    phase = np.linspace(0.0, 2.0 * math.pi, REACH_SAMPLES, endpoint=False)
-    speed = float(np.abs(gait.velocities_at_phase(phase, model.roles)).max())
-    check_speed(model, speed, gait.period)
 
 
 def check_reach(model: RobotModel, gait: object, name: str = "gait") -> None:

@@ -76,3 +76,39 @@ def test_bad_input_raises_invalid_value(bad: Callable[[], object]) -> None:
     of roles raise InvalidValue."""
     with pytest.raises(InvalidValue):
         bad()
+
+
+FD_SAMPLES = 200_000  # phases per cycle of the finite-difference reference of the peak speed
+RTOL_PEAK_FD = 1e-6  # the sampled maximum of central differences lies this close below it
+RTOL_PEAK = 1e-12  # exact peaks (analytic, a fitted two-wave gait)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_peak_speed_is_the_largest_finite_difference_speed(seed: int) -> None:
+    """For random harmonics (up to 4, one joint at rest), the exact peak speed bounds the
+    central differences of the angles over a dense cycle from above, and their largest value
+    reaches it."""
+    rng = np.random.default_rng(seed)
+    K, n = int(rng.integers(1, 5)), 3
+    a = rng.uniform(0.0, 0.5, (K, n))
+    a[:, 2] = 0.0
+    waves = JointWaves(tuple(map(tuple, a)), tuple(map(tuple, rng.uniform(-3, 3, (K, n)))),
+                       float(rng.uniform(1.0, 6.0)), float(rng.uniform(-1, 1)))  # fmt: skip
+    t = np.linspace(0.0, waves.period, FD_SAMPLES, endpoint=False)
+    h = waves.period / FD_SAMPLES
+    fd = (waves.angles(t + h, ROLES[:n]) - waves.angles(t - h, ROLES[:n])) / (2 * h)
+    sampled = float(np.abs(fd).max())
+    peak = waves.peak_speed()
+    assert sampled <= peak * (1 + RTOL_PEAK_FD)
+    assert sampled >= peak * (1 - RTOL_PEAK_FD)
+
+
+def test_peak_speed_of_known_waves() -> None:
+    """q = sin φ + ¼ sin 2φ peaks at φ = 0 with q̇ = 1.5 ω (its two terms in phase there);
+    a fitted two-wave gait has the two-wave peak max(A_lat, A_vert)·ω; a gait at rest 0."""
+    waves = JointWaves(((1.0,), (0.25,)), ((0.0,), (0.0,)), 2.0)
+    assert waves.peak_speed() == pytest.approx(1.5 * math.pi, rel=RTOL_PEAK)
+    gait = Gait(0.5, 0.8, 0.7, 3.0, 0.4)
+    fitted = JointWaves.fit(gait, ROLES)
+    assert fitted.peak_speed() == pytest.approx(gait.peak_speed(), rel=RTOL_PEAK)
+    assert JointWaves(((0.0, 0.0),), ((0.0, 0.0),)).peak_speed() == 0.0
