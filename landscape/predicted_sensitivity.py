@@ -12,8 +12,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
-
 from landscape.diagram import predict_diagram
 from landscape.rollout import STEPS_PER_CYCLE
 from reduced.diagram.table import Diagram
@@ -90,7 +88,7 @@ def predict_sensitivity(
         members = [(unique[k].label_cm, unique[k].model) for k in keys]
         d = predict_diagram(members, grid, proto, engine, steps_per_cycle, report)
         for i, key in enumerate(keys):
-            diagrams[key] = _leg(d, i)
+            diagrams[key] = d.select_index([i])
         done += len(keys) * cells
     return Sensitivity(
         params,
@@ -100,11 +98,3 @@ def predict_sensitivity(
         skipped,
         grid,
     )
-
-
-def _leg(d: Diagram, i: int) -> Diagram:
-    """Robot ``i`` of a many-robot diagram as a diagram of its own."""
-    pick = slice(i, i + 1)
-    seeds = None if d.seeds is None else d.seeds[pick]
-    rolls = None if d.rolls is None else d.rolls[pick]
-    return Diagram(np.array(d.legs_cm[pick]), d.amplitudes, d.xis, d.p_sr[pick], seeds, rolls)

@@ -128,7 +128,12 @@ class Diagram:
 
     def select(self, legs_cm: list[float]) -> Diagram:
         """The diagram of these leg lengths only."""
-        idx = [self.index(leg) for leg in legs_cm]
+        return self.select_index([self.index(leg) for leg in legs_cm])
+
+    def select_index(self, indices: list[int]) -> Diagram:
+        """The diagram of the legs at these indices of :attr:`legs_cm` only (the way to pick a
+        robot when several share a leg label), with their trials and measures."""
+        idx = list(indices)
         pick = None if self.seeds is None else self.seeds[idx]
         rolls = None if self.rolls is None else self.rolls[idx]
         measures = {k: v[idx] for k, v in self.measures.items()}

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from reduced.diagram.table import Diagram
+from reduced.diagram.table import MATCH_DIGITS, Diagram
 from reduced.errors import InvalidValue
 from reduced.experiment.params import (
     ANGLE_FIELDS,
@@ -133,17 +133,19 @@ def variants(
 
 
 def on_grid(diagram: Diagram, grid: Grid, index: int = 0) -> Diagram:
-    """Leg ``index`` of ``diagram`` placed on the whole grid (cells it lacks are NaN)."""
+    """Leg ``index`` of ``diagram`` (:meth:`Diagram.select_index`) placed on the whole grid
+    (cells it lacks are NaN; A and ξ matched to MATCH_DIGITS decimals)."""
+    leg = diagram.select_index([index])
     amps, xis = np.array(grid.amplitudes), np.array(grid.xis)
     p = np.full((1, len(amps), len(xis)), np.nan)
-    ia = {round(float(a), 9): j for j, a in enumerate(amps)}
-    ix = {round(float(x), 9): k for k, x in enumerate(xis)}
-    for j, a in enumerate(diagram.amplitudes):
-        for k, x in enumerate(diagram.xis):
-            jj, kk = ia.get(round(float(a), 9)), ix.get(round(float(x), 9))
+    ia = {round(float(a), MATCH_DIGITS): j for j, a in enumerate(amps)}
+    ix = {round(float(x), MATCH_DIGITS): k for k, x in enumerate(xis)}
+    for j, a in enumerate(leg.amplitudes):
+        for k, x in enumerate(leg.xis):
+            jj, kk = ia.get(round(float(a), MATCH_DIGITS)), ix.get(round(float(x), MATCH_DIGITS))
             if jj is not None and kk is not None:
-                p[0, jj, kk] = diagram.p_sr[index, j, k]
-    return Diagram(diagram.legs_cm[index : index + 1], amps, xis, p)
+                p[0, jj, kk] = leg.p_sr[0, j, k]
+    return Diagram(leg.legs_cm, amps, xis, p)
 
 
 def max_righting_xi(diagram: Diagram) -> float | None:

@@ -62,3 +62,21 @@ def test_measure_columns_give_the_cell_medians_of_the_valid_trials(tmp_path: Pat
     assert math.isnan(d.measures["work_per_righting_J"][0, 1, 1])
     sub = d.select([11.0]).restrict(AMPLITUDES[1:], np.array([0.5]))
     assert sub.measures["work_J"].shape == (1, 1, 1) and sub.measures["work_J"][0, 0, 0] == 5.0
+
+
+def test_select_index_picks_robots_that_share_a_leg_label() -> None:
+    """Two robots labelled 11 cm in one diagram: select_index gives each one's cells, trials
+    and measures, as a diagram of its own; select by the label gives the first."""
+    d = _diagram()
+    both = Diagram(
+        np.array([11.0, 11.0]), AMPLITUDES, XIS, np.concatenate([d.p_sr, 1 - d.p_sr]),
+        np.concatenate([d.seeds, d.seeds + 100]), np.concatenate([d.rolls, -d.rolls]),
+        {"work_J": np.stack([np.full((2, 3), 1.0), np.full((2, 3), 2.0)])},
+    )  # fmt: skip
+    second = both.select_index([1])
+    assert second.legs_cm.tolist() == [11.0]
+    np.testing.assert_array_equal(second.p_sr, 1 - d.p_sr)
+    np.testing.assert_array_equal(second.seeds, d.seeds + 100)
+    np.testing.assert_array_equal(second.rolls, -d.rolls)
+    assert second.measures["work_J"].shape == (1, 2, 3) and (second.measures["work_J"] == 2).all()
+    np.testing.assert_array_equal(both.select([11.0]).seeds, d.seeds)
