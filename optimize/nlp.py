@@ -1,17 +1,17 @@
 r"""Righting as a nonlinear program: the smallest gait whose rest states fold away (IPOPT).
 
 **Criterion.** For gait parameters θ of a family, follow a *branch*: the rest state of the
-smooth landscape (:mod:`optimize.rest_branches`) starting at a phase φ_s within :data:`CAPTURE` of a
-start roll γ_s, sampled at M + 1 phases :math:`\varphi_k = \varphi_s + k(\varphi^* -
-\varphi_s)/M`. φ_s is where the scan's smooth rollout last landed inside the capture band
-(0 when the first fold already leaves it), so earlier folds that keep the body inverted are
-allowed. The branch must
+smooth landscape (:mod:`optimize.rest_branches`) starting at a phase φ_s within
+:data:`FOLD_ROLL` of a start roll γ_s, sampled at M + 1 phases
+:math:`\varphi_k = \varphi_s + k(\varphi^* - \varphi_s)/M`. φ_s is where the scan's smooth
+rollout last landed inside the capture band (0 when the first fold already leaves it), so
+earlier folds that keep the body inverted are allowed. The branch must
 
 - be a rest state at every sample: :math:`\nabla_z f(z_k; q(\theta, \varphi_k)) = 0`, with
   :math:`\det H_k \ge 0` and :math:`\operatorname{tr} H_k \ge 0` (a minimum, k < M),
 - move continuously: :math:`|z_{k+1} - z_k| \le \Delta` per component,
 - end in a fold at φ* ∈ (φ_s, φ_s + 2π]: :math:`\det H_M = 0`, having rolled out of the
-  start state's capture band, :math:`|\gamma_M - \gamma_s| \ge` :data:`CAPTURE` (dropped
+  start state's capture band, :math:`|\gamma_M - \gamma_s| \ge` :data:`FOLD_ROLL` (dropped
   when the scan saw the fall itself leave the band).
 
 The search imposes it on the inverted branch (γ_s = π) only; several branches (e.g. also the
@@ -50,7 +50,7 @@ from optimize.families import Family
 from optimize.rest_branches import Branch, RestCalculus
 from reduced.errors import SelfRightError
 
-CAPTURE = math.pi / 4  # [rad] the fold must lie beyond this roll from the start state
+FOLD_ROLL = math.pi / 4  # [rad] a branch starts within this roll of its start state, folds beyond
 SAMPLES = 12  # M: phase intervals per branch
 CONTINUITY = 0.5  # [rad] Δ: largest change of γ or θ between samples
 FOLD_BISECTIONS = 14  # bisections locating a branch's fold for the starting point
@@ -243,9 +243,9 @@ class _Program:
             add(tr[:-1], 0.0, np.inf)
             add(det[-1], 0.0, 0.0)
             add(Z[:, 1:] - Z[:, :-1], -CONTINUITY, CONTINUITY)
-            add(Z[0, 0] - gamma_s, -CAPTURE, CAPTURE)
+            add(Z[0, 0] - gamma_s, -FOLD_ROLL, FOLD_ROLL)
             self.exit_rows.append(sum(len(v) for v in lbg))
-            add((Z[0, -1] - gamma_s) ** 2, CAPTURE**2, np.inf)  # lower bound -inf: no exit
+            add((Z[0, -1] - gamma_s) ** 2, FOLD_ROLL**2, np.inf)  # lower bound -inf: no exit
             if limits.torque is not None:
                 add(tau / limits.torque[:, None], -1.0, 1.0)
             taus.append(tau)
@@ -302,7 +302,7 @@ class _Program:
             ubx += [[phi_s + 2 * math.pi], np.full(size, np.inf)]
         lbg = self.lbg.copy()
         for row, exit_ in zip(self.exit_rows, exits, strict=True):
-            lbg[row] = CAPTURE**2 if exit_ else -np.inf
+            lbg[row] = FOLD_ROLL**2 if exit_ else -np.inf
         params = np.concatenate([phi_starts, list(starts), [xi]])
         try:
             sol = self.solver(

@@ -33,7 +33,7 @@ import numpy as np
 from landscape.rollout import Rollout
 from optimize.confirm import Problem, Verdict, refine, trial_torques, verdicts
 from optimize.families import Family, FamilyGait
-from optimize.nlp import CAPTURE, Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.nlp import FOLD_ROLL, Limits, NlpSolution, SolverFailure, solve_righting
 from optimize.rest_branches import Branch, RestCalculus, track
 from optimize.symbolic import SymbolicRobot
 from reduced.gait import DEFAULT_PERIOD
@@ -47,7 +47,7 @@ SCAN_BATCH = 3  # amplitudes per family tracked together
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 1.0  # default torque limit as a fraction of stall (the servo's stall torque)
-BAND = (math.pi, CAPTURE)  # [rad] the inverted capture band a start must leave
+BAND = (math.pi, FOLD_ROLL)  # [rad] the inverted capture band a start must leave
 
 
 @dataclass
@@ -236,7 +236,7 @@ class Searcher:
         for r in rows:
             exits = []
             for k in r:
-                exit_ = next(branches).exit_segment(math.pi, CAPTURE)
+                exit_ = next(branches).exit_segment(math.pi, FOLD_ROLL)
                 exits.append(None if exit_ is None else (int(k), *exit_))
             out.append(exits)
         return out
@@ -327,7 +327,7 @@ class Searcher:
             self.calc.beta,
             BAND,
         )
-        start = path.exit_segment(math.pi, CAPTURE)
+        start = path.exit_segment(math.pi, FOLD_ROLL)
         if start is None and len(base.nlp.branches[0]):
             start = _as_branch(base.nlp)
         try:
@@ -486,4 +486,4 @@ def _as_branch(sol: NlpSolution) -> tuple[Branch, bool]:
     """The NLP's inverted branch as a tracked piece and its exit flag (a warm start)."""
     z = sol.branches[0]
     phases = np.linspace(sol.start_phases[0], sol.fold_phases[0], len(z))
-    return Branch(phases, z), bool(abs(z[-1, 0] - math.pi) >= CAPTURE - 1e-6)
+    return Branch(phases, z), bool(abs(z[-1, 0] - math.pi) >= FOLD_ROLL - 1e-6)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from landscape.diagram import minimal_righting_amplitude, predict_diagram
-from optimize.nlp import CAPTURE, CONTINUITY, SolverFailure
+from optimize.nlp import CONTINUITY, FOLD_ROLL, SolverFailure
 from optimize.search import Optimum, Searcher
 from reduced.gait import Gait
 from reduced.protocol import SUCCESS_P_SR, TRIALS, Grid
@@ -78,8 +78,8 @@ def test_nlp_solution_satisfies_its_constraints(
     assert abs(dets[-1]) <= RTOL_FOLD * max(dets)
     assert min(dets[:-1]) >= -RTOL_FOLD * max(dets)
     assert np.abs(np.diff(Z, axis=0)).max() <= CONTINUITY + 1e-9
-    assert abs(Z[-1, 0] - math.pi) >= CAPTURE - 1e-9
-    assert abs(Z[0, 0] - math.pi) <= CAPTURE + 1e-9
+    assert abs(Z[-1, 0] - math.pi) >= FOLD_ROLL - 1e-9
+    assert abs(Z[0, 0] - math.pi) <= FOLD_ROLL + 1e-9
     assert sol.peak == pytest.approx(float(sol.theta[0]), abs=ATOL_PEAK)
 
 
