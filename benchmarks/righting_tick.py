@@ -16,13 +16,13 @@ import time
 
 import numpy as np
 
+from reduced.model.floor import GRAVITY
 from reduced.model.loading import load_robot
 from reduced.model.roll import roll_frame, up_direction
 from righting.controller import Controller, Imu
 from righting.planner import build_plan
 
 TICK = 1.0 / 80.0  # [s]
-G = 9.81  # [m/s²]
 
 
 def main() -> None:
@@ -43,7 +43,7 @@ def main() -> None:
         gamma = episode[k % len(episode)]
         if k % len(episode) == 0:
             controller = Controller(plan)
-        g = -G * up_direction(gamma, 0.0, frame) + rng.normal(0.0, 0.3, 3)
+        g = -GRAVITY * up_direction(gamma, 0.0, frame) + rng.normal(0.0, 0.3, 3)
         imu = Imu(g, rng.normal(0.0, 0.02, 3))
         start = time.perf_counter_ns()
         controller.step(imu, q, (k % len(episode)) * TICK)

@@ -27,7 +27,8 @@ from landscape.hull import HullGraph, hull_graph, hull_graphs
 from landscape.rest import Frame, RestState, rest_states
 from reduced.errors import InvalidValue
 from reduced.gait import GaitLike
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.floor import GRAVITY
+from reduced.model.robot import RobotModel
 
 ARC_SAMPLES = 24  # samples per tipping edge of a drawn barrier path
 PATH_TOL = 1e-12  # [m] slack on the level when tracing a minimax path

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.floor import GRAVITY
+from reduced.model.robot import RobotModel
 from reduced.model.roll import roll_frame, up_direction
 
 

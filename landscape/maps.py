@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.hull import ARC_TOL, HullGraph, support
-from reduced.model.robot import GRAVITY
+from reduced.model.floor import GRAVITY
 from reduced.model.roll import up_direction
 
 Frame = tuple[np.ndarray, np.ndarray, np.ndarray]

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from landscape.hull import HullGraph
-from reduced.model.robot import GRAVITY
+from reduced.model.floor import GRAVITY
 from reduced.protocol import CAPTURE
 
 KINDS = ("upright", "inverted", "side", "end")

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from landscape.hull import HullGraph, support
-from reduced.model.robot import GRAVITY
+from reduced.model.floor import GRAVITY
 
 GOLDEN_ANGLE = math.pi * (3.0 - math.sqrt(5.0))  # [rad]
 GRID_VERSION = 1  # bump when the grid's points or triangulation change: a new cache file

@@ -30,7 +30,8 @@ from __future__ import annotations
 import numpy as np
 
 from reduced.model.compiled import kernel
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.floor import GRAVITY
+from reduced.model.robot import RobotModel
 
 CONTACT_TOL = 1e-9  # [m] points this close to the lowest touch the floor
 PLATE_REGULARISATION = 1e-10  # [m^2] of the shares' moment system (contact on one edge only)

@@ -30,7 +30,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.floor import GRAVITY
+from reduced.model.robot import RobotModel
 
 
 def _rotation(axis: np.ndarray, angle: ca.SX) -> ca.SX:

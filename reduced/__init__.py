@@ -26,7 +26,7 @@ _EXPORTS = {  # name → the module that defines it, imported on first use
     "one_shot": "reduced.gait",
     "rolling": "reduced.gait",
     "sequential": "reduced.gait",
-    "GRAVITY": "reduced.model.robot",
+    "GRAVITY": "reduced.model.floor",
     "RobotModel": "reduced.model.robot",
     "Legs": "reduced.model.morphology",
     "Morphology": "reduced.model.morphology",

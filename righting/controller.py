@@ -4,17 +4,19 @@ r"""The righting controller: the code a robot runs at its servo rate (NumPy only
 an IMU on the head link (gravity in the head frame [m/s²], angular rate [rad/s], noisy and
 biased) and the servos' measured joint angles [rad] — and returns the joint targets [rad] to
 command, or ``None`` when the controller is not in charge (upright: it does nothing). This
-module imports NumPy and the standard library only, so it runs on the robot's own computer;
-a tick takes well under 1 ms (``benchmarks/righting_tick.py``).
+module imports NumPy, the standard library and the NumPy-only :mod:`reduced.model.kinematics`
+and :mod:`reduced.model.floor`, so it runs on the robot's own computer; a tick takes well under
+1 ms (``benchmarks/righting_tick.py``).
 
 **Roll estimate.** World up u in the head frame comes from a complementary filter: turned by the
 gyroscope each tick (u ← u − (ω × u)Δt) and pulled towards minus the accelerometer's gravity
 with time constant ``detection.filter_s``, the pull skipped while the measured |g| is more than
-:data:`ACCEPT_GRAVITY` off 9.81 m/s² (free fall, impacts). The chain's forward kinematics in
-NumPy, from the plan's joint placements and axes, gives every link's rotation and origin in the
-head frame; γ is the chord measure of :mod:`reduced.model.roll` (a: head → tail origins, e₁ = up
-minus its a-component, e₂ = a × e₁, γ = atan2(Σ d_k·e₂, Σ d_k·e₁) with d_k the links' dorsal axes),
-unwrapped tick to tick. |γ| wrapped to [0, π] is the distance from upright δ.
+:data:`ACCEPT_GRAVITY` off g (:data:`reduced.model.floor.GRAVITY`; free fall, impacts). The
+chain's forward kinematics (:class:`reduced.model.kinematics.Kinematics`), from the plan's joint
+placements and axes, gives every link's rotation and origin in the head frame; γ is the chord
+measure of :mod:`reduced.model.roll` (:func:`reduced.model.kinematics.chord_roll`: a: head → tail
+origins, e₁ = up minus its a-component, e₂ = a × e₁, γ = atan2(Σ d_k·e₂, Σ d_k·e₁) with d_k the
+links' dorsal axes), unwrapped tick to tick. |γ| wrapped to [0, π] is the distance from upright δ.
 
 **States** (:attr:`Controller.state`) and **rules**, checked each tick in this order:
 
@@ -59,12 +61,14 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from reduced.model.floor import GRAVITY
+from reduced.model.kinematics import Kinematics, chord_roll
+
 if TYPE_CHECKING:
     from righting.plan import Attempt, Plan
 
 STATES = ("watch", "blend", "roll", "recover")
 REACHED_RAD = 1e-9  # [rad] a target this close to its goal has reached it
-GRAVITY = 9.81  # [m/s²]
 ACCEPT_GRAVITY = 0.3  # the accelerometer corrects the up estimate only within ±30 % of g
 
 
@@ -78,58 +82,6 @@ class Imu(NamedTuple):
 
     gravity: Sequence[float]
     rate: Sequence[float]
-
-
-def _rodrigues(axes: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Rotations (n, 3, 3) by ``angles`` (n,) [rad] about unit ``axes`` (n, 3)."""
-    x, y, z = axes[:, 0], axes[:, 1], axes[:, 2]
-    c, s = np.cos(angles), np.sin(angles)
-    C = 1.0 - c
-    out = np.empty((len(angles), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = c + x * x * C, x * y * C - z * s, x * z * C + y * s
-    out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = y * x * C + z * s, c + y * y * C, y * z * C - x * s
-    out[:, 2, 0], out[:, 2, 1], out[:, 2, 2] = z * x * C - y * s, z * y * C + x * s, c + z * z * C
-    return out
-
-
-class Kinematics:
-    """The chain's forward kinematics in the head frame, from a plan's joint data."""
-
-    def __init__(self, rotations: np.ndarray, translations: np.ndarray, axes: np.ndarray):
-        self.rotations = np.asarray(rotations, dtype=float)
-        self.translations = np.asarray(translations, dtype=float)
-        self.axes = np.asarray(axes, dtype=float)
-
-    def placements(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Link rotations (n + 1, 3, 3) head ← link and origins (n + 1, 3) [m] for angles q."""
-        n = len(self.axes)
-        turns = np.matmul(self.rotations, _rodrigues(self.axes, np.asarray(q, dtype=float)))
-        R = np.empty((n + 1, 3, 3))
-        p = np.empty((n + 1, 3))
-        R[0], p[0] = np.eye(3), 0.0
-        for j in range(n):
-            p[j + 1] = p[j] + R[j] @ self.translations[j]
-            R[j + 1] = R[j] @ turns[j]
-        return R, p
-
-
-def chord_roll(
-    rotations: np.ndarray, head: np.ndarray, tail: np.ndarray, up: np.ndarray, dorsal: np.ndarray
-) -> float:
-    """The chord roll measure γ [rad] (:mod:`reduced.model.roll`) with world up ``up``, all in one
-    frame: link rotations (K, 3, 3), head and tail origins (3,) [m], links' dorsal axes in
-    their own frames (K, 3). NaN where undefined (body axis vertical, dorsal axes cancel)."""
-    a = tail - head
-    a = a / math.sqrt(a @ a)
-    e1 = up - (up @ a) * a
-    norm = math.sqrt(e1 @ e1)
-    if norm <= math.sin(math.radians(1.0)):  # reduced.model.roll.VERTICAL_TOLERANCE
-        return math.nan
-    e1 = e1 / norm
-    e2 = np.cross(a, e1)
-    total = np.einsum("kij,kj->i", rotations, dorsal)
-    c, s = float(total @ e1), float(total @ e2)
-    return math.atan2(s, c) if math.hypot(c, s) > 1e-9 else math.nan
 
 
 class Controller:

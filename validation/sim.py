@@ -69,9 +69,9 @@ import numpy as np
 from reduced.errors import InvalidValue, SelfRightError
 from reduced.experiment.robustness import MAX_SLOPE_DEG
 from reduced.gait import GaitLike
-from reduced.model.floor import FLOOR_FRICTION, gravity_direction
+from reduced.model.floor import FLOOR_FRICTION, GRAVITY, gravity_direction
 from reduced.model.limits import check_reach
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.robot import RobotModel
 from reduced.protocol import CYCLES, Perturbation, check_start
 from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose

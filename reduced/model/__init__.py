@@ -5,7 +5,7 @@ from __future__ import annotations
 from reduced._imports import lazy
 
 _EXPORTS = {  # name → the module that defines it, imported on first use
-    "GRAVITY": "reduced.model.robot",
+    "GRAVITY": "reduced.model.floor",
     "Legs": "reduced.model.morphology",
     "Morphology": "reduced.model.morphology",
     "RobotModel": "reduced.model.robot",

@@ -1,4 +1,8 @@
-r"""The floor both sides stand on: its nominal friction and its tilt.
+r"""The floor both sides stand on: gravity, its nominal friction and its tilt.
+
+**Gravity.** :data:`GRAVITY` g is the one gravitational acceleration [m/s²], along world −z:
+of every model, rollout and simulation, and of the controller's accelerometer check (this
+module imports only ``math``, so the robot imports it too).
 
 **Tilt.** A floor tilted by :math:`R = R_x(\theta_x) R_y(\theta_y)` (θx = ``floor_roll`` about
 world +x, the body's axis at the start, head → tail; θy = ``floor_pitch`` about world +y)
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import math
 
+GRAVITY = 9.81  # [m/s²] along world −z
 FLOOR_FRICTION = 0.4  # nominal floor μ (acrylic/ABS brackets on a hard floor)
 
 

@@ -25,12 +25,11 @@ import pinocchio as pin
 from reduced.errors import InvalidRobot
 from reduced.model.chain import Chain, load_model, read_chain, roles_from_names
 from reduced.model.compiled import kernel
+from reduced.model.floor import GRAVITY
 from reduced.model.imported import ImportedRobot, import_file
 from reduced.model.morphology import Morphology
 from reduced.model.shapes import Rounds, stack
 from reduced.model.urdf import write_urdf
-
-GRAVITY = 9.81  # [m/s^2] along world −z, for every model, rollout and simulation
 
 
 @kernel

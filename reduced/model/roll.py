@@ -29,8 +29,7 @@ import math
 import numpy as np
 
 from reduced.model.compiled import kernel
-
-VERTICAL_TOLERANCE = math.sin(math.radians(1.0))  # |ẑ − (ẑ·a)a| below this: a is vertical
+from reduced.model.kinematics import DORSAL_TOLERANCE, VERTICAL_TOLERANCE
 
 
 @kernel
@@ -65,7 +64,7 @@ def _roll(
         s_k = z[0] * e20 + z[1] * e21 + z[2] * e22
         c, s = c + c_k, s + s_k
         links[k] = math.atan2(s_k, c_k) if valid else np.nan
-    return math.atan2(s, c) if valid and math.hypot(c, s) > 1e-9 else np.nan
+    return math.atan2(s, c) if valid and math.hypot(c, s) > DORSAL_TOLERANCE else np.nan
 
 
 @kernel

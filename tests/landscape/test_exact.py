@@ -18,8 +18,9 @@ from landscape.maps import roll_grid, roll_profile
 from landscape.rest import rest_states
 from landscape.sphere import grid_pass
 from reduced.gait import Gait
+from reduced.model.floor import GRAVITY
 from reduced.model.imported import import_urdf
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.robot import RobotModel
 from reduced.model.shapes import shape_geometry, stack
 
 ATOL_SUPPORT = 1e-12  # [m] analytic support against coal's distance

@@ -12,8 +12,9 @@ from landscape.energy import Shapes
 from landscape.hull import hull_graph, hull_graphs, support
 from landscape.rest import rest_states
 from reduced.gait import rolling
+from reduced.model.floor import GRAVITY
 from reduced.model.morphology import Morphology, ServoModule
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.robot import RobotModel
 
 ATOL_HEIGHT = 1e-12  # [m] closed-form heights
 ATOL_ENERGY = 1e-12  # [J] closed-form energies

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 from reduced.gait import Gait
+from reduced.model.kinematics import Kinematics, chord_roll
 from reduced.model.robot import RobotModel
 from reduced.model.roll import roll_angles, roll_frame, rotation_from_up, up_direction
-from righting.controller import Controller, Imu, Kinematics, chord_roll
+from righting.controller import Controller, Imu
 from righting.plan import Plan
 
 ATOL_FK = 1e-12  # [m] and rotation entries, NumPy FK against Pinocchio
@@ -38,16 +39,21 @@ def run(controller: Controller, readings, q: np.ndarray, t0: float = 0.0) -> lis
 
 
 def test_runtime_imports_numpy_only() -> None:
-    """Importing the controller pulls in none of Pinocchio, CasADi, PyBullet, Numba, SciPy
-    or the toolkit's other packages."""
+    """Importing the controller pulls in none of Pinocchio, CasADi, PyBullet, Numba, SciPy,
+    matplotlib or the toolkit's other packages, and of reduced only its NumPy-only kinematics
+    and floor (through the lazy package modules)."""
     code = (
         "import sys, righting.controller\n"
-        "bad = {'pinocchio', 'casadi', 'pybullet', 'numba', 'scipy', 'landscape', 'optimize',"
-        " 'validation', 'reduced'}\n"
+        "bad = {'pinocchio', 'casadi', 'pybullet', 'numba', 'scipy', 'matplotlib', 'landscape',"
+        " 'optimize', 'validation'}\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in bad))\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'reduced'))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "[]"
+    heavy, ours = out.stdout.strip().splitlines()
+    assert heavy == "[]"
+    light = ["reduced", "reduced._imports", "reduced.model", "reduced.model.floor"]
+    assert ours == str(sorted([*light, "reduced.model.kinematics"]))
 
 
 def test_reading_a_plan_needs_no_model(plan: Plan, tmp_path) -> None:

@@ -10,7 +10,8 @@ import pytest
 
 from reduced import protocol
 from reduced.gait import Gait
-from reduced.model.robot import GRAVITY, RobotModel
+from reduced.model.floor import GRAVITY
+from reduced.model.robot import RobotModel
 from validation.sim import SimConfig, Simulator
 
 ATOL_WORK_STILL = 1e-3  # [J] work of servos holding a body at rest (contact jitter: 7e-5 J); a

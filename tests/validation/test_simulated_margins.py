@@ -13,8 +13,8 @@ import pytest
 from reduced.errors import InvalidValue
 from reduced.experiment.robustness import AXES, JitteredGait
 from reduced.gait import Gait
+from reduced.model.floor import GRAVITY
 from reduced.model.loading import load_robot
-from reduced.model.robot import GRAVITY
 from reduced.protocol import Cell, Perturbation, Protocol
 from validation.cli import main
 from validation.sim import REVISION, SimConfig, Simulator, gravity
