@@ -11,7 +11,6 @@ and the sweep goes on.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import platform
 import sys
@@ -27,6 +26,7 @@ from reduced.gait import DEFAULT_PERIOD, Gait
 from reduced.model.limits import check_amplitudes, check_speed, overspeed
 from reduced.model.robot import RobotModel
 from reduced.run.engine import Engine, LocalEngine, Outcome
+from reduced.run.files import write_atomic
 from reduced.run.lock import locks_folder
 from validation import health
 from validation.sim import SimConfig, Simulator
@@ -41,7 +41,6 @@ from validation.store import (
     check_meta,
     json_safe,
     trial_key,
-    write_atomic,
     write_diagram,
 )
 
@@ -232,11 +231,6 @@ def cell_jobs(
     ]
 
 
-def robot_hash(model: RobotModel) -> str:
-    """SHA-256 of the robot description (URDF text)."""
-    return hashlib.sha256(model.urdf.encode()).hexdigest()
-
-
 def _versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for dist in ("selfright", "numpy", "scipy", "pybullet", "pin", "matplotlib"):
@@ -305,7 +299,7 @@ def sweep(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     fingerprint = {
-        "robots": {repr(float(leg)): robot_hash(m) for leg, m in sorted(models.items())},
+        "robots": {repr(float(leg)): m.urdf_sha256 for leg, m in sorted(models.items())},
         "config": config.fingerprint(),
         "seed": proto.seed,
         "cycles": proto.cycles,
