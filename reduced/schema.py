@@ -31,7 +31,7 @@ import math
 import re
 import tomllib
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -44,20 +44,22 @@ MISSING = object()  # a field's default when it is required
 
 @dataclass
 class At:
-    """Where a value sits while it is checked: file, field path, error class, named dims."""
+    """Where a value sits while it is checked: file, field path, error class, named dims and
+    the file's top-level values checked so far (``root``, what nested tables' rules see)."""
 
     source: str | None = None
     path: str = ""
     error: type[InvalidField] = InvalidField
     dims: dict[str, int] = field(default_factory=dict)
+    root: dict[str, Any] | None = None
 
     def key(self, name: str) -> At:
         """The place of a table's field ``name``."""
-        return At(self.source, f"{self.path}.{name}" if self.path else name, self.error, self.dims)
+        return replace(self, path=f"{self.path}.{name}" if self.path else name)
 
     def item(self, index: int) -> At:
         """The place of a list's item ``index``."""
-        return At(self.source, f"{self.path}[{index}]", self.error, self.dims)
+        return replace(self, path=f"{self.path}[{index}]")
 
     def fail(self, value: object, allowed: str) -> InvalidField:
         """The error naming this place, ``value`` and what is ``allowed`` (to be raised)."""
@@ -365,11 +367,12 @@ class Table(Spec):
     extra: str = "refuse"
     rules: tuple[Rule, ...] = ()
 
-    def check(self, value: object, at: At, root: dict[str, Any] | None = None) -> dict[str, Any]:
+    def check(self, value: object, at: At) -> dict[str, Any]:
         if not isinstance(value, dict):
             raise at.fail(type(value).__name__, "must be a table (JSON object)")
         out: dict[str, Any] = {}
-        root = out if root is None else root
+        if at.root is None:  # the file's top level: the values its nested tables' rules see
+            at = replace(at, root=out)
         for name, spec in self.fields.items():
             where = at.key(name)
             if isinstance(spec, Opt):
@@ -380,11 +383,7 @@ class Table(Spec):
                 spec = spec.spec
             elif name not in value:
                 raise where.fail(None, "is missing")
-            out[name] = (
-                spec.check(value[name], where, root)
-                if isinstance(spec, Table)
-                else spec.check(value[name], where)
-            )
+            out[name] = spec.check(value[name], where)
         unknown = [k for k in value if k not in self.fields]
         if unknown and self.extra == "refuse":
             raise at.key(str(unknown[0])).fail(
@@ -393,7 +392,7 @@ class Table(Spec):
         if self.extra == "keep":
             out.update({k: value[k] for k in unknown})
         for rule in self.rules:
-            if not rule.holds(out, root):
+            if not rule.holds(out, at.root):
                 raise at.key(rule.field).fail(rule.value(out), rule.allowed)
         return out
 
@@ -415,13 +414,15 @@ def validate(obj: object, error: type[InvalidField] = InvalidField, prefix: str 
     r"""Check and normalise the fields of a frozen dataclass from its class's
     ``_parameter_constraints`` (field name → :class:`Spec`), then its ``_rules`` (if any,
     :class:`Rule`\ s over the field values), in ``__post_init__``; a field not listed is left
-    as it is. Errors name the field as ``prefix + name``."""
+    as it is. Errors name the field as ``prefix + name``; named array dims are shared by the
+    fields, as by the arrays of one file."""
     kind = type(obj)
     known = {f.name for f in fields(obj)}
+    dims: dict[str, int] = {}
     for name, spec in kind._parameter_constraints.items():
         if name not in known:
             raise TypeError(f"{kind.__name__} has no field {name!r} to constrain")
-        value = spec.check(getattr(obj, name), At(None, prefix + name, error))
+        value = spec.check(getattr(obj, name), At(None, prefix + name, error, dims))
         object.__setattr__(obj, name, value)
     values = {name: getattr(obj, name) for name in known}
     for rule in getattr(kind, "_rules", ()):

@@ -108,6 +108,36 @@ def test_rules_relate_fields_of_a_table() -> None:
         check(table, {"lo": 2, "hi": 1})
 
 
+def test_rules_of_tables_in_a_list_see_the_files_top_level() -> None:
+    """A rule of each list item may relate it to a top-level field checked before the list;
+    the item at fault is named by its index."""
+    limit = Rule("a", lambda v, root: v["a"] <= root["limit"], "must be ≤ limit")
+    table = Table({"limit": Number(), "items": ListOf(Table({"a": Number()}, rules=(limit,)))})
+    assert check(table, {"limit": 2, "items": [{"a": 1}, {"a": 2}]})["items"][1] == {"a": 2.0}
+    with pytest.raises(InvalidField, match=r"^invalid items\[1\]\.a = 3\.0: must be ≤ limit$"):
+        check(table, {"limit": 2, "items": [{"a": 1}, {"a": 3}]})
+
+
+@dataclass(frozen=True)
+class _Waves:
+    amplitudes: tuple = ((0.1, 0.2),)
+    phases: tuple = ((0.0, 0.0),)
+    _parameter_constraints: ClassVar[dict] = {
+        "amplitudes": Array(("k", "n")),
+        "phases": Array(("k", "n")),
+    }
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+
+def test_validate_shares_named_dims_across_fields() -> None:
+    """The first field fixes ``k × n``; a second field of another shape names both."""
+    assert _Waves().phases.shape == (1, 2)
+    with pytest.raises(InvalidField, match=r"phases = \[2, 2\]: must have shape \[1, 2\]"):
+        _Waves(phases=((0.0, 0.0), (0.0, 0.0)))
+
+
 @dataclass(frozen=True)
 class _Config:
     trials: int = 5
