@@ -51,7 +51,8 @@ from reduced.model.floor import gravity_direction
 from reduced.model.limits import check_reach
 from reduced.model.robot import RobotModel
 from reduced.model.roll import held_roll, roll_frame, unwrap_roll, up_direction
-from reduced.protocol import CYCLES, Perturbation, RollCount, check_start, count_rolls
+from reduced.protocol import CYCLES, START, Perturbation, RollCount, count_rolls
+from reduced.schema import check
 
 STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 # shapes per table: cells are rolled out in batches this size, one thread per core (a small
@@ -178,7 +179,8 @@ def rollouts(
         raise RolloutError(f"cycles must be > 0, got {cycles}")
     if int(steps_per_cycle) != steps_per_cycle or steps_per_cycle < 4:
         raise RolloutError(f"steps_per_cycle must be an integer ≥ 4, got {steps_per_cycle}")
-    check_start(start, start_phase)
+    check(START["start"], start, path="start")
+    start_phase = check(START["start_phase"], start_phase, path="start_phase")
     M = int(steps_per_cycle)
     per_chunk = max(1, _CHUNK_SHAPES // M)
     total = sum(len(p) for p in perturbations)

@@ -18,12 +18,14 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
+from typing import ClassVar
 
 import casadi as ca
 import numpy as np
 
 from reduced.errors import InvalidValue
-from reduced.gait import DEFAULT_PERIOD, check_conventions, phase_indices, role_indices
+from reduced.gait import CONVENTIONS, DEFAULT_PERIOD, phase_indices, role_indices
+from reduced.schema import Choice, Spec, check, validate
 
 FAMILIES = ("two-wave", "separate", "per-joint", "harmonic")
 XI_RANGE = (-1.5, 1.5)  # bounds on a free ξ
@@ -49,10 +51,11 @@ class Family:
     phase_index: str = "role"
     vertical_sign: int = 1
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = dict(CONVENTIONS)
+
     def __post_init__(self) -> None:
-        if self.name not in FAMILIES:
-            raise InvalidValue("family", self.name, f"must be one of {', '.join(FAMILIES)}")
-        check_conventions(self.index_from, self.phase_index, self.vertical_sign)
+        check(Choice(FAMILIES), self.name, path="family")  # named as the CLI's --family
+        validate(self)
 
     @property
     def n_joints(self) -> int:

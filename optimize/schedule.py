@@ -1,8 +1,9 @@
 """What a real robot can play: the optimum as plain data, a servo schedule and two plots.
 
 - ``gait.json``: the optimum (:func:`optimum_record`), SI units, angles in [rad]; its
-  ``joint_waves`` (:class:`reduced.joint_waves.JointWaves`), ``leg_cm`` and ``robot_sha256``
-  let ``validate run --gait`` play it on the robot it was made for.
+  ``joint_waves`` (:class:`reduced.joint_waves.JointWaves`), ``leg_cm`` and ``urdf_sha256``
+  let ``validate run --gait`` play it on the robot it was made for
+  (:data:`reduced.joint_waves.GAIT_FILE` declares what it reads).
 - ``schedule.csv``: ``time_s`` then one column per servo, ``<joint name>_deg`` (the URDF
   joint names, head to tail), with the commanded angle in degrees, sampled at ``rate`` [Hz]
   over whole cycles: ready to stream to position-controlled servos.
@@ -81,7 +82,8 @@ def optimum_record(opt: Optimum, model: RobotModel) -> dict[str, Any]:
         "joint_names": list(model.joint_names),
         "joint_waves": JointWaves.fit(gait, model.roles).to_dict(),
         "leg_cm": model.leg_cm,
-        "robot_sha256": model.urdf_sha256,
+        "urdf_sha256": model.urdf_sha256,
+        "robot_sha256": model.urdf_sha256,  # its name in 0.2.0, kept one release (CHANGELOG)
         "seconds": opt.seconds,
     }
 

@@ -37,13 +37,22 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
 from reduced.errors import InvalidValue
+from reduced.schema import Choice, Integer, Number, Spec, check, validate
 
 DEFAULT_PERIOD = 4.0  # [s]
+INDEX_FROM = ("head", "tail")
+PHASE_INDEX = ("role", "position")
+VERTICAL_SIGN = (1, -1)
+CONVENTIONS: dict[str, Spec] = {
+    "index_from": Choice(INDEX_FROM),
+    "phase_index": Choice(PHASE_INDEX),
+    "vertical_sign": Integer(choices=VERTICAL_SIGN),
+}  # the gait conventions, declared once for every configuration that carries them
 
 
 class GaitLike(Protocol):
@@ -110,16 +119,17 @@ class Gait:
     phase_index: str = "role"
     vertical_sign: int = 1
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "A_lat": Number(unit="rad"),
+        "A_vert": Number(unit="rad"),
+        "xi": Number(),
+        "period": Number(gt=0, unit="s"),
+        "phase": Number(unit="rad"),
+        **CONVENTIONS,
+    }
+
     def __post_init__(self) -> None:
-        check_conventions(self.index_from, self.phase_index, self.vertical_sign)
-        for name in ("A_lat", "A_vert", "xi", "period", "phase"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise InvalidValue(name, value, "must be a number")
-            if not math.isfinite(value):
-                raise InvalidValue(name, value, "must be finite")
-        if self.period <= 0:
-            raise InvalidValue("period", self.period, "must be > 0 s")
+        validate(self)
 
     @classmethod
     def two_wave(cls, amplitude: float, xi: float = 0.0, **kwargs: float) -> Gait:
@@ -179,21 +189,6 @@ class Gait:
         return max(abs(self.A_lat), abs(self.A_vert)) * self.omega
 
 
-INDEX_FROM = ("head", "tail")
-PHASE_INDEX = ("role", "position")
-VERTICAL_SIGN = (1, -1)
-
-
-def check_conventions(index_from: str, phase_index: str, vertical_sign: int) -> None:
-    """Raise :class:`InvalidValue` for a convention that is not one of the documented ones."""
-    if index_from not in INDEX_FROM:
-        raise InvalidValue("index_from", index_from, f"must be one of {', '.join(INDEX_FROM)}")
-    if phase_index not in PHASE_INDEX:
-        raise InvalidValue("phase_index", phase_index, f"must be one of {', '.join(PHASE_INDEX)}")
-    if isinstance(vertical_sign, bool) or vertical_sign not in VERTICAL_SIGN:
-        raise InvalidValue("vertical_sign", vertical_sign, "must be +1 or -1")
-
-
 def phase_indices(
     roles: Sequence[str], index_from: str = "head", phase_index: str = "role"
 ) -> np.ndarray:
@@ -202,7 +197,8 @@ def phase_indices(
     ``role``: the 1-based index within the joint's role, counted from ``index_from``;
     ``position``: half the joint's 1-based position along the chain from ``index_from``.
     """
-    check_conventions(index_from, phase_index, 1)
+    check(CONVENTIONS["index_from"], index_from, path="index_from")
+    check(CONVENTIONS["phase_index"], phase_index, path="phase_index")
     order = list(roles) if index_from == "head" else list(roles)[::-1]
     if phase_index == "role":
         index, _ = role_indices(order)

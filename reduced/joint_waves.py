@@ -20,12 +20,26 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from pathlib import Path
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
 from reduced.errors import InvalidValue
 from reduced.gait import DEFAULT_PERIOD
+from reduced.schema import (
+    MISSING,
+    Array,
+    Number,
+    Opt,
+    Rule,
+    Spec,
+    Table,
+    Text,
+    check,
+    read_json,
+    validate,
+)
 
 FIT_SAMPLES = 64  # phases per cycle of the fit: harmonics up to 31 are exact
 FIT_ATOL = 1e-9  # [rad] largest reconstruction error the fit accepts
@@ -36,6 +50,14 @@ class _PhaseGait(Protocol):
     period: float
 
     def angles_at_phase(self, phase: np.ndarray, roles: Sequence[str]) -> np.ndarray: ...
+
+
+HARMONICS = Array(("k", "n"), unit="rad")  # K harmonics × n joints, amplitudes and phases
+
+
+def _some(name: str) -> Rule:
+    """``name`` (K × n) must hold at least one harmonic of one joint."""
+    return Rule(name, lambda v, _: v[name].size > 0, "must be K ≥ 1 rows of n ≥ 1 joints")
 
 
 @dataclass(frozen=True)
@@ -55,17 +77,18 @@ class JointWaves:
     period: float = DEFAULT_PERIOD  # [s]
     phase: float = 0.0  # [rad]
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "amplitudes": HARMONICS,
+        "phases": HARMONICS,
+        "period": Number(gt=0, unit="s"),
+        "phase": Number(unit="rad"),
+    }
+    _rules: ClassVar[tuple[Rule, ...]] = (_some("amplitudes"),)
+
     def __post_init__(self) -> None:
-        a = np.asarray(self.amplitudes, dtype=float)
-        p = np.asarray(self.phases, dtype=float)
-        if a.ndim != 2 or a.shape[0] < 1 or a.shape[1] < 1:
-            raise InvalidValue("amplitudes", self.amplitudes, "must be K ≥ 1 rows of n ≥ 1")
-        if p.shape != a.shape:
-            raise InvalidValue("phases", self.phases, f"must have the shape {a.shape}")
-        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(p))):
-            raise InvalidValue("amplitudes", self.amplitudes, "must be finite")
-        if not (math.isfinite(self.period) and self.period > 0):
-            raise InvalidValue("period", self.period, "must be > 0 s")
+        validate(self)
+        for name in ("amplitudes", "phases"):  # rows of floats: hashable, equal by value
+            object.__setattr__(self, name, tuple(map(tuple, getattr(self, name).tolist())))
 
     @property
     def n_joints(self) -> int:
@@ -146,16 +169,65 @@ class JointWaves:
         }
 
     @classmethod
-    def from_dict(cls, data: Any) -> JointWaves:
-        """The inverse of :meth:`to_dict` (``InvalidValue`` on anything else)."""
-        if not isinstance(data, dict) or not {"amplitudes_rad", "phases_rad"} <= set(data):
-            raise InvalidValue("joint_waves", data, "needs amplitudes_rad and phases_rad")
-        try:
-            a = np.asarray(data["amplitudes_rad"], dtype=float)
-            p = np.asarray(data["phases_rad"], dtype=float)
-            period = float(data.get("period_s", DEFAULT_PERIOD))
-        except (TypeError, ValueError) as err:
-            raise InvalidValue("joint_waves", data, f"not numbers ({err})") from err
-        if a.ndim != 2:
-            raise InvalidValue("joint_waves.amplitudes_rad", data["amplitudes_rad"], "not K × n")
-        return cls(tuple(map(tuple, a.tolist())), tuple(map(tuple, p.tolist())), period)
+    def from_dict(cls, data: object) -> JointWaves:
+        """The inverse of :meth:`to_dict`, checked as :data:`TABLE` declares (``period_s``
+        may be absent: :data:`reduced.gait.DEFAULT_PERIOD`); an
+        :class:`~reduced.errors.InvalidField` naming ``joint_waves.<key>`` otherwise."""
+        return cls.from_table(check(TABLE, data, path="joint_waves"))
+
+    @classmethod
+    def from_table(cls, values: dict[str, Any]) -> JointWaves:
+        """The waves of values :data:`TABLE` has checked."""
+        return cls(values["amplitudes_rad"], values["phases_rad"], values["period_s"])
+
+
+TABLE = Table(
+    {
+        "amplitudes_rad": HARMONICS,
+        "phases_rad": HARMONICS,
+        "period_s": Opt(JointWaves._parameter_constraints["period"], DEFAULT_PERIOD),
+    },
+    rules=(_some("amplitudes_rad"),),
+)  # JointWaves.to_dict's layout: the ``joint_waves`` of gait.json
+
+GAIT_FILE = Table(
+    {
+        "family": Text(nonempty=True),
+        "A_star_rad": Number(ge=0, unit="rad"),
+        "xi": Number(),
+        "period_s": Opt(Number(gt=0, unit="s"), DEFAULT_PERIOD),
+        "joint_waves": TABLE,
+        "leg_cm": Number(ge=0, unit="cm"),
+        "urdf_sha256": Opt(Text(nonempty=True), MISSING),
+        "robot_sha256": Opt(Text(nonempty=True), MISSING),  # its name before 0.3.0
+    },
+    extra="keep",  # the optimum's other fields: for a person, a trial does not need them
+    rules=(
+        Rule(
+            "urdf_sha256",
+            lambda v, _: "urdf_sha256" in v or "robot_sha256" in v,
+            "is missing (and so is robot_sha256, its name before 0.3.0)",
+        ),
+    ),
+)  # gait.json, which optimal-gait writes (optimize.schedule) and validate run --gait plays
+
+
+def read_gait_file(path: str | Path) -> dict[str, Any]:
+    """The ``gait.json`` that ``optimal-gait`` wrote (``path``, or ``path/gait.json`` when
+    ``path`` is a folder), checked as :data:`GAIT_FILE` declares.
+
+    Returns:
+        Its fields, with ``joint_waves`` as :class:`JointWaves`, ``urdf_sha256`` the digest
+        of the robot it was made for (from ``robot_sha256`` in a file of 0.2.0, which has
+        only that name) and ``file`` the file read.
+
+    Raises:
+        InvalidField: The file cannot be read, is not JSON, or a field is missing or wrong
+            (one line naming the file and the field).
+    """
+    file = Path(path) / "gait.json" if Path(path).is_dir() else Path(path)
+    record = read_json(file, GAIT_FILE)
+    record["urdf_sha256"] = record.get("urdf_sha256", record.get("robot_sha256"))
+    record["joint_waves"] = JointWaves.from_table(record["joint_waves"])
+    record["file"] = str(file)
+    return record

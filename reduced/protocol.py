@@ -46,11 +46,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from reduced.errors import InvalidValue
-from reduced.gait import DEFAULT_PERIOD, Gait, check_conventions
+from reduced.gait import CONVENTIONS, DEFAULT_PERIOD, Gait
+from reduced.schema import Array, Choice, Integer, Number, Rule, Spec, validate
 
 CYCLES = 3
 TRIALS = 5
@@ -67,6 +69,10 @@ PHASE_OFFSET_MAX = math.pi / 12  # [rad]
 FRICTION_SPREAD = 0.1  # relative
 CAPTURE = math.pi / 4  # [rad] hysteresis band of the roll state
 STARTS = ("settled", "straight")  # start states of a trial (see the module docstring)
+START: dict[str, Spec] = {
+    "start": Choice(STARTS),
+    "start_phase": Number(unit="rad"),
+}  # the start of a trial, declared once for the protocol and the two sides' trial functions
 
 
 @dataclass(frozen=True)
@@ -124,19 +130,6 @@ def perturbation(seed: int, scale: float = 1.0) -> Perturbation:
         friction_scale=float(1.0 + u[3] * (FRICTION_SPREAD * scale)),
         seed=int(seed),
     )
-
-
-def check_start(start: str, start_phase: float) -> None:
-    """Raise :class:`InvalidValue` for a start state not in :data:`STARTS` or a start phase
-    [rad] that is not a finite number."""
-    if start not in STARTS:
-        raise InvalidValue("start", start, f"must be one of {', '.join(STARTS)}")
-    if (
-        isinstance(start_phase, bool)
-        or not isinstance(start_phase, int | float)
-        or not math.isfinite(start_phase)
-    ):
-        raise InvalidValue("start_phase", start_phase, "must be a finite angle [rad]")
 
 
 @dataclass(frozen=True)
@@ -199,23 +192,18 @@ class Protocol:
     start: str = "settled"
     start_phase: float = 0.0  # [rad]
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "trials": Integer(ge=1),
+        "cycles": Number(gt=0),
+        "seed": Integer(),
+        "perturbation_scale": Number(ge=0),
+        "period": Number(gt=0, unit="s"),
+        **CONVENTIONS,
+        **START,
+    }
+
     def __post_init__(self) -> None:
-        if isinstance(self.trials, bool) or int(self.trials) != self.trials or self.trials < 1:
-            raise InvalidValue("trials", self.trials, "must be an integer ≥ 1")
-        if not (math.isfinite(self.cycles) and self.cycles > 0):
-            raise InvalidValue("cycles", self.cycles, "must be > 0")
-        if isinstance(self.seed, bool) or int(self.seed) != self.seed:
-            raise InvalidValue("seed", self.seed, "must be an integer")
-        if not (math.isfinite(self.perturbation_scale) and self.perturbation_scale >= 0):
-            raise InvalidValue("perturbation_scale", self.perturbation_scale, "must be ≥ 0")
-        if not (math.isfinite(self.period) and self.period > 0):
-            raise InvalidValue("period", self.period, "must be > 0 s")
-        check_conventions(self.index_from, self.phase_index, self.vertical_sign)
-        check_start(self.start, self.start_phase)
-        object.__setattr__(self, "start_phase", float(self.start_phase))
-        object.__setattr__(self, "vertical_sign", int(self.vertical_sign))
-        object.__setattr__(self, "trials", int(self.trials))
-        object.__setattr__(self, "seed", int(self.seed))
+        validate(self)
 
     def seeds(self, cell: Cell) -> list[int]:
         """The seeds of the cell's trials, trial 0 first."""
@@ -271,15 +259,19 @@ class Grid:
     amplitudes: tuple[float, ...] = GRID_AMPLITUDES_TUPLE
     xis: tuple[float, ...] = GRID_XIS_TUPLE
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "amplitudes": Array(("a",), ge=0, unit="rad"),
+        "xis": Array(("x",)),
+    }
+    _rules: ClassVar[tuple[Rule, ...]] = (
+        Rule("amplitudes", lambda v, _: len(v["amplitudes"]) > 0, "must be a non-empty list"),
+        Rule("xis", lambda v, _: len(v["xis"]) > 0, "must be a non-empty list"),
+    )
+
     def __post_init__(self) -> None:
-        for name, minimum in (("amplitudes", 0.0), ("xis", None)):
-            raw = getattr(self, name)
-            values = np.unique(np.asarray(raw, dtype=float).ravel())
-            if values.size == 0 or not np.isfinite(values).all():
-                raise InvalidValue(name, raw, "must be a non-empty list of finite numbers")
-            if minimum is not None and values[0] < minimum:
-                raise InvalidValue(name, float(values[0]), f"must be ≥ {minimum}")
-            object.__setattr__(self, name, tuple(float(v) for v in values))
+        validate(self)
+        for name in ("amplitudes", "xis"):  # a grid is sorted and names each value once
+            object.__setattr__(self, name, tuple(float(v) for v in np.unique(getattr(self, name))))
 
     def cells(self, leg_cm: float) -> list[Cell]:
         """The grid's cells for one robot, amplitude-major (A, then ξ)."""

@@ -6,7 +6,6 @@ import argparse
 import json
 import math
 from dataclasses import replace
-from pathlib import Path
 
 from reduced.cli.options import (
     engine_arguments,
@@ -24,7 +23,7 @@ from reduced.cli.options import (
 )
 from reduced.cli.runner import OneLineParser, UsageError, output_folder, run_main
 from reduced.cli.types import angle, number, positive_int
-from reduced.gait import DEFAULT_PERIOD
+from reduced.joint_waves import read_gait_file
 from reduced.model.limits import check_gait
 from reduced.model.loading import load_robot
 from reduced.protocol import GRID_XIS, TRIALS, Cell
@@ -69,12 +68,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_run_gait(args: argparse.Namespace) -> int:
     if args.xi is not None:
         raise UsageError("--xi is the gait's own with --gait")
-    record = commands.read_gait(Path(args.gait))
+    record = read_gait_file(args.gait)
     if args.leg is None and args.robot is None:  # the reference robot it was made for
         model = load_robot(None, float(record["leg_cm"]) / 100.0)
     else:
         model = robot_from_args(args)
-    period = float(record.get("period_s") or DEFAULT_PERIOD) if args.period is None else args.period
+    period = record["period_s"] if args.period is None else args.period
     protocol = replace(protocol_from_args(args), period=period)
     gif = None if args.gif is None else writable(args.gif, "--gif")
     result = commands.run_gait(

@@ -15,10 +15,8 @@ import numpy as np
 from reduced.cli.progress import progress_bar
 from reduced.cli.runner import UsageError
 from reduced.diagram.table import Diagram
-from reduced.errors import InvalidValue
 from reduced.experiment.robustness import Axis
 from reduced.experiment.robustness_report import map_lines, margin_lines
-from reduced.joint_waves import JointWaves
 from reduced.model.robot import RobotModel
 from reduced.model.units import format_angle
 from reduced.protocol import SUCCESS_P_SR, Cell, Grid, Protocol
@@ -106,30 +104,6 @@ def run_cell(
     return out
 
 
-GAIT_FIELDS = ("family", "A_star_rad", "xi", "joint_waves", "leg_cm", "robot_sha256")
-
-
-def read_gait(path: Path) -> dict[str, Any]:
-    """The ``gait.json`` that ``optimal-gait`` wrote (``path`` or ``path/gait.json``), checked
-    for the fields a trial needs (:data:`GAIT_FIELDS`); ``UsageError`` otherwise."""
-    file = path / "gait.json" if path.is_dir() else path
-    try:
-        record = json.loads(file.read_text())
-    except OSError as err:
-        raise UsageError(f"--gait {path}: cannot read {file} ({err.strerror})") from err
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
-        raise UsageError(f"--gait {file}: not JSON ({err})") from err
-    missing = [f for f in GAIT_FIELDS if not isinstance(record, dict) or f not in record]
-    if missing:
-        raise UsageError(
-            f"--gait {file} lacks {', '.join(missing)} (not written by this optimal-gait: rerun it)"
-        )
-    if not isinstance(record["leg_cm"], int | float) or not isinstance(record["robot_sha256"], str):
-        raise UsageError(f"--gait {file}: leg_cm must be a number, robot_sha256 a string")
-    record["file"] = str(file)
-    return record
-
-
 def run_gait(
     model: RobotModel,
     record: dict[str, Any],
@@ -141,20 +115,16 @@ def run_gait(
     allow_overspeed: bool = False,
     quiet: bool = True,
 ) -> dict[str, Any]:
-    """Trials of a saved gait (:func:`read_gait`) on ``model``, which must be the robot it was
-    made for, at ``proto.period`` [s]. The result as plain data, as :func:`run_cell`'s plus
-    ``gait`` (the file) and ``family``."""
-    if model.urdf_sha256 != record["robot_sha256"] or model.leg_cm != record["leg_cm"]:
+    """Trials of a saved gait (``record``: :func:`reduced.joint_waves.read_gait_file`) on
+    ``model``, which must be the robot it was made for, at ``proto.period`` [s]. The result as
+    plain data, as :func:`run_cell`'s plus ``gait`` (the file) and ``family``."""
+    if model.urdf_sha256 != record["urdf_sha256"] or model.leg_cm != record["leg_cm"]:
         raise UsageError(
             f"--gait {record['file']} was made for another robot (leg {record['leg_cm']:g} cm, "
-            f"URDF sha256 {str(record['robot_sha256'])[:12]}…), not this one (leg "
+            f"URDF sha256 {record['urdf_sha256'][:12]}…), not this one (leg "
             f"{model.leg_cm:g} cm, {model.urdf_sha256[:12]}…): pass its --leg or --robot"
         )
-    try:
-        waves = JointWaves.from_dict(record["joint_waves"])
-        amplitude, xi = float(record["A_star_rad"]), float(record["xi"])
-    except (InvalidValue, TypeError, ValueError) as err:
-        raise UsageError(f"--gait {record['file']}: bad gait ({err})") from err
+    waves, amplitude, xi = record["joint_waves"], record["A_star_rad"], record["xi"]
     if waves.n_joints != model.n_joints:
         raise UsageError(
             f"--gait {record['file']}: {waves.n_joints} joints, the robot has {model.n_joints}"

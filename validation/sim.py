@@ -72,7 +72,8 @@ from reduced.gait import GaitLike
 from reduced.model.floor import FLOOR_FRICTION, gravity_direction
 from reduced.model.limits import check_reach
 from reduced.model.robot import GRAVITY, RobotModel
-from reduced.protocol import CYCLES, Perturbation, check_start
+from reduced.protocol import CYCLES, START, Perturbation
+from reduced.schema import check
 from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose
 
@@ -324,7 +325,8 @@ class Simulator:
         """
         if not (math.isfinite(cycles) and cycles > 0):
             raise InvalidValue("cycles", cycles, "must be > 0")
-        check_start(start, start_phase)
+        check(START["start"], start, path="start")
+        start_phase = check(START["start_phase"], start_phase, path="start_phase")
         check_reach(self.model, gait)
         pert = perturbation or Perturbation.none()
         gait = replace(gait, phase=gait.phase + pert.phase_offset + start_phase)

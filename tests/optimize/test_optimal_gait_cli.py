@@ -15,7 +15,7 @@ import pytest
 
 from optimize.cli import main
 from reduced.gait import Gait
-from reduced.joint_waves import JointWaves
+from reduced.joint_waves import JointWaves, read_gait_file
 from reduced.model.loading import load_robot
 from reduced.protocol import SUCCESS_P_SR, TRIALS, p_sr
 
@@ -101,6 +101,17 @@ def test_joint_waves_of_gait_json_replay_the_schedule(run: tuple[dict, Path]) ->
     model = load_robot(None, 0.11)
     played = np.degrees(waves.angles(data[:, 0], model.roles))
     np.testing.assert_allclose(played, data[:, 1:], atol=ATOL_DEG)
+
+
+def test_gait_json_names_the_digest_as_plan_json_and_reads_back(run: tuple[dict, Path]) -> None:
+    """gait.json holds the URDF's digest as urdf_sha256 (and, one release, robot_sha256); the
+    reader validate run --gait uses takes the folder and gives the same waves and digest."""
+    record, out = run
+    model = load_robot(None, 0.11)
+    assert record["urdf_sha256"] == record["robot_sha256"] == model.urdf_sha256
+    back = read_gait_file(out)
+    assert back["urdf_sha256"] == model.urdf_sha256 and back["A_star_rad"] == record["A_star_rad"]
+    assert back["joint_waves"] == JointWaves.from_dict(record["joint_waves"])
 
 
 def test_text_output_prints_a_star_once(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

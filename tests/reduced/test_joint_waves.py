@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from reduced.errors import InvalidValue
-from reduced.gait import Gait
-from reduced.joint_waves import JointWaves
+from reduced.errors import InvalidField, InvalidValue
+from reduced.gait import DEFAULT_PERIOD, Gait
+from reduced.joint_waves import JointWaves, read_gait_file
 
 ROLES = ("vertical", "lateral", "vertical", "lateral", "vertical")
 ATOL_ANGLE = 1e-12  # [rad] the fit of a sum of harmonics is exact to rounding
@@ -76,3 +78,91 @@ def test_bad_input_raises_invalid_value(bad: Callable[[], object]) -> None:
     of roles raise InvalidValue."""
     with pytest.raises(InvalidValue):
         bad()
+
+
+DIGEST = "ab" * 32  # a URDF's SHA-256, as hex
+OLD_DIGEST = "cd" * 32
+
+
+def _gait_file(tmp_path: Path, **fields: object) -> Path:
+    """A gait.json of the fields optimal-gait writes for a trial (plus ``fields``; a field
+    given as None is left out)."""
+    record = {
+        "family": "two-wave",
+        "A_star_rad": 0.5,
+        "xi": 0.7,
+        "period_s": 3.0,
+        "joint_waves": JointWaves.fit(Gait(0.5, 0.5, 0.7, 3.0), ROLES).to_dict(),
+        "leg_cm": 11,
+        "P_sr": 1.0,
+    } | fields
+    path = tmp_path / "gait.json"
+    path.write_text(json.dumps({k: v for k, v in record.items() if v is not None}))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("names", "expected"),
+    [
+        ({"urdf_sha256": DIGEST}, DIGEST),
+        ({"robot_sha256": OLD_DIGEST}, OLD_DIGEST),
+        ({"urdf_sha256": DIGEST, "robot_sha256": OLD_DIGEST}, DIGEST),
+    ],
+    ids=["urdf_sha256-only", "robot_sha256-only (0.2.0)", "both: urdf_sha256 wins"],
+)
+def test_gait_file_digest_under_either_name(
+    tmp_path: Path, names: dict[str, str], expected: str
+) -> None:
+    """gait.json names the robot's digest urdf_sha256; a 0.2.0 file has only robot_sha256,
+    and that is read as urdf_sha256 too; with both, urdf_sha256 is the one taken."""
+    record = read_gait_file(_gait_file(tmp_path, **names))
+    assert record["urdf_sha256"] == expected
+
+
+def test_gait_file_is_read_from_its_folder_with_its_waves(tmp_path: Path) -> None:
+    """A folder means its gait.json; the record holds the waves as JointWaves, the numbers
+    as floats, the fields a trial does not need as written, and the file read."""
+    path = _gait_file(tmp_path, urdf_sha256=DIGEST)
+    record = read_gait_file(tmp_path)
+    assert record["file"] == str(path)
+    assert record["joint_waves"] == JointWaves.fit(Gait(0.5, 0.5, 0.7, 3.0), ROLES)
+    assert record["leg_cm"] == 11.0 and isinstance(record["leg_cm"], float)
+    assert record["P_sr"] == 1.0
+
+
+def test_gait_file_period_defaults(tmp_path: Path) -> None:
+    """A gait.json without period_s plays at the default period."""
+    assert (
+        read_gait_file(_gait_file(tmp_path, urdf_sha256=DIGEST, period_s=None))["period_s"]
+        == DEFAULT_PERIOD
+    )
+
+
+@pytest.mark.parametrize(
+    ("fields", "field", "reason"),
+    [
+        ({}, "urdf_sha256", "is missing (and so is robot_sha256"),
+        ({"urdf_sha256": 7}, "urdf_sha256", "must be a non-empty string"),
+        ({"urdf_sha256": DIGEST, "leg_cm": "11"}, "leg_cm", "must be a finite number ≥ 0 [cm]"),
+        ({"urdf_sha256": DIGEST, "joint_waves": None}, "joint_waves", "is missing"),
+        ({"urdf_sha256": DIGEST, "joint_waves": []}, "joint_waves", "must be a table"),
+        (
+            {
+                "urdf_sha256": DIGEST,
+                "joint_waves": {"amplitudes_rad": [[0.1] * 5], "phases_rad": [[0.0] * 4]},
+            },
+            "joint_waves.phases_rad",
+            "must have shape [1, 5]",
+        ),
+    ],
+)
+def test_a_bad_gait_file_names_file_and_field(
+    tmp_path: Path, fields: dict, field: str, reason: str
+) -> None:
+    """A missing digest, a wrong type or shape: one line naming the file and the field."""
+    path = _gait_file(tmp_path, **fields)
+    with pytest.raises(InvalidField) as err:
+        read_gait_file(path)
+    assert err.value.field == field and err.value.source == str(path)
+    assert str(err.value).startswith(f"{path}: {field} = ") and reason in str(err.value)
+    assert "\n" not in str(err.value)
