@@ -63,6 +63,7 @@ import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 
@@ -73,7 +74,7 @@ from reduced.model.floor import FLOOR_FRICTION, gravity_direction
 from reduced.model.limits import check_reach
 from reduced.model.robot import GRAVITY, RobotModel
 from reduced.protocol import CYCLES, START, Perturbation
-from reduced.schema import check
+from reduced.schema import Flag, Integer, Number, Spec, check, validate
 from validation.effort import ServoMeter
 from validation.state import SimState, Trial, start_pose
 
@@ -132,27 +133,24 @@ class SimConfig:
     floor_pitch: float = 0.0  # [rad]
     torque_fraction: float = 1.0
 
+    _parameter_constraints: ClassVar[dict[str, Spec]] = {
+        "timestep": Number(gt=0, unit="s"),
+        "friction": Number(gt=0),
+        "position_gain": Number(gt=0),
+        "velocity_gain": Number(ge=0),
+        "solver_iterations": Integer(ge=1),
+        "sample_every": Integer(ge=1),
+        "settle_max": Number(gt=0, unit="s"),
+        "settle_speed": Number(gt=0, unit="m/s"),
+        "drop_height": Number(ge=0, unit="m"),
+        "self_collision": Flag(),
+        "floor_roll": Number(ge=-MAX_FLOOR_TILT, le=MAX_FLOOR_TILT, unit="rad"),
+        "floor_pitch": Number(ge=-MAX_FLOOR_TILT, le=MAX_FLOOR_TILT, unit="rad"),
+        "torque_fraction": Number(gt=0, le=1, unit="fraction of stall"),
+    }
+
     def __post_init__(self) -> None:
-        positive = ("timestep", "friction", "position_gain", "settle_max", "settle_speed")
-        for name in positive:
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise InvalidValue(name, value, "must be a finite number > 0")
-        for name in ("velocity_gain", "drop_height"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
-                raise InvalidValue(name, value, "must be a finite number ≥ 0")
-        for name in ("solver_iterations", "sample_every"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise InvalidValue(name, value, "must be an integer ≥ 1")
-        for name in ("floor_roll", "floor_pitch"):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and abs(value) <= MAX_FLOOR_TILT):
-                raise InvalidValue(name, value, "must be a tilt within ±45° (±0.785 rad)")
-        fraction = self.torque_fraction
-        if not (isinstance(fraction, int | float) and 0.0 < fraction <= 1.0):
-            raise InvalidValue("torque_fraction", fraction, "must be within (0, 1]")
+        validate(self)
 
     def fingerprint(self) -> dict[str, float | int | bool]:
         """The settings as a dict, without the robustness fields (floor tilt, torque fraction)

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 from typing import Any, Generic, Protocol, TypeVar
 
 from reduced.errors import InvalidValue, SelfRightError
+from reduced.schema import Integer, check
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -111,12 +112,6 @@ def cpu_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _count(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise InvalidValue(name, value, f"must be an integer ≥ {minimum}")
-    return value
-
-
 class LocalEngine(Engine):
     """Worker processes on this machine (``concurrent.futures``), or serial for one worker.
 
@@ -130,9 +125,10 @@ class LocalEngine(Engine):
     """
 
     def __init__(self, workers: int | None = None, max_pending: int = 4, retries: int = 3) -> None:
-        self.workers = _count("workers", cpu_count() if workers is None else workers, 1)
-        self.max_pending = _count("max_pending", max_pending, 1)
-        self.retries = _count("retries", retries, 0)
+        workers = cpu_count() if workers is None else workers
+        self.workers = check(Integer(ge=1), workers, path="workers")
+        self.max_pending = check(Integer(ge=1), max_pending, path="max_pending")
+        self.retries = check(Integer(ge=0), retries, path="retries")
 
     def outcomes(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[Outcome[J, R]]:
         """Yield each job's outcome as it finishes; stops the pool if the consumer stops."""
@@ -236,8 +232,8 @@ class DaskEngine(Engine):
         self, scheduler: Any, max_pending: int = 1, retries: int = 1, timeout: float = 10.0
     ) -> None:
         distributed = _distributed()
-        self.max_pending = _count("max_pending", max_pending, 1)
-        self.retries = _count("retries", retries, 0)
+        self.max_pending = check(Integer(ge=1), max_pending, path="max_pending")
+        self.retries = check(Integer(ge=0), retries, path="retries")
         self._owned = not isinstance(scheduler, distributed.Client)
         if not self._owned:
             self.client = scheduler

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from reduced import protocol
-from reduced.errors import SelfRightError
+from reduced.errors import InvalidField, SelfRightError
 from reduced.gait import Gait
 from reduced.model.morphology import Morphology
 from reduced.model.robot import RobotModel
@@ -26,7 +26,7 @@ from validation.health import (
     state_of,
     tracking_error,
 )
-from validation.sim import SimConfig, Simulator
+from validation.sim import MAX_FLOOR_TILT, SimConfig, Simulator
 
 ATOL_FRAME = 1e-6  # [m] and rotation-matrix entries: PyBullet vs Pinocchio link frames
 ATOL_COM = 1e-6  # [m]
@@ -296,6 +296,38 @@ def test_straight_ramp_takes_the_servo_time_and_reaches_the_start_posture(
     assert t_ramp <= -trial.t[0] < t_ramp + dt
     assert np.abs(seen.q - q0).max() < RAMP_LAG_MAX
     assert trial.valid and trial.count.start_state % 2 == 1
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "reason"),
+    [
+        ("timestep", 0.0, "> 0 [s]"),
+        ("friction", math.inf, "> 0"),
+        ("position_gain", -0.5, "> 0"),
+        ("velocity_gain", -1e-9, "≥ 0"),
+        ("solver_iterations", 0, "integer ≥ 1"),
+        ("sample_every", 2.5, "integer ≥ 1"),
+        ("settle_max", math.nan, "> 0 [s]"),
+        ("settle_speed", "slow", "> 0 [m/s]"),
+        ("drop_height", -0.001, "≥ 0 [m]"),
+        ("self_collision", "yes", "true or false"),
+        ("floor_pitch", MAX_FLOOR_TILT + 1e-9, f"≤ {MAX_FLOOR_TILT:g} [rad]"),
+        ("torque_fraction", True, "> 0 and ≤ 1"),
+    ],
+)
+def test_sim_config_refuses_each_field_by_name(field: str, value: object, reason: str) -> None:
+    """Each setting outside its declared range is one InvalidField naming it and its range."""
+    with pytest.raises(InvalidField) as err:
+        SimConfig(**{field: value})
+    assert err.value.field == field and reason in str(err.value)
+
+
+def test_sim_config_takes_the_range_ends_and_whole_floats() -> None:
+    """The tilt limits themselves, a full-stall fraction and 4.0 samples are settings (the
+    count as the integer 4)."""
+    config = SimConfig(floor_roll=-MAX_FLOOR_TILT, floor_pitch=MAX_FLOOR_TILT,
+                       torque_fraction=1.0, sample_every=4.0)  # fmt: skip
+    assert config.sample_every == 4 and isinstance(config.sample_every, int)
 
 
 def test_bad_start_is_refused(limbless_sim: Simulator) -> None:
