@@ -16,8 +16,11 @@ from the toolkit's predictions and read on the robot by :func:`load_plan`. It ho
   why the planner put it there.
 - ``table``: every candidate the planner scored (for a person; the controller ignores it).
 
-:func:`load_plan` checks every field (type, shape, range) and raises :class:`InvalidPlan`
-naming the field (``attempts[1].xi``), so a bad file stops the CLI with one line and exit 2.
+:func:`load_plan` checks every field as :data:`righting.plan_schema.PLAN` declares it (type,
+shape, range, and the relations between fields: an attempt's amplitude within the robot's
+joint range, its period within the servos' speed, …) and raises :class:`InvalidPlan` naming
+the file and the field (``attempts[1].xi``), so a bad file stops the CLI with one line and
+exit 2.
 """
 
 from __future__ import annotations
@@ -31,19 +34,9 @@ from typing import Any
 import numpy as np
 
 from reduced.cli.runner import json_safe
-from reduced.errors import InvalidValue
-
-PLAN_VERSION = 1
-STRATEGIES = ("one-shot", "sequential", "rolling")
-DIRECTIONS = ("auto", "reverse")
-ROTATION_TOL = 1e-6  # largest |RᵀR − I| entry of a joint placement rotation
-
-
-class InvalidPlan(InvalidValue):
-    """A plan file or plan field that cannot be used (the field is named, with its value)."""
-
-    def __init__(self, name: str, value: object, reason: str) -> None:
-        super().__init__(f"plan field {name}", value, reason)
+from reduced.schema import check, read_json
+from righting.plan_schema import PLAN, InvalidPlan
+from righting.plan_schema import PLAN_VERSION as PLAN_VERSION  # re-exported: a plan's version
 
 
 @dataclass(frozen=True)
@@ -219,246 +212,22 @@ class Plan:
         return path
 
 
-# ---- reading and validating -------------------------------------------------------------------
-def _get(data: dict, key: str, where: str) -> Any:
-    name = f"{where}.{key}" if where else key
-    if not isinstance(data, dict):
-        raise InvalidPlan(where or "plan", type(data).__name__, "must be a JSON object")
-    if key not in data:
-        raise InvalidPlan(name, None, "is missing")
-    return data[key]
-
-
-def _check_number(value: object, name: str, lo: float | None = None, strict: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise InvalidPlan(name, value, "must be a finite number")
-    if lo is not None and (value < lo or (strict and value == lo)):
-        raise InvalidPlan(name, value, f"must be {'>' if strict else '≥'} {lo:g}")
-    return float(value)
-
-
-def _number(
-    data: dict, key: str, where: str, lo: float | None = None, strict: bool = False
-) -> float:
-    value = _get(data, key, where)
-    return _check_number(value, f"{where}.{key}" if where else key, lo, strict)
-
-
-def _integer(data: dict, key: str, where: str, choices: tuple[int, ...] | None = None) -> int:
-    value = _get(data, key, where)
-    name = f"{where}.{key}" if where else key
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise InvalidPlan(name, value, "must be an integer")
-    if choices is not None and value not in choices:
-        raise InvalidPlan(name, value, f"must be one of {', '.join(map(str, choices))}")
-    return int(value)
-
-
-def _choice(data: dict, key: str, where: str, choices: tuple[str, ...]) -> str:
-    value = _get(data, key, where)
-    if value not in choices:
-        raise InvalidPlan(f"{where}.{key}", value, f"must be one of {', '.join(choices)}")
-    return str(value)
-
-
-def _array(data: dict, key: str, where: str, shape: tuple[int, ...]) -> np.ndarray:
-    value = _get(data, key, where)
-    name = f"{where}.{key}" if where else key
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise InvalidPlan(name, value, "must be an array of numbers") from err
-    if arr.shape != shape:
-        raise InvalidPlan(name, list(arr.shape), f"must have shape {list(shape)}")
-    if not np.isfinite(arr).all():
-        raise InvalidPlan(name, "NaN/inf", "must hold finite numbers")
-    return arr
-
-
-def _strings(data: dict, key: str, where: str, n: int | None = None) -> tuple[str, ...]:
-    value = _get(data, key, where)
-    name = f"{where}.{key}"
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise InvalidPlan(name, value, "must be a list of strings")
-    if n is not None and len(value) != n:
-        raise InvalidPlan(name, len(value), f"must have {n} entries")
-    return tuple(value)
-
-
-def _unit_rows(arr: np.ndarray, name: str) -> np.ndarray:
-    norms = np.linalg.norm(arr, axis=-1)
-    if np.any(np.abs(norms - 1.0) > ROTATION_TOL):
-        raise InvalidPlan(name, arr.tolist(), "must hold unit vectors")
-    return arr
-
-
-def _robot(data: dict) -> PlanRobot:
-    w = "robot"
-    names = _strings(data, "joint_names", w)
-    n = len(names)
-    if n < 1:
-        raise InvalidPlan("robot.joint_names", [], "must name at least one joint")
-    roles = _strings(data, "roles", w, n)
-    for role in roles:
-        if role not in ("vertical", "lateral"):
-            raise InvalidPlan("robot.roles", role, "must be vertical or lateral")
-    rots = _array(data, "joint_rotations", w, (n, 3, 3))
-    err = np.abs(np.einsum("nji,njk->nik", rots, rots) - np.eye(3)).max()
-    if err > ROTATION_TOL or np.any(np.linalg.det(rots) < 0):
-        raise InvalidPlan("robot.joint_rotations", float(err), "must be rotation matrices")
-    lower = _array(data, "joint_lower", w, (n,))
-    upper = _array(data, "joint_upper", w, (n,))
-    if np.any(lower > upper):
-        raise InvalidPlan("robot.joint_lower", lower.tolist(), "must be ≤ robot.joint_upper")
-    velocity = _array(data, "velocity_limit", w, (n,))
-    if np.any(velocity <= 0):
-        raise InvalidPlan("robot.velocity_limit", velocity.tolist(), "must be > 0 rad/s")
-    effort = _array(data, "effort_limit", w, (n,))
-    if np.any(effort <= 0):
-        raise InvalidPlan("robot.effort_limit", effort.tolist(), "must be > 0 N·m")
-    head = _integer(data, "head_link", w, (0,))
-    tail = _integer(data, "tail_link", w, (n,))
-    n_lat = _integer(data, "n_lateral", w)
-    if n_lat != sum(r == "lateral" for r in roles) or n_lat < 1:
-        raise InvalidPlan("robot.n_lateral", n_lat, "must be the number of lateral roles (≥ 1)")
-    return PlanRobot(
-        joint_names=names,
-        roles=roles,
-        joint_rotations=rots,
-        joint_translations=_array(data, "joint_translations", w, (n, 3)),
-        joint_axes=_unit_rows(_array(data, "joint_axes", w, (n, 3)), "robot.joint_axes"),
-        dorsal_axes=_unit_rows(_array(data, "dorsal_axes", w, (n + 1, 3)), "robot.dorsal_axes"),
-        head_link=head,
-        tail_link=tail,
-        joint_lower=lower,
-        joint_upper=upper,
-        velocity_limit=velocity,
-        effort_limit=effort,
-        phase_index=_array(data, "phase_index", w, (n,)),
-        vertical_sign=_integer(data, "vertical_sign", w, (1, -1)),
-        n_lateral=n_lat,
-    )
-
-
-def _detection(data: dict) -> Detection:
-    w = "detection"
-    values = {
-        name: _number(data, name, w, 0.0, strict=name.endswith("_rad"))
-        for name in Detection.__dataclass_fields__
+def _plan(values: dict[str, Any]) -> Plan:
+    """The :class:`Plan` of values :data:`righting.plan_schema.PLAN` has checked."""
+    nested = {
+        "robot": PlanRobot(**values["robot"]),
+        "detection": Detection(**values["detection"]),
+        "attempts": tuple(Attempt(**a) for a in values["attempts"]),
     }
-    if not values["upright_rad"] < values["tipped_rad"] <= values["inverted_rad"] <= math.pi:
-        raise InvalidPlan(
-            "detection.tipped_rad",
-            values["tipped_rad"],
-            "needs upright_rad < tipped_rad ≤ inverted_rad ≤ π",
-        )
-    return Detection(**values)
-
-
-def _attempt(data: dict, i: int, robot: PlanRobot) -> Attempt:
-    w = f"attempts[{i}]"
-    strategy = _choice(data, "strategy", w, STRATEGIES)
-    xi = _number(data, "xi", w)
-    if (strategy == "sequential") == (xi == 0.0):
-        raise InvalidPlan(f"{w}.xi", xi, f"must be {'≠' if xi == 0 else '='} 0 for {strategy}")
-    amps = {}
-    for name, role in (("A_lat", "lateral"), ("A_vert", "vertical")):
-        a = _number(data, name, w, 0.0)
-        pick = np.array([r == role for r in robot.roles])
-        reach = np.minimum(-robot.joint_lower[pick], robot.joint_upper[pick])
-        if pick.any() and a > reach.min() + 1e-9:
-            raise InvalidPlan(f"{w}.{name}", a, f"is beyond the joint range {reach.min():.3f} rad")
-        amps[name] = a
-    period = _number(data, "period_s", w, 0.0, strict=True)
-    peak = max(amps.values()) * 2 * math.pi / period
-    if peak > robot.velocity_limit.min() * (1 + 1e-9):
-        raise InvalidPlan(f"{w}.period_s", period, "asks the servos for more than their speed")
-    phases = _get(data, "start_phases_rad", w)
-    times = _get(data, "phase_times_s", w)
-    if not isinstance(phases, list) or not phases:
-        raise InvalidPlan(f"{w}.start_phases_rad", phases, "must be a non-empty list")
-    if not isinstance(times, list) or len(times) != len(phases):
-        raise InvalidPlan(f"{w}.phase_times_s", times, "must have one entry per start phase")
-    phases = tuple(_check_number(v, f"{w}.start_phases_rad[{j}]") for j, v in enumerate(phases))
-    times = tuple(
-        None if v is None else _check_number(v, f"{w}.phase_times_s[{j}]", 0.0)
-        for j, v in enumerate(times)
-    )
-    predicted = _get(data, "predicted", w)
-    if not isinstance(predicted, dict) or not all(
-        v is None or (isinstance(v, int | float) and not isinstance(v, bool))
-        for v in predicted.values()
-    ):
-        raise InvalidPlan(f"{w}.predicted", predicted, "must map names to numbers or null")
-    reason = _get(data, "reason", w)
-    if not isinstance(reason, str):
-        raise InvalidPlan(f"{w}.reason", reason, "must be a string")
-    return Attempt(
-        strategy=strategy,
-        A_lat=amps["A_lat"],
-        A_vert=amps["A_vert"],
-        xi=xi,
-        period_s=period,
-        start_phases_rad=phases,
-        phase_times_s=times,
-        roll_sign=_integer(data, "roll_sign", w, (1, -1)),
-        direction=_choice(data, "direction", w, DIRECTIONS),
-        deadline_s=_number(data, "deadline_s", w, 0.0, strict=True),
-        stall_s=_number(data, "stall_s", w, 0.0, strict=True),
-        predicted={k: None if v is None else float(v) for k, v in predicted.items()},
-        reason=reason,
-    )
+    return Plan(**(values | nested))
 
 
 def plan_from_json(data: object) -> Plan:
     """A :class:`Plan` from parsed JSON, every field checked (:class:`InvalidPlan` if not)."""
-    if not isinstance(data, dict):
-        raise InvalidPlan("plan", type(data).__name__, "must be a JSON object")
-    version = _get(data, "version", "")
-    if version != PLAN_VERSION:
-        raise InvalidPlan("version", version, f"must be {PLAN_VERSION} (this toolkit's format)")
-    robot = _robot(_get(data, "robot", ""))
-    sha = _get(data, "urdf_sha256", "")
-    if not isinstance(sha, str):
-        raise InvalidPlan("urdf_sha256", sha, "must be a string")
-    neutral = _array(data, "neutral", "", (robot.n_joints,))
-    if np.any(neutral < robot.joint_lower - 1e-12) or np.any(neutral > robot.joint_upper + 1e-12):
-        raise InvalidPlan("neutral", neutral.tolist(), "must be within the joint limits")
-    fractions = {}
-    for name in ("speed_fraction", "neutral_speed_fraction"):
-        fractions[name] = _number(data, name, "", 0.0, strict=True)
-        if fractions[name] > 1.0:
-            raise InvalidPlan(name, fractions[name], "must be within (0, 1]")
-    attempts = _get(data, "attempts", "")
-    if not isinstance(attempts, list) or not attempts:
-        raise InvalidPlan("attempts", attempts, "must be a non-empty list")
-    table = data.get("table", [])
-    if not isinstance(table, list) or not all(isinstance(r, dict) for r in table):
-        raise InvalidPlan("table", type(table).__name__, "must be a list of objects")
-    return Plan(
-        version=PLAN_VERSION,
-        leg_cm=_number(data, "leg_cm", "", 0.0),
-        urdf_sha256=sha,
-        robot=robot,
-        neutral=neutral,
-        tick_s=_number(data, "tick_s", "", 0.0, strict=True),
-        **fractions,
-        progress_rad=_number(data, "progress_rad", "", 0.0, strict=True),
-        detection=_detection(_get(data, "detection", "")),
-        attempts=tuple(_attempt(a, i, robot) for i, a in enumerate(attempts)),
-        table=tuple(table),
-    )
+    return _plan(check(PLAN, data, error=InvalidPlan))
 
 
 def load_plan(path: str | Path) -> Plan:
-    """Read and validate a ``plan.json`` (:class:`InvalidPlan` naming the field if bad)."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise InvalidPlan("file", str(path), f"cannot be read ({err.strerror or err})") from err
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise InvalidPlan("file", str(path), f"is not JSON ({err.msg}, line {err.lineno})") from err
-    return plan_from_json(data)
+    """Read and validate a ``plan.json`` (:class:`InvalidPlan` naming the file and the field
+    if bad)."""
+    return _plan(read_json(path, PLAN, InvalidPlan))

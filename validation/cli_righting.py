@@ -31,7 +31,9 @@ def _plan(args: argparse.Namespace, model: object) -> tuple[object, str]:
         return build_plan(model), "built by righting.planner"
     plan = load_plan(args.plan)
     if plan.urdf_sha256 != model.urdf_sha256 or plan.robot.joint_names != model.joint_names:
-        raise InvalidPlan("urdf_sha256", plan.urdf_sha256, "was made for another robot")
+        raise InvalidPlan(
+            "urdf_sha256", plan.urdf_sha256, "was made for another robot", source=str(args.plan)
+        )
     return plan, str(args.plan)
 
 

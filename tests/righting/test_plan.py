@@ -66,6 +66,32 @@ def test_a_bad_field_is_named(plan: Plan, path: tuple, value: object, field: str
     assert err.value.name == f"plan field {field}"
 
 
+@pytest.mark.parametrize(
+    ("path", "value", "field"),
+    [
+        (("robot", "dorsal_axes"), [[0.0, 0.0, 1.0]] * 9, "robot.dorsal_axes"),
+        (("robot", "tail_link"), 3, "robot.tail_link"),
+        (("robot", "n_lateral"), 5, "robot.n_lateral"),
+        (("robot", "joint_lower"), [3.0] * 9, "robot.joint_lower"),
+        (("attempts", 0, "strategy"), "rolling", "attempts[0].xi"),
+        (("attempts", 1, "predicted", "P_sr"), "high", "attempts[1].predicted.P_sr"),
+        (("unknown",), 1, "unknown"),
+    ],
+)
+def test_a_bad_field_of_a_file_names_file_and_field(
+    plan: Plan, tmp_path: Path, path: tuple, value: object, field: str
+) -> None:
+    """Read from a file, each bad field (the dorsal axes one per link, n + 1; the tail link n;
+    N the lateral roles; lower ≤ upper; ξ = 0 for a rolling attempt; predictions numbers; no
+    unknown keys) is one line: the file, the field, its value, what is allowed."""
+    file = tmp_path / "plan.json"
+    file.write_text(json.dumps(_broken(plan, path, value)))
+    with pytest.raises(InvalidPlan) as err:
+        load_plan(file)
+    assert err.value.name == f"plan field {field}" and err.value.source == str(file)
+    assert str(err.value).startswith(f"{file}: {field} = ") and "\n" not in str(err.value)
+
+
 def test_unreadable_and_non_json_files(tmp_path: Path) -> None:
     """A missing file and a file that is not JSON are InvalidPlan errors too."""
     with pytest.raises(InvalidPlan, match="cannot be read"):
