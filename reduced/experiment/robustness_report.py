@@ -1,17 +1,17 @@
 """What both sides write of a margin search: its printout, the map's CSV and its heatmap.
 
 A **margin map** is one record per cell, :meth:`reduced.experiment.robustness.Margin.to_dict` with
-the cell's ``A_rad`` and ``xi``. Its CSV (:data:`CSV_COLUMNS`, one row per cell, floats by
-``repr``) and its heatmap (:func:`save_margin_heatmap`, the behaviour-diagram orientation of
+the cell's ``A_rad`` and ``xi``. Its CSV (:data:`COLUMNS`, one row per cell, floats by
+``repr``; :func:`read_margins` reads it back through :func:`reduced.schema.read_csv`) and its
+heatmap (:func:`save_margin_heatmap`, the behaviour-diagram orientation of
 :mod:`reduced.diagram.heatmap`) are the same for ``validate robustness --map`` and ``landscape
 robustness --map``; so is the printout of one cell's margin (:func:`margin_lines`).
 """
 
 from __future__ import annotations
 
-import csv
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,23 +19,26 @@ import numpy as np
 
 from reduced.diagram.heatmap import save_heatmap
 from reduced.diagram.table import MATCH_DIGITS, Diagram
-from reduced.experiment.robustness import Axis
+from reduced.experiment.robustness import AXES, Axis
 from reduced.model.units import format_angle
 from reduced.protocol import SUCCESS_P_SR
+from reduced.schema import Choice, Integer, Number, Spec, Text, csv_number, read_csv
 
-CSV_COLUMNS = (
-    "leg_cm",
-    "A_rad",
-    "xi",
-    "axis",
-    "unit",
-    "margin",
-    "censored",
-    "resolution",
-    "evaluations",
-    "non_monotone",
-    "P_sr_mildest",
-)
+COLUMNS: dict[str, tuple[Callable[[str], Any], Spec]] = {
+    "leg_cm": (csv_number, Number(ge=0, unit="cm")),
+    "A_rad": (csv_number, Number(ge=0, unit="rad")),
+    "xi": (csv_number, Number()),
+    "axis": (str, Choice(tuple(AXES))),
+    "unit": (str, Text(nonempty=True)),
+    "margin": (csv_number, Number(nan=True)),  # empty: no margin
+    "censored": (str, Choice(("true", "false"))),
+    "resolution": (csv_number, Number(gt=0, nan=True)),  # empty: given values, no bisection
+    "evaluations": (csv_number, Integer(ge=0)),
+    "non_monotone": (csv_number, Integer(ge=0)),
+    "P_sr_mildest": (csv_number, Number(ge=0, le=1, nan=True)),  # empty: not defined
+}  # the map's CSV, column by column (text parser, what it may hold), in the file's order
+CSV_COLUMNS = tuple(COLUMNS)
+READ_COLUMNS = ("leg_cm", "A_rad", "xi", "axis", "unit", "margin", "censored")  # read_margins'
 INVALID_NOTE = "(P_sr counts an invalid trial as not righting; P_sr(valid) is the diagram's)"
 NO_MARGIN = "no margin (does not right at the mildest value)"  # the heatmap's grey cells
 
@@ -49,20 +52,20 @@ def csv_line(leg_cm: float, record: dict[str, Any], severe: int) -> str:
     """One CSV row of a map record (``severe`` as
     :attr:`reduced.experiment.robustness.Axis.severe`)."""
     mildest = _mildest(record, severe)
-    cells = [
-        f"{leg_cm:g}",
-        repr(float(record["A_rad"])),
-        repr(float(record["xi"])),
-        record["axis"],
-        record["unit"],
-        "" if record["margin"] is None else repr(float(record["margin"])),
-        str(bool(record["censored"])).lower(),
-        "" if record["resolution"] is None else repr(float(record["resolution"])),
-        str(len(record["evaluated"])),
-        str(len(record["non_monotone"])),
-        "" if mildest["p_sr"] is None else repr(float(mildest["p_sr"])),
-    ]
-    return ",".join(cells)
+    cells = {
+        "leg_cm": f"{leg_cm:g}",
+        "A_rad": repr(float(record["A_rad"])),
+        "xi": repr(float(record["xi"])),
+        "axis": record["axis"],
+        "unit": record["unit"],
+        "margin": "" if record["margin"] is None else repr(float(record["margin"])),
+        "censored": str(bool(record["censored"])).lower(),
+        "resolution": "" if record["resolution"] is None else repr(float(record["resolution"])),
+        "evaluations": str(len(record["evaluated"])),
+        "non_monotone": str(len(record["non_monotone"])),
+        "P_sr_mildest": "" if mildest["p_sr"] is None else repr(float(mildest["p_sr"])),
+    }
+    return ",".join(cells[name] for name in CSV_COLUMNS)
 
 
 def map_csv(leg_cm: float, records: Sequence[dict[str, Any]], severe: int) -> str:
@@ -78,18 +81,22 @@ def margin_key(amplitude: float, xi: float) -> tuple[float, float]:
 
 def read_margins(folder: str | Path, leg_cm: float) -> dict[str, dict[tuple, dict[str, object]]]:
     """The margins of leg ``leg_cm`` in every ``robustness_<axis>.csv`` of ``folder``, by axis
-    and cell; {} when the folder holds none."""
+    and cell; {} when the folder holds none.
+
+    Raises:
+        InvalidField: A file cannot be read, lacks one of :data:`READ_COLUMNS`, or a field
+            does not hold what :data:`COLUMNS` declares (naming the file, line and column).
+    """
     out: dict[str, dict[tuple, dict[str, object]]] = {}
     for path in sorted(Path(folder).glob("robustness_*.csv")):
-        with path.open(newline="") as fh:
-            for row in csv.DictReader(fh):
-                if abs(float(row["leg_cm"]) - leg_cm) > 1e-9 or row["margin"] == "":
-                    continue
-                out.setdefault(row["axis"], {})[margin_key(row["A_rad"], row["xi"])] = {
-                    "margin": float(row["margin"]),
-                    "unit": row["unit"],
-                    "censored": row["censored"] == "true",
-                }
+        for _, row in read_csv(path, COLUMNS, required=READ_COLUMNS):
+            if abs(row["leg_cm"] - leg_cm) > 1e-9 or math.isnan(row["margin"]):
+                continue
+            out.setdefault(row["axis"], {})[margin_key(row["A_rad"], row["xi"])] = {
+                "margin": row["margin"],
+                "unit": row["unit"],
+                "censored": row["censored"] == "true",
+            }
     return out
 
 

@@ -96,6 +96,25 @@ def test_a_diagram_without_measures_exits_2(tmp_path: Path, capsys) -> None:
     assert not (tmp_path / "recommended_leg11cm.json").exists()
 
 
+def test_a_garbled_margin_map_exits_2_naming_it(tmp_path: Path, capsys) -> None:
+    """A margin CSV with a field that is no number stops the command with one line naming
+    the file, the line and the column; nothing is written."""
+    sim = tmp_path / "sim"
+    sim.mkdir()
+    (sim / "diagram.csv").write_text(
+        "leg_cm,A_rad,xi,P_sr,work_per_righting_J,time_to_right_s\n11,0.5,0.0,1.0,2.0,1.0\n"
+    )
+    _write_margins(tmp_path)
+    path = tmp_path / "robustness_slope.csv"
+    path.write_text(path.read_text().replace(",12.0,", ",12..0,", 1))
+    code = main(["recommend", "--leg", "11", "--simulated", str(sim),
+                 "--robustness", str(tmp_path)])  # fmt: skip
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"{path}: line 2 margin = '12..0'" in err[0]
+    assert not (sim / "recommended_leg11cm.json").exists()
+
+
 @pytest.mark.parametrize("leg", ["-1", "abc"])
 def test_bad_leg_exits_2(leg: str, capsys) -> None:
     """A negative or non-numeric --leg: exit 2 with one line."""
