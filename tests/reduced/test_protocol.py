@@ -7,14 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from reduced.errors import InvalidValue
+from reduced.errors import InvalidField, InvalidValue
 from reduced.protocol import (
     CAPTURE,
     CYCLES,
+    GRID_AMPLITUDES_TUPLE,
     PHASE_OFFSET_MAX,
     PITCH_OFFSET_MAX,
     ROLL_OFFSET_MAX,
     STANDARD,
+    Grid,
     Protocol,
     count_rolls,
     first_righting_sample,
@@ -165,6 +167,49 @@ def test_bad_start_is_refused(fields: dict) -> None:
     """A start state outside settled|straight, or a non-finite start phase, is InvalidValue."""
     with pytest.raises(InvalidValue, match="start"):
         Protocol(**fields)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("trials", 0),
+        ("trials", 2.5),
+        ("cycles", -1.0),
+        ("cycles", math.inf),
+        ("seed", 1.5),
+        ("seed", True),
+        ("perturbation_scale", -0.1),
+        ("period", 0.0),
+        ("index_from", "middle"),
+        ("phase_index", 1),
+        ("vertical_sign", 0),
+        ("start", None),
+        ("start_phase", math.nan),
+    ],
+)
+def test_each_protocol_field_is_refused_by_name(field: str, value: object) -> None:
+    """Every field outside its declared range is one InvalidField naming exactly it (the gait
+    conventions as a Gait names them)."""
+    with pytest.raises(InvalidField) as err:
+        Protocol(**{field: value})
+    assert err.value.field == field
+
+
+def test_protocol_normalises_its_numbers() -> None:
+    """Whole floats become the integers they are, numbers become floats: a protocol made from
+    command-line text equals the one made in Python."""
+    proto = Protocol(trials=3.0, seed=np.int64(7), cycles=3, start_phase=1)
+    assert proto == Protocol(trials=3, seed=7, cycles=3.0, start_phase=1.0)
+    assert type(proto.trials) is int and type(proto.seed) is int and type(proto.cycles) is float
+
+
+def test_grid_is_sorted_and_names_each_value_once() -> None:
+    """A grid given unsorted, with repeats or as arrays holds its sorted distinct floats."""
+    grid = Grid(np.array([0.5, 0.1, 0.5]), [1.0, 0.0, 1.0])
+    assert grid.amplitudes == (0.1, 0.5) and grid.xis == (0.0, 1.0)
+    assert Grid().amplitudes == GRID_AMPLITUDES_TUPLE
+    with pytest.raises(InvalidField, match="amplitudes"):
+        Grid(((0.1, 0.2),), (0.0,))
 
 
 @pytest.mark.parametrize(
