@@ -188,10 +188,9 @@ def check_meta(path: Path, fingerprint: dict[str, Any]) -> None:
         old = json.loads(path.read_text()).get("fingerprint")
     except json.JSONDecodeError as err:
         raise InvalidValue(str(path), "<file>", "is not valid JSON") from err
-    if old is not None and json.dumps(old, sort_keys=True) != json.dumps(
-        fingerprint, sort_keys=True
-    ):
-        changed = sorted(k for k in fingerprint if old.get(k) != fingerprint[k])
+    new = json.loads(json.dumps(fingerprint))  # as the file holds it (tuples → lists, …)
+    if old is not None and old != new:  # by value: 3 == 3.0 (older files wrote whole numbers)
+        changed = sorted(k for k in {*new, *old} if old.get(k) != new.get(k))
         raise InvalidValue(
             "--out", str(path.parent), f"holds a sweep with other settings ({', '.join(changed)})"
         )

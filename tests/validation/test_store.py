@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from validation.store import (
     TrialRow,
     cell_medians,
     cell_p_sr,
+    check_meta,
     read_rows,
     write_diagram,
 )
@@ -236,3 +238,15 @@ def test_both_sides_write_the_common_columns_alike(tmp_path: Path) -> None:
 
 def _lines(path: Path) -> list[str]:
     return path.read_text().splitlines()
+
+
+def test_settings_are_compared_by_value(tmp_path: Path) -> None:
+    """A folder whose meta.json wrote ``cycles`` as 3 resumes under 3.0 (the same setting);
+    another value, or a setting only one side has, is refused naming it."""
+    meta = tmp_path / "meta.json"
+    meta.write_text(json.dumps({"fingerprint": {"cycles": 3, "seed": 0}}))
+    check_meta(meta, {"cycles": 3.0, "seed": 0})
+    with pytest.raises(InvalidValue, match="cycles"):
+        check_meta(meta, {"cycles": 2.0, "seed": 0})
+    with pytest.raises(InvalidValue, match="start"):
+        check_meta(meta, {"cycles": 3.0, "seed": 0, "start": "straight"})
