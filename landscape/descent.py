@@ -52,6 +52,8 @@ loops and comparisons rather than NumPy calls, slice assignments and min/max, wh
 numba compile time). The contacts of a tie
 are ordered by height, highest first, by a stable sort (equal heights keep their point
 order); the contact triangle is sought among the first eight.
+
+Point arrays are (S, P, 3): shape, point, coordinate; one shape's are (P, 3).
 """
 
 from __future__ import annotations
@@ -150,15 +152,14 @@ def _orthogonalise(tau: np.ndarray, d: np.ndarray) -> None:
 def _descent_step(
     X: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, scratch: _Scratch
 ) -> bool:
-    """One arc of the descent of shape X (3, P) from the down direction d (3,) under the tilt
+    """One arc of the descent of shape X (P, 3) from the down direction d (3,) under the tilt
     τ (3,) (zero: a level floor), both in place; True when d is at rest (its contact triangle
     then in ``tri``, −1 if none found)."""
     v, cols, ts = scratch
     tilted = tau[0] != 0.0 or tau[1] != 0.0 or tau[2] != 0.0
-    x, y, z = X[0], X[1], X[2]
-    P = len(x)
+    P = len(X)
     for p in range(P):
-        v[p] = x[p] * d[0] + y[p] * d[1] + z[p] * d[2]
+        v[p] = X[p, 0] * d[0] + X[p, 1] * d[1] + X[p, 2] * d[2]
     h = -np.inf
     for p in range(P):
         if v[p] > h:
@@ -190,8 +191,8 @@ def _descent_step(
     t = ts[:k]
     for i in range(k):
         c = cols[i]
-        t[i, 0] = x[c] * e10 + y[c] * e11 + z[c] * e12
-        t[i, 1] = x[c] * e20 + y[c] * e21 + z[c] * e22
+        t[i, 0] = X[c, 0] * e10 + X[c, 1] * e11 + X[c, 2] * e12
+        t[i, 1] = X[c, 0] * e20 + X[c, 1] * e21 + X[c, 2] * e22
     f0 = f1 = 0.0  # the gravity line's foot, h·τ, in the tangent basis
     if tilted:
         f0 = h * (tau[0] * e10 + tau[1] * e11 + tau[2] * e12)
@@ -216,14 +217,14 @@ def _descent_step(
     for p in range(P):
         cot[p] = -np.inf
         if v[p] < low:
-            cot[p] = (x[p] * e0 + y[p] * e1 + z[p] * e2 + q) / (h - v[p])
+            cot[p] = (X[p, 0] * e0 + X[p, 1] * e1 + X[p, 2] * e2 + q) / (h - v[p])
             if cot[p] > best:
                 best = cot[p]
     near = best - 1e-9 * (abs(best) + 1.0)
     rise = np.inf
     for p in range(P):
         if cot[p] >= near and v[p] < low:
-            angle = math.atan2(h - v[p], x[p] * e0 + y[p] * e1 + z[p] * e2 + q)
+            angle = math.atan2(h - v[p], X[p, 0] * e0 + X[p, 1] * e1 + X[p, 2] * e2 + q)
             if angle < rise:
                 rise = angle
     bottom = math.pi - math.atan2(q, h)  # past here h would rise again
@@ -247,7 +248,7 @@ def _descent_step(
 def _descend_one(
     X: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, scratch: _Scratch
 ) -> bool:
-    """Descend from d (3,) to rest on shape X (3, P) under the tilt τ (3,), both in place;
+    """Descend from d (3,) to rest on shape X (P, 3) under the tilt τ (3,), both in place;
     False if it did not settle within :data:`MAX_EVENTS` arcs."""
     for _ in range(MAX_EVENTS):  # noqa: SIM110 (a compiled loop, not a generator)
         if _descent_step(X, d, tau, tri, scratch):
@@ -259,9 +260,9 @@ def _descend_one(
 def _descend(
     points: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, ok: np.ndarray
 ) -> None:
-    """:func:`_descend_one` for every row of (n, 3, P) points, in place; ``ok`` (n,) says
+    """:func:`_descend_one` for every row of (n, P, 3) points, in place; ``ok`` (n,) says
     which settled."""
-    scratch = _scratch(points.shape[2])
+    scratch = _scratch(points.shape[1])
     for r in range(len(d)):
         ok[r] = _descend_one(points[r], d[r], tau[r], tri[r], scratch)
 
@@ -275,8 +276,8 @@ def _carry_tilt(
     n: np.ndarray,
     tau: np.ndarray,
 ) -> None:
-    """Turn τ (3,) in place from the rest state d (3,) of the shape ``before`` (3, P) to the
-    contact triangle ``tri``'s unit normal n (3,) in X (3, P): by the minimal rotation taking
+    """Turn τ (3,) in place from the rest state d (3,) of the shape ``before`` (P, 3) to the
+    contact triangle ``tri``'s unit normal n (3,) in X (P, 3): by the minimal rotation taking
     d to n, then about n by the angle that best maps the triangle's corners (about their
     centroid, across n) in ``before`` onto those in X — a rotation of the whole triangle, so it
     does not depend on the order of its corners and mirrors with the body."""
@@ -286,21 +287,21 @@ def _carry_tilt(
         return
     k0, k1, k2 = d[1] * n[2] - d[2] * n[1], d[2] * n[0] - d[0] * n[2], d[0] * n[1] - d[1] * n[0]
     inv = 1.0 / (1.0 + c)
-    b0 = (before[0, tri[0]] + before[0, tri[1]] + before[0, tri[2]]) / 3.0
-    b1 = (before[1, tri[0]] + before[1, tri[1]] + before[1, tri[2]]) / 3.0
-    b2 = (before[2, tri[0]] + before[2, tri[1]] + before[2, tri[2]]) / 3.0
-    x0 = (X[0, tri[0]] + X[0, tri[1]] + X[0, tri[2]]) / 3.0
-    x1 = (X[1, tri[0]] + X[1, tri[1]] + X[1, tri[2]]) / 3.0
-    x2 = (X[2, tri[0]] + X[2, tri[1]] + X[2, tri[2]]) / 3.0
+    b0 = (before[tri[0], 0] + before[tri[1], 0] + before[tri[2], 0]) / 3.0
+    b1 = (before[tri[0], 1] + before[tri[1], 1] + before[tri[2], 1]) / 3.0
+    b2 = (before[tri[0], 2] + before[tri[1], 2] + before[tri[2], 2]) / 3.0
+    x0 = (X[tri[0], 0] + X[tri[1], 0] + X[tri[2], 0]) / 3.0
+    x1 = (X[tri[0], 1] + X[tri[1], 1] + X[tri[2], 1]) / 3.0
+    x2 = (X[tri[0], 2] + X[tri[1], 2] + X[tri[2], 2]) / 3.0
     dot, cross = 0.0, 0.0
     for m in range(3):
         i = tri[m]
-        w0, w1, w2 = before[0, i] - b0, before[1, i] - b1, before[2, i] - b2
+        w0, w1, w2 = before[i, 0] - b0, before[i, 1] - b1, before[i, 2] - b2
         kw = (k0 * w0 + k1 * w1 + k2 * w2) * inv  # w turned by the minimal rotation d → n
         p0 = c * w0 + (k1 * w2 - k2 * w1) + k0 * kw
         p1 = c * w1 + (k2 * w0 - k0 * w2) + k1 * kw
         p2 = c * w2 + (k0 * w1 - k1 * w0) + k2 * kw
-        q0, q1, q2 = X[0, i] - x0, X[1, i] - x1, X[2, i] - x2
+        q0, q1, q2 = X[i, 0] - x0, X[i, 1] - x1, X[i, 2] - x2
         dot += p0 * q0 + p1 * q1 + p2 * q2
         cross += (
             n[0] * (p1 * q2 - p2 * q1) + n[1] * (p2 * q0 - p0 * q2) + n[2] * (p0 * q1 - p1 * q0)
@@ -321,7 +322,7 @@ def _carry_tilt(
 def _keep_contact(
     before: np.ndarray, X: np.ndarray, tri: np.ndarray, d: np.ndarray, tau: np.ndarray
 ) -> bool:
-    """Whether the contact triangle ``tri`` is still a hull face of X (3, P) holding the foot
+    """Whether the contact triangle ``tri`` is still a hull face of X (P, 3) holding the foot
     of the gravity line (the CoM's foot h·d plus h·τ). Where the triangle exists, d becomes the
     outward normal of its plane: when the contact does not hold any more, the descent starts
     from there (the body rested on it up to some instant of the last step, and this is the
@@ -330,16 +331,15 @@ def _keep_contact(
     floor, no slip, as nearly as its change of shape since ``before`` allows)."""
     if tri[0] < 0:
         return False
-    x, y, z = X[0], X[1], X[2]
     a, b, c = tri[0], tri[1], tri[2]
-    u0, u1, u2 = x[b] - x[a], y[b] - y[a], z[b] - z[a]
-    w0, w1, w2 = x[c] - x[a], y[c] - y[a], z[c] - z[a]
+    u0, u1, u2 = X[b, 0] - X[a, 0], X[b, 1] - X[a, 1], X[b, 2] - X[a, 2]
+    w0, w1, w2 = X[c, 0] - X[a, 0], X[c, 1] - X[a, 1], X[c, 2] - X[a, 2]
     n0, n1, n2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
     norm = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
     if not norm > 0.0:
         return False
     n0, n1, n2 = n0 / norm, n1 / norm, n2 / norm
-    h = n0 * x[a] + n1 * y[a] + n2 * z[a]
+    h = n0 * X[a, 0] + n1 * X[a, 1] + n2 * X[a, 2]
     if h < 0.0:
         n0, n1, n2, h = -n0, -n1, -n2, -h
     f0, f1, f2 = h * n0, h * n1, h * n2
@@ -350,14 +350,14 @@ def _keep_contact(
     d[0], d[1], d[2] = n0, n1, n2
     lim = h + ACTIVE_TOL
     above = False
-    for p in range(len(x)):  # a boolean reduction: vectorised
-        above |= x[p] * n0 + y[p] * n1 + z[p] * n2 > lim
+    for p in range(len(X)):  # a boolean reduction: vectorised
+        above |= X[p, 0] * n0 + X[p, 1] * n1 + X[p, 2] * n2 > lim
     if above:
         return False
     positive, negative = True, True
     for i, j in ((a, b), (b, c), (c, a)):
-        q0, q1, q2 = x[j] - x[i], y[j] - y[i], z[j] - z[i]
-        r0, r1, r2 = f0 - x[i], f1 - y[i], f2 - z[i]
+        q0, q1, q2 = X[j, 0] - X[i, 0], X[j, 1] - X[i, 1], X[j, 2] - X[i, 2]
+        r0, r1, r2 = f0 - X[i, 0], f1 - X[i, 1], f2 - X[i, 2]
         side = (q1 * r2 - q2 * r1) * n0 + (q2 * r0 - q0 * r2) * n1 + (q0 * r1 - q1 * r0) * n2
         positive &= side > 0.0
         negative &= side < 0.0
@@ -376,7 +376,7 @@ def _follow(
 ) -> None:
     """Follow each trial's rest state through its shapes ``rows`` (n, L), in place (see
     :func:`follow`); a trial whose descent does not settle keeps its last down direction."""
-    scratch = _scratch(points.shape[2])
+    scratch = _scratch(points.shape[1])
     for r in range(rows.shape[0]):
         dr, tr, gr = d[r], tri[r], tau[r]
         for at in range(1, rows.shape[1]):
@@ -434,8 +434,7 @@ def descend(
     tau, level = _tilts(tilt, len(d))
     tri = np.full((len(d), 3), -1, dtype=np.int64)
     settled = np.ones(len(d), dtype=bool)
-    X = np.ascontiguousarray(np.swapaxes(points, 1, 2), dtype=float)
-    _descend(X, d, tau, tri, settled)
+    _descend(np.ascontiguousarray(points, dtype=float), d, tau, tri, settled)
     _check_settled(settled, level)
     return d, tri, settled
 
@@ -455,8 +454,7 @@ def follow(
     descends, from that triangle's normal, to the next rest state.
 
     Args:
-        points: Table of shapes: bounding points relative to the CoM, coordinate-major
-            (S, 3, P) [m].
+        points: Table of shapes: bounding points relative to the CoM (S, P, 3) [m].
         rows: Per trial, the table rows of its shapes in order (N, L).
         d: Down directions (N, 3) [unit] at rest in each trial's first shape; updated.
         tri: Contact triangles (N, 3) of those rest states (:func:`descend`); updated.

@@ -29,6 +29,9 @@ next shape as nearly as its contact point at that direction does. The triangle i
 on a tilted floor the tilt carried, by :func:`landscape.descent._keep_contact` exactly as on
 a polytope; the refinement then settles the new shape. A body without curved pieces never
 comes here (its skeleton is exact).
+
+Point arrays are (S, P, 3): shape, point, coordinate; one shape's, and the polytope buffers,
+are (P, 3).
 """
 
 from __future__ import annotations
@@ -53,10 +56,10 @@ _Work = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # now, before, pi
 
 @kernel
 def _work(P: int, F: int) -> _Work:
-    """Polytope buffers (3, P + 3 + F·rounds) for the shape and the one before, and the piece
-    (−1 for none) and direction of each added column."""
+    """Polytope buffers (P + 3 + F·rounds, 3) for the shape and the one before, and the piece
+    (−1 for none) and direction of each added point."""
     m = P + 3 + F * REFINE_ROUNDS
-    return np.empty((3, m)), np.empty((3, m)), np.full(m, -1, dtype=np.int64), np.empty((m, 3))
+    return np.empty((m, 3)), np.empty((m, 3)), np.full(m, -1, dtype=np.int64), np.empty((m, 3))
 
 
 @kernel
@@ -91,27 +94,27 @@ def _refine(
     direction: np.ndarray,
     scratch: tuple[np.ndarray, np.ndarray, np.ndarray],
 ) -> tuple[bool, int]:
-    """Settle d (3,) on the polytope W[:, :m] grown by the pieces' contact points until it is
+    """Settle d (3,) on the polytope W[:m] grown by the pieces' contact points until it is
     exact at d within :data:`GAP` (module docstring); returns whether every descent settled
-    and the columns used. ``tri`` is the rest state's contact triangle (columns of W)."""
+    and the rows used. ``tri`` is the rest state's contact triangle (rows of W)."""
     for _ in range(REFINE_ROUNDS):
         h = -np.inf
         for p in range(m):
-            v = W[0, p] * d[0] + W[1, p] * d[1] + W[2, p] * d[2]
+            v = W[p, 0] * d[0] + W[p, 1] * d[1] + W[p, 2] * d[2]
             if v > h:
                 h = v
         added = 0
         for k in range(len(radius)):
             hk, x0, x1, x2 = _contact(centre, axis, radius, k, d)
             if hk > h + GAP:  # the work buffers hold REFINE_ROUNDS rounds of every piece
-                W[0, m], W[1, m], W[2, m] = x0, x1, x2
+                W[m, 0], W[m, 1], W[m, 2] = x0, x1, x2
                 piece[m] = k
                 direction[m, 0], direction[m, 1], direction[m, 2] = d[0], d[1], d[2]
                 m += 1
                 added += 1
         if added == 0:
             return True, m
-        if not _descend_one(W[:, :m], d, tau, tri, scratch):
+        if not _descend_one(W[:m], d, tau, tri, scratch):
             return False, m
     return False, m
 
@@ -130,17 +133,17 @@ def _place(
     piece: np.ndarray,
     direction: np.ndarray,
 ) -> int:
-    """Fill W with shape s's skeleton (points (n, 3, P)) and the carried added corners of the
+    """Fill W with shape s's skeleton (points (n, P, 3)) and the carried added corners of the
     contact triangle (pieces ``cp`` (3,), −1 for a skeleton corner, at directions ``cd``
-    (3, 3)), renumbering ``tri`` to W's columns; returns the columns used."""
-    X, centre, axis, P = points[s], centres[s], axes[s], points.shape[2]
+    (3, 3)), renumbering ``tri`` to W's rows; returns the rows used."""
+    X, centre, axis, P = points[s], centres[s], axes[s], points.shape[1]
     for p in range(P):
-        W[0, p], W[1, p], W[2, p] = X[0, p], X[1, p], X[2, p]
+        W[p, 0], W[p, 1], W[p, 2] = X[p, 0], X[p, 1], X[p, 2]
     m = P
     for i in range(3):
         if cp[i] >= 0:
             _, x0, x1, x2 = _contact(centre, axis, radius, cp[i], cd[i])
-            W[0, m], W[1, m], W[2, m] = x0, x1, x2
+            W[m, 0], W[m, 1], W[m, 2] = x0, x1, x2
             piece[m] = cp[i]
             direction[m, 0], direction[m, 1], direction[m, 2] = cd[i, 0], cd[i, 1], cd[i, 2]
             tri[i] = m
@@ -183,14 +186,14 @@ def _descend_exact(
     cd: np.ndarray,
     ok: np.ndarray,
 ) -> None:
-    """Exact descent of every row of (n, 3, P) points with its pieces (n, F, 3) to rest, in
+    """Exact descent of every row of (n, P, 3) points with its pieces (n, F, 3) to rest, in
     place; ``ok`` (n,) says which settled."""
-    P, F = points.shape[2], len(radius)
+    P, F = points.shape[1], len(radius)
     W, _, piece, direction = _work(P, F)
-    scratch = _scratch(W.shape[1])
+    scratch = _scratch(len(W))
     for r in range(len(d)):  # cp holds −1 (no carried corner) on entry
         m = _place(W, points, centres, axes, radius, r, cp[r], cd[r], tri[r], piece, direction)
-        ok[r] = _descend_one(W[:, :m], d[r], tau[r], tri[r], scratch)
+        ok[r] = _descend_one(W[:m], d[r], tau[r], tri[r], scratch)
         if ok[r]:
             ok[r], m = _refine(
                 W,
@@ -225,9 +228,9 @@ def _follow_exact(
 ) -> None:
     """Follow each trial's exact rest state through its shapes ``rows`` (n, L), in place (see
     :func:`follow_exact`)."""
-    P, F = points.shape[2], len(radius)
+    P, F = points.shape[1], len(radius)
     W, B, piece, direction = _work(P, F)
-    scratch = _scratch(W.shape[1])
+    scratch = _scratch(len(W))
     for r in range(rows.shape[0]):
         dr, tr, gr = d[r], tri[r], tau[r]
         for at in range(1, rows.shape[1]):
@@ -237,8 +240,8 @@ def _follow_exact(
                 m = _place(
                     W, points, centres, axes, radius, now, cp[r], cd[r], tr, piece, direction
                 )
-                if not _keep_contact(B[:, :m], W[:, :m], tr, dr, gr):
-                    ok[r] = _descend_one(W[:, :m], dr, gr, tr, scratch)
+                if not _keep_contact(B[:m], W[:m], tr, dr, gr):
+                    ok[r] = _descend_one(W[:m], dr, gr, tr, scratch)
                 if ok[r]:
                     ok[r], m = _refine(
                         W,
@@ -287,8 +290,7 @@ def descend_exact(
     """Exact quasi-static descent of each row to its rest state (see the module docstring).
 
     Args:
-        points: The skeleton: bounding points relative to the CoM, coordinate-major
-            (n, 3, P) [m].
+        points: The skeleton: bounding points relative to the CoM (n, P, 3) [m].
         centres: The curved pieces' centres relative to the CoM (n, F, 3) [m].
         axes: Their disc normals (n, F, 3) (zero rows for balls).
         radius: Their radii (F,) [m].
@@ -331,7 +333,7 @@ def follow_exact(
     (:func:`landscape.descent.follow` made exact).
 
     Args:
-        points: Table of skeletons, coordinate-major (S, 3, P) [m].
+        points: Table of skeletons (S, P, 3) [m].
         centres, axes: The curved pieces of each table shape (S, F, 3).
         radius: Their radii (F,) [m].
         rows: Per trial, the table rows of its shapes in order (N, L).

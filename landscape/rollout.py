@@ -31,6 +31,8 @@ away from those edges.
 **Roll.** γ(t) is :func:`reduced.model.roll.held_roll`: :func:`reduced.model.roll.roll_angles` of
 the link rotations turned into the world by :func:`reduced.model.roll.rotation_from_up`, unwrapped,
 and counted by :func:`reduced.protocol.count_rolls`, exactly as the dynamic simulation is.
+
+Point arrays are (S, P, 3): shape, point, coordinate.
 """
 
 from __future__ import annotations
@@ -102,7 +104,7 @@ class Rollout:
 # ---- shape tables and the rollout loop --------------------------------------------------------
 @dataclass
 class _Table:
-    r"""Frozen shapes, head frame: contact points relative to the CoM (S, 3, P) [m], the sum
+    r"""Frozen shapes, head frame: contact points relative to the CoM (S, P, 3) [m], the sum
     of the link rotations :math:`\sum_k R_k` (S, 1, 3, 3), the head and tail link origins
     (S, 2, 3) [m], and for a body with curved pieces their centres relative to the CoM and
     axes (S, F, 3) and radii (F,) [m] (:mod:`landscape.rolling`; ``None`` for a body without).
@@ -121,7 +123,7 @@ class _Table:
     def build(cls, model: RobotModel, Q: np.ndarray, keep: np.ndarray) -> _Table:
         R, p = model.link_placements_batch(Q)
         com = model.com_of_placements(R, p)
-        pts = model.points_of_placements(R, p, origin=com, keep=keep, coordinate_major=True)
+        pts = model.points_of_placements(R, p, origin=com, keep=keep)
         pieces = None
         if len(model.rounds_local):
             pieces = (*model.rounds_of_placements(R, p, com), model.rounds_local.radius)
@@ -260,7 +262,7 @@ def _batch(
     downs = np.empty((N, length, 3))
     tau0 = _tilt_vectors(up0, frame[0], [tilts[c] for c in cell])
     if table.pieces is None:
-        d, tri, settled = descend(np.swapaxes(table.points[start_rows], 1, 2), -up0, tau0)
+        d, tri, settled = descend(table.points[start_rows], -up0, tau0)
         downs[:, 0] = d
         settled = follow(table.points, rows, d, tri, downs, tau0, settled)
     else:  # curved pieces: every rest state exact (landscape.rolling)

@@ -8,6 +8,8 @@ rotation matrix and a position (default: identity, i.e. everything in the head l
 The batch methods evaluate many configurations at once, in a compiled kernel
 (:mod:`reduced.model.compiled`), from the Pinocchio model's own joint placements and axes; they are
 checked against Pinocchio in the tests.
+
+Point arrays are (S, P, 3): shape, point, coordinate; one shape's are (P, 3).
 """
 
 from __future__ import annotations
@@ -78,23 +80,18 @@ def _placed_points(
     origin: np.ndarray,
     link: np.ndarray,
     local: np.ndarray,
-    coordinate_major: bool,
 ) -> np.ndarray:
     """Points ``local`` (P, 3) [m] fixed in links ``link`` (P,), placed at R (S, K, 3, 3),
-    p (S, K, 3) [m], relative to ``origin`` (S, 3) [m]: (S, P, 3), or (S, 3, P)."""
+    p (S, K, 3) [m], relative to ``origin`` (S, 3) [m]: (S, P, 3)."""
     S, P = R.shape[0], len(link)
-    out = np.empty((S, 3, P)) if coordinate_major else np.empty((S, P, 3))
+    out = np.empty((S, P, 3))
     for s in range(S):
         for q in range(P):
             k = link[q]
             for i in range(3):
                 turned = local[q, 0] * R[s, k, i, 0] + local[q, 1] * R[s, k, i, 1]
                 turned += local[q, 2] * R[s, k, i, 2]
-                value = turned + (p[s, k, i] - origin[s, i])
-                if coordinate_major:
-                    out[s, i, q] = value
-                else:
-                    out[s, q, i] = value
+                out[s, q, i] = turned + (p[s, k, i] - origin[s, i])
     return out
 
 
@@ -237,7 +234,8 @@ class RobotModel:
 
     @cached_property
     def points_local(self) -> np.ndarray:
-        """All bounding points (box corners, leg tips) stacked, each in its link's frame [m]."""
+        """All bounding points (P, 3) [m] (point, coordinate) (box corners, leg tips) stacked,
+        each in its link's frame."""
         return np.concatenate(self.chain.link_points)
 
     @cached_property
@@ -402,7 +400,8 @@ class RobotModel:
     def body_points(
         self, q: np.ndarray, rotation: np.ndarray | None = None, position: np.ndarray | None = None
     ) -> np.ndarray:
-        """All bounding points (P, 3) [m] in the world (rows match :attr:`point_link`)."""
+        """All bounding points (P, 3) [m] (point, coordinate) in the world (rows match
+        :attr:`point_link`)."""
         rots, origins = self.link_placements(q, rotation, position)
         idx = self.point_link
         return np.einsum("pij,pj->pi", rots[idx], self.points_local) + origins[idx]
@@ -420,7 +419,8 @@ class RobotModel:
         return _placements(Q, *self._joint_data)
 
     def body_points_batch(self, Q: np.ndarray) -> np.ndarray:
-        """Bounding points (S, P, 3) [m] in the head frame for (S, n) joint angles."""
+        """Bounding points (S, P, 3) [m] (shape, point, coordinate) in the head frame for (S, n)
+        joint angles [rad]."""
         return self.points_of_placements(*self.link_placements_batch(Q))
 
     def points_of_placements(
@@ -429,12 +429,11 @@ class RobotModel:
         p: np.ndarray,
         origin: np.ndarray | None = None,
         keep: np.ndarray | None = None,
-        coordinate_major: bool = False,
     ) -> np.ndarray:
-        """Bounding points [m] of link placements R (S, K, 3, 3), p (S, K, 3) [m]
-        (:meth:`link_placements_batch`), relative to ``origin`` (S, 3) [m] (e.g. the CoM;
-        default: the placements' frame), the rows ``keep`` of :attr:`points_local` (default
-        all): (S, P, 3), or (S, 3, P) when ``coordinate_major``."""
+        """Bounding points (S, P, 3) [m] (shape, point, coordinate) of link placements
+        R (S, K, 3, 3), p (S, K, 3) [m] (:meth:`link_placements_batch`), relative to
+        ``origin`` (S, 3) [m] (e.g. the CoM; default: the placements' frame), the rows
+        ``keep`` of :attr:`points_local` (default all)."""
         rows = np.arange(len(self.point_link)) if keep is None else np.asarray(keep)
         at = np.zeros((len(R), 3)) if origin is None else np.ascontiguousarray(origin, dtype=float)
         return _placed_points(
@@ -443,7 +442,6 @@ class RobotModel:
             at,
             np.ascontiguousarray(self.point_link[rows], dtype=np.int64),
             np.ascontiguousarray(self.points_local[rows], dtype=float),
-            coordinate_major,
         )
 
     def com_batch(self, Q: np.ndarray) -> np.ndarray:

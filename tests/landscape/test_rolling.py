@@ -38,7 +38,7 @@ def _arguments(body: Exact, n: int) -> tuple:
     """The body n times over, as :func:`descend_exact` takes it (Exact keeps it mirrored)."""
     curved = body.radius > 0.0
     return (
-        np.repeat(-body.points.T[None], n, 0),
+        np.repeat(-body.points[None], n, 0),
         np.repeat(-body.centre[curved][None], n, 0),
         np.repeat(body.axis[curved][None], n, 0),
         body.radius[curved],

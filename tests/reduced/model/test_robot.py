@@ -32,6 +32,19 @@ def test_batch_kinematics_equal_pinocchio(legged: RobotModel, seed: int) -> None
         np.testing.assert_allclose(com[s], legged.com(q), atol=ATOL_KIN)
 
 
+def test_points_of_placements_are_shape_point_coordinate(legged: RobotModel) -> None:
+    """Points of placements relative to each shape's CoM, for kept rows, are (S, P, 3) and
+    equal Pinocchio's body points of those rows less its CoM."""
+    Q = np.random.default_rng(4).uniform(-2.0, 2.0, (3, legged.n_joints))
+    R, p = legged.link_placements_batch(Q)
+    keep = legged.extreme_points[::2]
+    pts = legged.points_of_placements(R, p, origin=legged.com_of_placements(R, p), keep=keep)
+    assert pts.shape == (len(Q), len(keep), 3)
+    for s, q in enumerate(Q):
+        expected = legged.body_points(q)[keep] - legged.com(q)
+        np.testing.assert_allclose(pts[s], expected, atol=ATOL_KIN)
+
+
 def test_points_are_box_corners(legged: RobotModel) -> None:
     """Each module box and each leg bar contributes its 8 corners."""
     morph = Morphology.reference(11.0)
