@@ -10,6 +10,8 @@ support function
 Orientations are written in the roll frame of :func:`reduced.model.roll.roll_frame` (x_B head →
 tail, z_B mean dorsal axis): u(γ, θ) with roll γ and pitch θ, so that γ here *is* the roll measure
 that the rollout and the dynamic simulation report.
+
+Point arrays are (S, P, 3): shape, point, coordinate.
 """
 
 from __future__ import annotations

@@ -41,6 +41,8 @@ A straight chain of coaxial cylinders with its CoM on their axis has a whole cir
 states of equal height, a neutral family: every skeleton face on it settles where it is at
 the same height (to rounding), so they merge into one set (:mod:`landscape.rest`) and the
 passes between them cost nothing.
+
+Point arrays are (P, 3): point, coordinate (one shape of the toolkit's (S, P, 3)).
 """
 
 from __future__ import annotations

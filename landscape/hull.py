@@ -27,6 +27,8 @@ Inside the normal cone of one hull vertex v, h(u) = u·v only decreases away fro
 every sublevel set of h on the sphere is connected exactly as the face graph with these arc
 maxima as edge weights: the mountain pass between two rest states is the minimax path of
 this graph (see :mod:`landscape.barrier`), with no discretisation.
+
+Point arrays are (S, P, 3): shape, point, coordinate; one shape's are (P, 3).
 """
 
 from __future__ import annotations

@@ -10,6 +10,8 @@ merged facet.
 **Faces.** As before, triangles whose planes agree within ``NORMAL_TOL`` and ``OFFSET_TOL``
 are one face (sorted by a generic scalar key of their plane, neighbours in that order
 compared), numbered in that key order; tipping edges are sorted by their face pair.
+
+Point arrays are (S, P, 3): shape, point, coordinate; one shape's are (P, 3).
 """
 
 from __future__ import annotations

@@ -7,6 +7,8 @@ distance of the hull is never added, so a box face's four corners give two copla
 triangles, not a sliver. Coplanar neighbouring triangles (each one's far vertex within the
 same distance of the other's plane) form one facet, and every triangle of a facet takes the
 plane of its largest triangle, as Qhull gives one plane per merged facet.
+
+Point arrays are (P, 3): point, coordinate (one shape of the toolkit's (S, P, 3)).
 """
 
 from __future__ import annotations

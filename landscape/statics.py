@@ -23,6 +23,8 @@ settled shapes held still (:func:`validation.held_shapes.hold`). The smooth mode
 h_β) is balanced at the rest states of h_β, where the NLP evaluates it (∇h_β = 0 there is the
 moment condition), but not at the exact rest states of the rollout, where its shares leave the
 CoM off their centroid; that is why the rollout uses these shares.
+
+Point arrays are (S, P, 3): shape, point, coordinate; one shape's are (P, 3).
 """
 
 from __future__ import annotations

@@ -16,6 +16,9 @@ Newton iteration that finds the rest state (local minimum of f) nearest a guess:
 :data:`STEP_MAX`, at most :data:`BACKTRACKS` halvings until the Armijo condition holds, stopping
 when :math:`\|\nabla f\| <` :data:`GRAD_TOL`. Each shape runs independently (one pass of
 compiled code for all of them; see :mod:`reduced.model.compiled`).
+
+Point arrays are (S, P, 3): shape, point, coordinate (here (G, M, P, 3): G gaits at M phases);
+one shape's are (P, 3).
 """
 
 from __future__ import annotations

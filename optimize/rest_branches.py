@@ -12,6 +12,8 @@ tracker that gives the NLP its starting points): each gait on its own in compile
 (:mod:`optimize.newton`, :mod:`reduced.model.compiled`), back in Python only to make the shapes of
 the substeps of a step that jumps, for every gait waiting for them at once.
 :class:`RestCalculus` holds the CasADi functions both use.
+
+Point arrays are (S, P, 3): shape, point, coordinate (here (G, M, P, 3): G gaits at M phases).
 """
 
 from __future__ import annotations
