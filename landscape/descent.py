@@ -149,6 +149,16 @@ def _orthogonalise(tau: np.ndarray, d: np.ndarray) -> None:
 
 
 @kernel
+def _point_dot(flat: np.ndarray, p: int, a0: float, a1: float, a2: float) -> float:
+    """Point p of the points (P, 3) flattened to ``flat`` (3P,), dotted with (a0, a1, a2).
+
+    The passes over every point index the flattened array: its constant stride of 3 lets the
+    compiler vectorise them, which it does not across the rows of a (P, 3) array, whose row
+    length it does not know."""
+    return flat[3 * p] * a0 + flat[3 * p + 1] * a1 + flat[3 * p + 2] * a2
+
+
+@kernel
 def _descent_step(
     X: np.ndarray, d: np.ndarray, tau: np.ndarray, tri: np.ndarray, scratch: _Scratch
 ) -> bool:
@@ -158,8 +168,9 @@ def _descent_step(
     v, cols, ts = scratch
     tilted = tau[0] != 0.0 or tau[1] != 0.0 or tau[2] != 0.0
     P = len(X)
+    flat = X.reshape(3 * P)
     for p in range(P):
-        v[p] = X[p, 0] * d[0] + X[p, 1] * d[1] + X[p, 2] * d[2]
+        v[p] = _point_dot(flat, p, d[0], d[1], d[2])
     h = -np.inf
     for p in range(P):
         if v[p] > h:
@@ -217,14 +228,14 @@ def _descent_step(
     for p in range(P):
         cot[p] = -np.inf
         if v[p] < low:
-            cot[p] = (X[p, 0] * e0 + X[p, 1] * e1 + X[p, 2] * e2 + q) / (h - v[p])
+            cot[p] = (_point_dot(flat, p, e0, e1, e2) + q) / (h - v[p])
             if cot[p] > best:
                 best = cot[p]
     near = best - 1e-9 * (abs(best) + 1.0)
     rise = np.inf
     for p in range(P):
         if cot[p] >= near and v[p] < low:
-            angle = math.atan2(h - v[p], X[p, 0] * e0 + X[p, 1] * e1 + X[p, 2] * e2 + q)
+            angle = math.atan2(h - v[p], _point_dot(flat, p, e0, e1, e2) + q)
             if angle < rise:
                 rise = angle
     bottom = math.pi - math.atan2(q, h)  # past here h would rise again
@@ -350,8 +361,9 @@ def _keep_contact(
     d[0], d[1], d[2] = n0, n1, n2
     lim = h + ACTIVE_TOL
     above = False
+    flat = X.reshape(3 * len(X))
     for p in range(len(X)):  # a boolean reduction: vectorised
-        above |= X[p, 0] * n0 + X[p, 1] * n1 + X[p, 2] * n2 > lim
+        above |= _point_dot(flat, p, n0, n1, n2) > lim
     if above:
         return False
     positive, negative = True, True

@@ -43,6 +43,7 @@ from landscape.descent import (
     RolloutError,
     _descend_one,
     _keep_contact,
+    _point_dot,
     _scratch,
     _tilts,
 )
@@ -99,8 +100,9 @@ def _refine(
     and the rows used. ``tri`` is the rest state's contact triangle (rows of W)."""
     for _ in range(REFINE_ROUNDS):
         h = -np.inf
+        flat = W.reshape(3 * len(W))
         for p in range(m):
-            v = W[p, 0] * d[0] + W[p, 1] * d[1] + W[p, 2] * d[2]
+            v = _point_dot(flat, p, d[0], d[1], d[2])
             if v > h:
                 h = v
         added = 0
