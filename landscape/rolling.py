@@ -98,9 +98,9 @@ def _refine(
     """Settle d (3,) on the polytope W[:m] grown by the pieces' contact points until it is
     exact at d within :data:`GAP` (module docstring); returns whether every descent settled
     and the rows used. ``tri`` is the rest state's contact triangle (rows of W)."""
+    flat = W.reshape(3 * len(W))
     for _ in range(REFINE_ROUNDS):
         h = -np.inf
-        flat = W.reshape(3 * len(W))
         for p in range(m):
             v = _point_dot(flat, p, d[0], d[1], d[2])
             if v > h:
