@@ -27,7 +27,7 @@ from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_LEGS_CM, perturbation
 from reduced.run.engine import DaskEngine, Engine, LocalEngine
 from validation.sim import SimConfig
-from validation.sweep import run_job
+from validation.trial_jobs import run_job
 
 
 def timed(engine: Engine, fn: Callable, jobs: list) -> tuple[float, list]:

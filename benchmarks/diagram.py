@@ -43,7 +43,7 @@ from reduced.protocol import (
 )
 from reduced.run.engine import LocalEngine
 from validation.sim import SimConfig
-from validation.sweep import cell_jobs, run_job
+from validation.trial_jobs import cell_jobs, run_job
 
 SIM_WORKERS = 2  # validate sweep's default on this 2-core machine
 

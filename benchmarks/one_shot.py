@@ -35,6 +35,7 @@ from reduced.protocol import (
     Protocol,
 )
 from reduced.run.engine import LocalEngine
+from reduced.run.job import RunContext
 from validation.cell import run_cells
 
 SIGNS = (1, -1)
@@ -67,7 +68,7 @@ def simulated_fractions(
 ) -> tuple[dict[float, np.ndarray], int]:
     """Per leg, the fraction of trials righting once per amplitude; and the invalid trials."""
     cells = [(a, a, 0.0) for a in amplitudes]
-    results = run_cells(models, cells, proto, engine)
+    results = run_cells(models, cells, proto, run=RunContext(engine))
     frac = {leg: np.zeros(len(amplitudes)) for leg in models}
     invalid = 0
     for res in results:
@@ -135,7 +136,10 @@ def main() -> None:
                 rolls = cell_rolls(model, [cell], proto).rolls
                 qs = int(np.sum(rolls != 0))
                 (res,) = run_cells(
-                    {REFERENCE_LEG_CM: model}, [(REFERENCE_A, REFERENCE_A, 0.0)], proto, engine
+                    {REFERENCE_LEG_CM: model},
+                    [(REFERENCE_A, REFERENCE_A, 0.0)],
+                    proto,
+                    run=RunContext(engine),
                 )
                 sm = sum(r.valid and r.rightings != 0 for r in res.rows)
                 print(f"{start:8}  {name:>12}  {qs:>10}/5  {sm:>6}/5")

@@ -35,7 +35,7 @@ from reduced.protocol import FULL_GRID, STANDARD, SUCCESS_P_SR, Cell, Grid, Prot
 from reduced.run.engine import LocalEngine
 from validation.sim import REVISION
 from validation.store import Journal, TrialRow, cell_p_sr, read_rows, trial_key
-from validation.sweep import cell_jobs, failed_row, run_job
+from validation.trial_jobs import cell_jobs, failed_row, run_job
 
 PERIODS = (2.0, 4.0, 8.0, 16.0)  # [s]
 CACHE = Path(f"/tmp/selfright-study-r{REVISION}")  # a new simulation, a new cache

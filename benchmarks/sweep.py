@@ -27,8 +27,10 @@ from reduced.model.morphology import Morphology
 from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_AMPLITUDES, GRID_LEGS_CM, GRID_XIS, TRIALS, Cell, Protocol
 from reduced.run.engine import LocalEngine
+from reduced.run.job import RunContext
 from validation.sim import SimConfig, Simulator
-from validation.sweep import cell_jobs, run_job, sweep
+from validation.sweep import sweep
+from validation.trial_jobs import cell_jobs, run_job
 
 RAW_STEPS = 4000
 
@@ -109,7 +111,7 @@ def main() -> None:
     if args.full:
         with tempfile.TemporaryDirectory() as tmp:
             start = time.perf_counter()
-            rows = sweep(models, Path(tmp), engine=LocalEngine(2))
+            rows = sweep(models, Path(tmp), run=RunContext(LocalEngine(2)))
             wall = time.perf_counter() - start
         print(
             f"measured full grid: {len(rows)} trials in {wall / 60:.1f} min "

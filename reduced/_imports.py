@@ -51,6 +51,7 @@ MOVED = {  # old module → the module it became (0.3.0; removed in 0.4.0)
     "landscape.sensitivity": "landscape.predicted_sensitivity",
     "optimize.rest": "optimize.rest_branches",
     "optimize.righting": "optimize.nlp",
+    "validation.options": "validation.cli.options",
     "validation.righting": "validation.closed_loop",
     "validation.robustness": "validation.simulated_margins",
     "validation.robustness_map": "validation.margin_map",

@@ -25,7 +25,6 @@ exit 2.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -33,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from reduced.cli.runner import json_safe
+from reduced.run.files import write_json
 from reduced.schema import check, read_json
 from righting.plan_schema import PLAN, InvalidPlan
 from righting.plan_schema import PLAN_VERSION as PLAN_VERSION  # re-exported: a plan's version
@@ -208,7 +207,7 @@ class Plan:
     def save(self, path: str | Path) -> Path:
         """Write the plan as indented JSON to ``path``."""
         path = Path(path)
-        path.write_text(json.dumps(json_safe(self.to_json()), indent=2) + "\n")
+        write_json(path, self.to_json())
         return path
 
 

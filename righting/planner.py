@@ -50,6 +50,7 @@ from reduced.errors import InvalidValue
 from reduced.gait import phase_indices
 from reduced.model.robot import RobotModel
 from reduced.protocol import STANDARD, Grid, Protocol
+from reduced.run.files import json_safe
 from righting.plan import PLAN_VERSION, Attempt, Detection, Plan, PlanRobot
 
 PLAN_AMPLITUDES = tuple(math.pi / 24 * k for k in range(2, 13))  # [rad] π/12 … π/2
@@ -86,10 +87,6 @@ def plan_robot(model: RobotModel, protocol: Protocol) -> PlanRobot:
     )
 
 
-def _finite(value: float) -> float | None:
-    return float(value) if math.isfinite(value) else None
-
-
 class _Predicted:
     """One strategy's predicted cells (amplitudes × ξ): P_sr, measures, rolls, what is usable."""
 
@@ -117,7 +114,7 @@ class _Predicted:
         record = {
             "strategy": self.name(k),
             "xi": float(self.xis[k]),
-            "A_star_rad": _finite(self.a_star[k]),
+            "A_star_rad": json_safe(self.a_star[k]),
             "source": (self, k),
             "index": i,
         }
@@ -126,10 +123,10 @@ class _Predicted:
             record.update(
                 A_rad=float(self.amps[i]),
                 P_sr=float(self.measures["P_sr"][i, k]),
-                time_to_right_s=_finite(self.measures["time_to_right_s"][i, k]),
-                work_J=_finite(self.measures["work_J"][i, k]),
-                peak_torque_Nm=_finite(self.measures["peak_torque_Nm"][i, k]),
-                side_time_to_right_s=_finite(self.measures["side_time_to_right_s"][i, k]),
+                time_to_right_s=json_safe(self.measures["time_to_right_s"][i, k]),
+                work_J=json_safe(self.measures["work_J"][i, k]),
+                peak_torque_Nm=json_safe(self.measures["peak_torque_Nm"][i, k]),
+                side_time_to_right_s=json_safe(self.measures["side_time_to_right_s"][i, k]),
                 roll_sign=int(sign) if sign != 0 else 1,
             )
         return record

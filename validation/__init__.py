@@ -12,14 +12,14 @@ _EXPORTS = {  # name → the module that defines it, imported on first use
     "SimulationError": "validation.sim",
     "Simulator": "validation.sim",
     "Trial": "validation.state",
-    "TrialJob": "validation.sweep",
+    "TrialJob": "validation.trial_jobs",
     "TrialRow": "validation.store",
     "agreement": "validation.compare",
     "assess": "validation.health",
     "compare": "validation.compare",
     "run_cell": "validation.cell",
     "run_cells": "validation.cell",
-    "run_job": "validation.sweep",
+    "run_job": "validation.trial_jobs",
     "sweep": "validation.sweep",
 }
 __all__ = sorted(_EXPORTS)

@@ -1,14 +1,15 @@
 """One grid cell's trials, and the sidewinding displacement, through an engine.
 
-Trials run as :class:`validation.sweep.TrialJob` s, exactly as in a sweep, so `validate run`
-gives the same rows as the sweep's for the same cell and seed. A saved gait of any family
-(:class:`reduced.joint_waves.JointWaves`) runs as :class:`WavesJob` s seeded as the cell of its
-amplitude and ξ.
+Trials run as the sweep's trial jobs (:mod:`validation.trial_jobs`), so `validate run` gives
+the same rows as the sweep's for the same cell and seed. A saved gait of any family
+(:class:`reduced.joint_waves.JointWaves`) runs as trial jobs that play it, seeded as the cell
+of its amplitude and ξ. Every function takes its run context (engine, progress, overspeed) by
+keyword: ``run=RunContext(...)``.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -19,11 +20,19 @@ from reduced.errors import InvalidValue
 from reduced.joint_waves import JointWaves
 from reduced.model.limits import check_gait, check_reach, check_speed
 from reduced.model.robot import RobotModel
-from reduced.run.engine import Engine, LocalEngine
+from reduced.run.engine import LocalEngine
+from reduced.run.job import RunContext
 from validation.render import HEIGHT, WIDTH, GifRecorder
 from validation.sim import SimConfig, Simulator
 from validation.store import TrialRow, cell_medians, cell_p_sr
-from validation.sweep import TrialJob, cell_jobs, run_job, trial_row
+from validation.trial_jobs import (
+    TrialJob,
+    cell_jobs,
+    run_job,
+    trial_gait,
+    trial_perturbation,
+    trial_row,
+)
 
 
 @dataclass
@@ -75,13 +84,12 @@ def run_cells(
     models: dict[float, RobotModel],
     cells: list[tuple[float, float, float]],
     proto: protocol.Protocol = protocol.STANDARD,
-    engine: Engine | None = None,
     config: SimConfig | None = None,
+    *,
+    run: RunContext | None = None,
     inverted: bool = True,
     gif: Path | None = None,
-    allow_overspeed: bool = False,
     gif_size: tuple[int, int] = (WIDTH, HEIGHT),
-    quiet: bool = True,
 ) -> list[CellResult]:
     """Run the trials of several cells through one engine.
 
@@ -90,29 +98,27 @@ def run_cells(
         cells: (A_lat [rad], A_vert [rad], ξ) of each cell, run for every robot; the
             amplitudes must lie within each robot's joint limits.
         proto: Trials, cycles, seed, perturbation size and period.
-        engine: Executor of the trials (default: serial).
         config: Simulation settings.
+        run: The engine (default: serial), the progress bar, and whether gaits faster than
+            the servos' no-load speed run instead of raising.
         inverted: Inverted start (protocol) or upright (sidewinding).
         gif: Path of an animated GIF of the first cell's trial 0 (run in this process).
-        allow_overspeed: Run gaits faster than the servos' no-load speed instead of raising.
         gif_size: Width and height of the GIF [px].
-        quiet: No progress bar (it is on stderr, and only when that is a terminal).
 
     Returns:
         One result per (robot, cell), robots in ascending leg length, cells in order.
     """
-    config = config or SimConfig()
-    engine = engine or LocalEngine(1)
+    config, run = config or SimConfig(), run or RunContext()
     if len({(a, x) for a, _, x in cells}) != len(cells):
         raise InvalidValue("cells", cells, "two cells share (A_lat, ξ)")
     keys, jobs = [], []
     for leg, model in sorted(models.items()):
         for A_lat, A_vert, xi in cells:
             cell = protocol.Cell(float(leg), float(A_lat), float(A_vert), float(xi))
-            check_gait(model, proto.gait(cell), allow_overspeed)
+            check_gait(model, proto.gait(cell), run.allow_overspeed)
             keys.append(cell)
-            jobs += cell_jobs(model, cell, proto, config, inverted)
-    rows = _run(models[min(models)], jobs, engine, gif, gif_size, quiet)
+            jobs += cell_jobs(model, cell, proto, config, inverted=inverted)
+    rows = _run(models[min(models)], jobs, run, gif, gif_size)
     out = []
     for cell in keys:
         mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
@@ -123,28 +129,11 @@ def run_cells(
 def run_cell(model: RobotModel, cell: protocol.Cell, **kwargs: object) -> CellResult:
     """Run the trials of one cell on ``model`` (labelled ``cell.leg_cm``).
 
-    ``kwargs`` are those of :func:`run_cells` (proto, engine, config, inverted, gif,
-    allow_overspeed, gif_size, quiet).
+    ``kwargs`` are those of :func:`run_cells` (proto, config, run, inverted, gif, gif_size).
     """
     waves = [(cell.A_lat, cell.A_vert, cell.xi)]
     (result,) = run_cells({cell.leg_cm: model}, waves, **kwargs)
     return result
-
-
-@dataclass(frozen=True)
-class WavesJob(TrialJob):
-    """A trial of a saved gait: ``waves`` played at the job's period; the two-wave fields
-    label the row and seed it (A_lat = A_vert = the gait's peak amplitude [rad], ξ)."""
-
-    waves: JointWaves | None = None
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.waves, JointWaves):
-            raise InvalidValue("waves", self.waves, "must be a JointWaves gait")
-
-    def gait(self) -> JointWaves:
-        """The saved gait at the job's period."""
-        return replace(self.waves, period=self.period)
 
 
 def run_gait(
@@ -152,12 +141,11 @@ def run_gait(
     waves: JointWaves,
     cell: protocol.Cell,
     proto: protocol.Protocol = protocol.STANDARD,
-    engine: Engine | None = None,
     config: SimConfig | None = None,
+    *,
+    run: RunContext | None = None,
     gif: Path | None = None,
     gif_size: tuple[int, int] = (WIDTH, HEIGHT),
-    allow_overspeed: bool = False,
-    quiet: bool = True,
 ) -> CellResult:
     """Run the protocol's trials of a saved gait at ``proto.period``, from the inverted start.
 
@@ -167,20 +155,19 @@ def run_gait(
         cell: The two-wave cell that labels and seeds its trials (A = the gait's peak
             amplitude [rad], its ξ), as the rollout's trials of that gait are seeded.
         proto: Trials, cycles, seed, perturbation size and period.
-        engine: Executor of the trials (default: serial).
         config: Simulation settings.
+        run: The engine (default: serial), the progress bar, and whether a gait faster than
+            the servos' no-load speed runs.
         gif: Path of an animated GIF of trial 0 (run in this process).
         gif_size: Width and height of the GIF [px].
-        allow_overspeed: Run it even if faster than the servos' no-load speed.
-        quiet: No progress bar.
     """
+    run = run or RunContext()
     played = replace(waves, period=proto.period)
     check_reach(model, played, "--gait")  # before any trial runs
-    if not allow_overspeed:
+    if not run.allow_overspeed:
         check_speed(model, played.peak_speed(), played.period)
-    base = cell_jobs(model, cell, proto, config or SimConfig())
-    jobs = [WavesJob(**{f.name: getattr(j, f.name) for f in fields(j)}, waves=waves) for j in base]
-    rows = _run(model, jobs, engine or LocalEngine(1), gif, gif_size, quiet)
+    jobs = cell_jobs(model, cell, proto, config or SimConfig(), waves=waves)
+    rows = _run(model, jobs, run, gif, gif_size)
     mine = [rows[(cell.leg_cm, cell.A_lat, cell.xi, k)] for k in range(proto.trials)]
     return CellResult(cell.leg_cm, cell.A_lat, cell.A_vert, cell.xi, mine, cell_p_sr(mine))
 
@@ -188,14 +175,14 @@ def run_gait(
 def _run(
     model: RobotModel,
     jobs: list[TrialJob],
-    engine: Engine,
+    run: RunContext,
     gif: Path | None,
     gif_size: tuple[int, int],
-    quiet: bool,
 ) -> dict[tuple, TrialRow]:
     """Rows of ``jobs`` by (leg, A, ξ, trial); with ``gif`` the first runs here, recorded."""
     rows: dict[tuple, TrialRow] = {}
-    with progress_bar(len(jobs), "trials", quiet, "trial") as bar:
+    engine = run.engine or LocalEngine(1)
+    with progress_bar(len(jobs), "trials", run.quiet, "trial") as bar:
         if gif is not None:
             row = _render(model, jobs[0], gif, gif_size)
             rows[(row.leg_cm, row.A_rad, row.xi, row.trial)] = row
@@ -209,16 +196,17 @@ def _run(
 
 def _render(model: RobotModel, job: TrialJob, path: Path, size: tuple[int, int]) -> TrialRow:
     """Run ``job`` in this process with a GIF recorder, save the GIF, return its row."""
-    with Simulator(model, job.config) as sim:
-        recorder = GifRecorder(job.config.timestep, job.period, *size, cycles=job.cycles)
+    sim_config, proto = job.config.sim, job.protocol
+    with Simulator(model, sim_config) as sim:
+        recorder = GifRecorder(sim_config.timestep, proto.period, *size, cycles=proto.cycles)
         trial = sim.trial(
-            job.gait(),
-            job.perturbation(),
-            job.cycles,
-            job.inverted,
+            trial_gait(job, model.n_joints),
+            trial_perturbation(job),
+            proto.cycles,
+            job.config.inverted,
             recorder,
-            job.start,
-            job.start_phase,
+            proto.start,
+            proto.start_phase,
         )
         recorder.save(path)
     return trial_row(job, trial)

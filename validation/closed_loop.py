@@ -38,9 +38,9 @@ import numpy as np
 
 from reduced.diagram.table import cell_median
 from reduced.gait import rolling
-from reduced.model.robot import RobotModel
 from reduced.model.roll import roll_angles
 from reduced.protocol import CAPTURE, CYCLES, Perturbation
+from reduced.run.job import Job
 from righting.controller import Controller, Imu
 from righting.plan import Plan
 from validation.effort import ServoMeter
@@ -312,23 +312,33 @@ def run_baseline(sim: Simulator, tip: TipOver, config: SimConfig, period: float)
 
 
 @dataclass(frozen=True)
-class RightingJob:
-    """Trial ``index`` of a tip-over seed for one robot and plan (picklable for the engine)."""
+class RightingConfig:
+    """The simulator's side of one closed-loop trial: tip-over ``index`` of the run's seeds.
 
-    model: RobotModel
+    Attributes:
+        sim: Simulation settings.
+        plan: The controller's plan.
+        tip: The seeded tip-over.
+        index: Its index among the run's tip-overs.
+    """
+
+    sim: SimConfig
     plan: Plan
-    config: SimConfig
     tip: TipOver
     index: int
-    period: float
+
+
+RightingJob = Job[RightingConfig]  # Job(robot, (), Protocol(period=the baseline's), config)
 
 
 def run_righting_job(job: RightingJob) -> tuple[int, Run, Run]:
-    """(index, controller run, baseline run) of one job."""
-    with Simulator(job.model, job.config) as sim:
-        mine = run_controller(sim, job.plan, job.tip, job.config)
-        base = run_baseline(sim, job.tip, job.config, job.period)
-    return job.index, mine, base
+    """(index, controller run, baseline run) of one job; the baseline plays the open-loop
+    rolling gait at the job's protocol period."""
+    cfg = job.config
+    with Simulator(job.robot.model(), cfg.sim) as sim:
+        mine = run_controller(sim, cfg.plan, cfg.tip, cfg.sim)
+        base = run_baseline(sim, cfg.tip, cfg.sim, job.protocol.period)
+    return cfg.index, mine, base
 
 
 def _p95(values: list[float]) -> float:

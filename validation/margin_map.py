@@ -29,49 +29,43 @@ from reduced.diagram.codec import COLUMN_SPECS
 from reduced.experiment.robustness import axis_named
 from reduced.experiment.robustness_report import map_csv, margin_key, save_margin_heatmap
 from reduced.model.robot import RobotModel
-from reduced.protocol import Cell, Grid, Protocol
-from reduced.run.engine import Engine, LocalEngine
-from reduced.run.files import write_atomic
+from reduced.protocol import Grid, Protocol
+from reduced.run.engine import LocalEngine
+from reduced.run.files import json_safe, write_atomic, write_json
+from reduced.run.folder import writing
+from reduced.run.job import Job, RobotRef, RunContext
 from reduced.run.journal import Journal, Layout
-from reduced.run.lock import locks_folder
 from reduced.schema import Instance
 from validation.sim import SimConfig
 from validation.simulated_margins import cell_margin
-from validation.store import check_meta, json_safe
-
-DEFAULT_OUT = "robustness"  # the map's folder when --out is not given
+from validation.store import check_meta
 
 
 @dataclass(frozen=True)
-class MarginJob:
-    """One cell's margin search (picklable; the robot travels as its URDF text).
+class MarginConfig:
+    """The simulator's side of one cell's margin search.
 
     Attributes:
-        urdf: Robot description (URDF text).
-        roles: Joint roles by joint name.
-        base_link: Head link name.
-        cell: The cell.
-        proto: The protocol.
-        config: Simulation settings.
-        axis: Axis name.
+        sim: Simulation settings (the axis modifies them per value).
+        axis: Axis name (:data:`reduced.experiment.robustness.AXES`).
         values: Given values [axis unit], or ``None`` for the bisection.
     """
 
-    urdf: str
-    roles: tuple[tuple[str, str], ...]
-    base_link: str
-    cell: Cell
-    proto: Protocol
-    config: SimConfig
+    sim: SimConfig
     axis: str
     values: tuple[float, ...] | None = None
 
 
+MarginJob = Job[MarginConfig]  # one cell's margin search: Job(robot, (cell,), protocol, config)
+
+
 def run_margin_job(job: MarginJob) -> dict[str, Any]:
-    """The journal record of one cell: its (A [rad], ξ) and its margin as plain data."""
-    model = RobotModel.from_urdf_text(job.urdf, dict(job.roles), job.base_link)
-    margin = cell_margin(model, job.cell, job.proto, job.config, axis_named(job.axis), job.values)
-    return {"A_rad": job.cell.A_lat, "xi": job.cell.xi, **margin.to_dict()}
+    """The journal record of one cell: its (A [rad], ξ) and its margin as plain data (the
+    search's trials run one after another in the worker)."""
+    cell, cfg = job.cells[0], job.config
+    axis = axis_named(cfg.axis)
+    margin = cell_margin(job.robot.model(), cell, job.protocol, cfg.sim, axis, values=cfg.values)
+    return {"A_rad": cell.A_lat, "xi": cell.xi, **margin.to_dict()}
 
 
 def _encode(record: dict[str, Any]) -> dict[str, object]:
@@ -111,17 +105,16 @@ def open_journal(out: Path, stem: str) -> Journal[dict[str, Any]]:
     return journal
 
 
-@locks_folder("out")
 def robustness_map(
     model: RobotModel,
     out: Path,
     grid: Grid,
     proto: Protocol,
     config: SimConfig,
+    *,
     axis: str,
     values: tuple[float, ...] | None = None,
-    engine: Engine | None = None,
-    quiet: bool = True,
+    run: RunContext | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the margins of every cell of ``grid`` along ``axis``; write the CSV and
     the heatmap.
@@ -134,8 +127,7 @@ def robustness_map(
         config: Simulation settings.
         axis: Axis name (validation.simulated_margins.AXES).
         values: Given values [axis unit] instead of the bisection.
-        engine: Executor of the cells (default: every CPU).
-        quiet: No progress bar.
+        run: The engine of the cells (default: every CPU) and the progress bar.
 
     Returns:
         A summary: the files, the cells run now and before, the failed cells with their
@@ -145,9 +137,22 @@ def robustness_map(
         FolderLocked: Another run holds ``out`` (reduced.run.lock).
         InvalidValue: ``out`` holds a map of this axis with other settings.
     """
+    with writing(out) as folder:
+        return _map(model, folder, grid, proto, config, axis, values, run or RunContext())
+
+
+def _map(
+    model: RobotModel,
+    out: Path,
+    grid: Grid,
+    proto: Protocol,
+    config: SimConfig,
+    axis: str,
+    values: tuple[float, ...] | None,
+    run: RunContext,
+) -> dict[str, Any]:
+    """:func:`robustness_map` in a held folder."""
     spec = axis_named(axis)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     stem = f"robustness_{axis}"
     fingerprint = {
         "robot": model.urdf_sha256,
@@ -166,25 +171,24 @@ def robustness_map(
         "command": sys.argv,
         "started_unix": time.time(),
     }
-    write_atomic(out / f"{stem}.meta.json", json.dumps(json_safe(meta), indent=2) + "\n")
+    write_json(out / f"{stem}.meta.json", meta)
     journal = open_journal(out, stem)
     done = {margin_key(r["A_rad"], r["xi"]): r for r in journal.rows}
-    roles = tuple(zip(model.joint_names, model.roles, strict=True))
+    robot, settings = RobotRef.of(model), MarginConfig(config, axis, values)
     cells = grid.cells(model.leg_cm)
     jobs = [
-        MarginJob(model.urdf, roles, model.chain.base_link, c, proto, config, axis, values)
-        for c in cells
-        if margin_key(c.A_lat, c.xi) not in done
+        Job(robot, (c,), proto, settings) for c in cells if margin_key(c.A_lat, c.xi) not in done
     ]
     failed = []
     wall0 = time.perf_counter()
-    with progress_bar(len(cells), "cells", quiet, "cell", initial=len(cells) - len(jobs)) as bar:
-        for outcome in (engine or LocalEngine()).outcomes(run_margin_job, jobs):
+    initial = len(cells) - len(jobs)
+    with progress_bar(len(cells), "cells", run.quiet, "cell", initial=initial) as bar:
+        for outcome in (run.engine or LocalEngine()).outcomes(run_margin_job, jobs):
             if outcome.ok:
                 journal.append(outcome.result)
                 done[margin_key(outcome.result["A_rad"], outcome.result["xi"])] = outcome.result
             else:
-                cell = outcome.job.cell
+                cell = outcome.job.cells[0]
                 failed.append({"A_rad": cell.A_lat, "xi": cell.xi, "error": outcome.error})
             bar.update()
     records = [done[k] for k in (margin_key(c.A_lat, c.xi) for c in cells) if k in done]

@@ -23,6 +23,7 @@ from reduced.errors import InvalidValue
 from reduced.experiment.robustness import axis_named
 from reduced.experiment.robustness_report import margin_key
 from reduced.protocol import SUCCESS_P_SR
+from reduced.run.files import json_safe
 
 ROBUST_AXES = ("slope", "torque")  # the axes of "most robust", in order of precedence
 
@@ -51,7 +52,7 @@ class Choice:
             "A_rad": self.amplitude,
             "xi": self.xi,
             "P_sr": self.p_sr,
-            **{f"median_{k}": (v if math.isfinite(v) else None) for k, v in self.medians.items()},
+            **{f"median_{k}": json_safe(v) for k, v in self.medians.items()},
             "margins": self.margins,
         }
 

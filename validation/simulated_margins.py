@@ -11,7 +11,8 @@ The diagram's P_sr over the valid trials is reported beside it (``p_sr_valid``).
 (:data:`reduced.experiment.robustness.AXES`) are all expressed here: the slopes tilt gravity rather
 than the plane (:func:`validation.sim.gravity`), the friction is the floor's nominal μ (each trial
 still scales it by the protocol's 1 ± 10 %), the torque fraction scales the servos' force
-limit, and the roll and the phase jitter change the trial's start and gait (:class:`AxisJob`).
+limit, and the roll and the phase jitter change the trial's start and gait (the trial jobs'
+``roll_extra`` and ``phase_jitter``, :class:`validation.trial_jobs.TrialConfig`).
 
 The axes, the search and the jitter are physics-free and shared with the quasi-static side
 (:mod:`reduced.experiment.robustness`); this module evaluates a value in PyBullet
@@ -22,57 +23,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields, replace
+from dataclasses import replace
 
 from reduced.experiment.robustness import (
     SLOPES,
     Axis,
     Evaluation,
-    JitteredGait,
     Margin,
     floor_tilt,
-    jitter_offsets,
     search_margin,
 )
 from reduced.model.robot import RobotModel
-from reduced.protocol import Cell, Perturbation, Protocol, p_sr
+from reduced.protocol import Cell, Protocol, p_sr
 from reduced.run.engine import Engine, LocalEngine
 from validation.sim import SimConfig
 from validation.store import cell_p_sr
-from validation.sweep import TrialJob, cell_jobs, run_job
-
-
-@dataclass(frozen=True)
-class AxisJob(TrialJob):
-    """A protocol trial with an extra initial roll and a phase jitter (the floor tilt, friction
-    and torque fraction travel in ``config``).
-
-    Attributes:
-        roll_extra: Roll added to the trial's seeded roll offset [rad].
-        phase_jitter: Jitter amplitude J of :func:`jitter_offsets` [rad].
-    """
-
-    roll_extra: float = 0.0  # [rad]
-    phase_jitter: float = 0.0  # [rad]
-
-    def gait(self) -> JitteredGait:
-        """The cell's gait with the trial's per-joint phase offsets."""
-        base = super().gait()
-        offsets = jitter_offsets(self.seed, len(self.roles), self.phase_jitter)
-        return JitteredGait(
-            **{f.name: getattr(base, f.name) for f in fields(base)}, offsets=offsets
-        )
-
-    def perturbation(self) -> Perturbation:
-        """The trial's seeded perturbation, its roll offset increased by ``roll_extra``."""
-        pert = super().perturbation()
-        return replace(pert, roll_offset=pert.roll_offset + self.roll_extra)
+from validation.trial_jobs import TrialJob, cell_jobs, run_job
 
 
 def axis_jobs(
     model: RobotModel, cell: Cell, proto: Protocol, config: SimConfig, axis: Axis, value: float
-) -> list[AxisJob]:
-    """The protocol's trials of ``cell`` with the axis at ``value`` [axis unit]."""
+) -> list[TrialJob]:
+    """The protocol's trials of ``cell`` with the axis at ``value`` [axis unit]: the floor
+    tilt, friction and torque fraction in the simulation settings, the extra initial roll and
+    the phase jitter in each trial's config."""
     value = axis.check(value)
     extra: dict[str, float] = {}
     if axis.name in SLOPES:
@@ -86,8 +60,8 @@ def axis_jobs(
         extra["roll_extra"] = math.radians(value)
     else:
         extra["phase_jitter"] = value
-    base = cell_jobs(model, cell, proto, config)
-    return [AxisJob(**{f.name: getattr(j, f.name) for f in fields(j)}, **extra) for j in base]
+    jobs = cell_jobs(model, cell, proto, config)
+    return [replace(j, config=replace(j.config, **extra)) for j in jobs]
 
 
 def evaluate_value(
@@ -97,6 +71,7 @@ def evaluate_value(
     config: SimConfig,
     axis: Axis,
     value: float,
+    *,
     engine: Engine | None = None,
 ) -> Evaluation:
     """Run the cell's trials with the axis at ``value`` [axis unit]; their P_sr."""
@@ -118,6 +93,7 @@ def cell_margin(
     proto: Protocol,
     config: SimConfig,
     axis: Axis,
+    *,
     values: Sequence[float] | None = None,
     engine: Engine | None = None,
     on_value: Callable[[Evaluation], None] | None = None,
@@ -136,7 +112,7 @@ def cell_margin(
     """
 
     def evaluate(value: float) -> Evaluation:
-        result = evaluate_value(model, cell, proto, config, axis, value, engine)
+        result = evaluate_value(model, cell, proto, config, axis, value, engine=engine)
         if on_value is not None:
             on_value(result)
         return result

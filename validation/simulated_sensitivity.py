@@ -39,8 +39,8 @@ from reduced.experiment.sensitivity import (
 )
 from reduced.model.robot import RobotModel
 from reduced.protocol import FULL_GRID, STANDARD, Cell, Grid, Protocol
-from reduced.run.engine import Engine
-from reduced.run.lock import locks_folder
+from reduced.run.folder import writing
+from reduced.run.job import RunContext
 from validation.sim import SimConfig
 from validation.store import DIAGRAM
 from validation.sweep import check_sweep, sweep
@@ -132,7 +132,6 @@ def read_predicted(folder: Path) -> dict[str, Any]:
         raise InvalidValue("--boundary", str(path), "is not valid JSON") from err
 
 
-@locks_folder("out")
 def simulate_sensitivity(
     params: list[Param],
     robots: list[tuple[float, RobotModel]],
@@ -140,10 +139,9 @@ def simulate_sensitivity(
     grid: Grid = FULL_GRID,
     protocol: Protocol = STANDARD,
     config: SimConfig | None = None,
-    engine: Engine | None = None,
+    *,
+    run: RunContext | None = None,
     predicted: dict[str, Any] | None = None,
-    quiet: bool = True,
-    allow_overspeed: bool = False,
     on_value: Callable[[str, int, int], None] | None = None,
 ) -> Sensitivity:
     """Run (or resume) the simulated diagram of the baseline and of every variant.
@@ -155,16 +153,34 @@ def simulate_sensitivity(
         grid: Amplitudes [rad] and ξ.
         protocol: The baseline protocol.
         config: The baseline simulation settings.
-        engine: Executor of the trials (default: every CPU).
+        run: The engine of the trials (default: every CPU), the progress bars, and whether
+            gaits faster than the servos run (see :func:`validation.sweep.sweep`).
         predicted: A ``landscape sensitivity`` result: run only the cells near its boundaries.
-        quiet: No progress bars.
-        allow_overspeed: Run gaits faster than the servos (see :func:`sweep`).
         on_value: Called as ``on_value(folder name, done, total)`` after each sweep.
 
     Raises:
         FolderLocked: Another run holds ``out``.
     """
-    bases, todo, skipped = plan(params, robots, grid, protocol, config, allow_overspeed)
+    run = run or RunContext()
+    with writing(out):
+        return _simulate(
+            params, robots, Path(out), grid, protocol, config, run, predicted, on_value
+        )
+
+
+def _simulate(
+    params: list[Param],
+    robots: list[tuple[float, RobotModel]],
+    out: Path,
+    grid: Grid,
+    protocol: Protocol,
+    config: SimConfig | None,
+    run: RunContext,
+    predicted: dict[str, Any] | None,
+    on_value: Callable[[str, int, int], None] | None,
+) -> Sensitivity:
+    """:func:`simulate_sensitivity` in a held folder."""
+    bases, todo, skipped = plan(params, robots, grid, protocol, config, run.allow_overspeed)
     by_name = {p.name: p for p in params}
     groups: dict[str, list[Variant]] = {BASELINE: bases}
     for v in todo:
@@ -182,15 +198,12 @@ def simulate_sensitivity(
         first = members[0]
         sweep(
             {v.label_cm: v.model for v in members},
-            Path(out) / name,
+            out / name,
             grid,
             first.protocol,
             SimConfig(**first.sim),
-            engine,
-            None,
-            quiet,
-            allow_overspeed,
-            cells,
+            run=run,
+            cells=cells,
         )
         d = Diagram.read_csv(Path(out) / name / DIAGRAM) if _has_rows(out, name) else None
         for v in members:

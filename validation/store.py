@@ -39,7 +39,6 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from reduced.cli.runner import json_safe as json_safe  # re-exported: validation reads it here
 from reduced.diagram.codec import COLUMN_SPECS, TRIAL_MEASURES, write_diagram_csv
 from reduced.diagram.table import cell_median
 from reduced.errors import InvalidValue

@@ -1,48 +1,47 @@
 """The simulated behaviour diagram: independent seeded trials over the grid, in parallel.
 
-Trial k of a cell uses the seed and perturbation that :class:`reduced.protocol.Protocol`
-gives it — the same definition as the quasi-static trials — so a trial is a pure function of
-its :class:`TrialJob`, whichever worker runs it and in whatever order. Jobs go through a
-:class:`reduced.run.engine.Engine` (local processes or a Dask cluster); each result is journaled
-the moment it arrives (validation.store), so an interrupted sweep resumes where it stopped. A
-trial the engine cannot run is journaled as failed-to-run with its error (:func:`failed_row`)
-and the sweep goes on.
+Each trial is a job (:mod:`validation.trial_jobs`), a pure function of its robot, cell,
+protocol and settings, whichever worker runs it and in whatever order. Jobs go through the
+run's :class:`reduced.run.engine.Engine` (local processes or a Dask cluster); each result is
+journaled the moment it arrives (validation.store), so an interrupted sweep resumes where it
+stopped. A trial the engine cannot run is journaled as failed-to-run with its error
+(:func:`validation.trial_jobs.failed_row`) and the sweep goes on. The folder is held for the
+whole run (:func:`reduced.run.folder.writing`).
 """
 
 from __future__ import annotations
 
-import json
 import platform
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
 from reduced import protocol
 from reduced.cli.progress import progress_bar
-from reduced.gait import DEFAULT_PERIOD, Gait
+from reduced.diagram.table import Diagram
+from reduced.gait import Gait
 from reduced.model.limits import check_amplitudes, check_speed, overspeed
 from reduced.model.robot import RobotModel
 from reduced.run.engine import Engine, LocalEngine, Outcome
-from reduced.run.files import write_atomic
-from reduced.run.lock import locks_folder
+from reduced.run.files import write_json
+from reduced.run.folder import writing
+from reduced.run.job import RunContext
 from validation import health
-from validation.sim import SimConfig, Simulator
-from validation.state import Trial
+from validation.sim import SimConfig
 from validation.store import (
     DIAGRAM,
-    FAILED,
     JOURNAL,
     META,
     Journal,
     TrialRow,
     check_meta,
-    json_safe,
     trial_key,
     write_diagram,
 )
+from validation.trial_jobs import TrialJob, cell_jobs, failed_row, run_job, trial_seed_of
 
 # Protocol fields a sweep's fingerprint names only when they differ from the standard protocol
 LATER_FIELDS = (
@@ -53,182 +52,6 @@ LATER_FIELDS = (
     "start",
     "start_phase",
 )
-
-
-@dataclass(frozen=True)
-class TrialJob:
-    """Everything one trial depends on (picklable; the robot travels as its URDF text).
-
-    Attributes:
-        urdf: Robot description (URDF text).
-        roles: Joint roles by joint name.
-        base_link: Head link name.
-        leg_cm: Leg length [cm] (a label of the cell; the URDF holds the geometry).
-        A_lat: Lateral amplitude [rad].
-        A_vert: Vertical amplitude [rad].
-        xi: Spatial frequency ξ.
-        trial: Trial index k in the cell.
-        seed: The trial's own seed (reduced.protocol.trial_seed).
-        cycles: Gait cycles.
-        period: Gait period [s].
-        config: Simulation settings.
-        inverted: Inverted (True) or upright start.
-        perturbation_scale: Multiplier of the perturbation half-widths.
-        index_from: Gait convention (reduced.gait): the end joint 1 is.
-        phase_index: Gait convention: what a joint's phase index counts.
-        vertical_sign: Gait convention: the sign of the vertical wave.
-        start: Start state (reduced.protocol.STARTS): ``settled`` or ``straight``.
-        start_phase: Gait phase ωt at which the gait begins [rad].
-    """
-
-    urdf: str
-    roles: tuple[tuple[str, str], ...]
-    base_link: str
-    leg_cm: float
-    A_lat: float
-    A_vert: float
-    xi: float
-    trial: int
-    seed: int
-    cycles: float = protocol.CYCLES
-    period: float = DEFAULT_PERIOD  # [s]
-    config: SimConfig = field(default_factory=SimConfig)
-    inverted: bool = True
-    perturbation_scale: float = 1.0
-    index_from: str = "head"
-    phase_index: str = "role"
-    vertical_sign: int = 1
-    start: str = "settled"
-    start_phase: float = 0.0  # [rad]
-
-    def gait(self) -> Gait:
-        """The job's gait."""
-        return Gait(
-            self.A_lat,
-            self.A_vert,
-            self.xi,
-            self.period,
-            0.0,
-            self.index_from,
-            self.phase_index,
-            self.vertical_sign,
-        )
-
-    def perturbation(self) -> protocol.Perturbation:
-        """The trial's seeded perturbation."""
-        return protocol.perturbation(self.seed, self.perturbation_scale)
-
-
-_WORKER: dict[tuple, Simulator] = {}
-
-
-def _simulator(job: TrialJob) -> Simulator:
-    """This process's simulator for the job's robot and settings (one client, reused)."""
-    key = (job.urdf, job.roles, job.base_link, job.config)
-    if key not in _WORKER:
-        for sim in _WORKER.values():
-            sim.close()
-        _WORKER.clear()
-        model = RobotModel.from_urdf_text(job.urdf, dict(job.roles), job.base_link)
-        _WORKER[key] = Simulator(model, job.config)
-    return _WORKER[key]
-
-
-def run_job(job: TrialJob) -> TrialRow:
-    """Run one trial and return its stored row (deterministic in ``job``)."""
-    sim = _simulator(job)
-    trial = sim.trial(
-        job.gait(),
-        job.perturbation(),
-        job.cycles,
-        job.inverted,
-        start=job.start,
-        start_phase=job.start_phase,
-    )
-    return trial_row(job, trial)
-
-
-def trial_row(job: TrialJob, trial: Trial) -> TrialRow:
-    """The stored row of a finished trial."""
-    count = trial.count
-    return TrialRow(
-        leg_cm=float(job.leg_cm),
-        A_rad=float(job.A_lat),
-        xi=float(job.xi),
-        trial=job.trial,
-        seed=job.seed,
-        rolls_per_cycle=trial.rolls_per_cycle,
-        rightings=0 if count is None else count.rightings,
-        valid=trial.valid,
-        health=trial.health.reason,
-        lateral_bl_per_cycle=trial.lateral_bl_per_cycle,
-        displacement_bl_per_cycle=trial.displacement_bl_per_cycle,
-        tracking_error_rad=trial.tracking_error,
-        settle_s=trial.settle_time,
-        steps=trial.steps,
-        wall_s=trial.wall_time,
-        time_to_right_s=trial.time_to_right_s,
-        work_J=trial.work_J,
-        work_to_right_J=trial.work_to_right_J,
-        peak_torque_Nm=trial.peak_torque_Nm,
-        work_per_righting_J=trial.work_per_righting_J,
-    )
-
-
-def failed_row(job: TrialJob, error: str) -> TrialRow:
-    """The stored row of a trial the engine could not run (not valid, measures NaN)."""
-    nan = float("nan")
-    return TrialRow(
-        leg_cm=float(job.leg_cm),
-        A_rad=float(job.A_lat),
-        xi=float(job.xi),
-        trial=job.trial,
-        seed=job.seed,
-        rolls_per_cycle=nan,
-        rightings=0,
-        valid=False,
-        health=FAILED,
-        lateral_bl_per_cycle=nan,
-        displacement_bl_per_cycle=nan,
-        tracking_error_rad=nan,
-        settle_s=nan,
-        steps=0,
-        wall_s=0.0,
-        error=error,
-    )
-
-
-def cell_jobs(
-    model: RobotModel,
-    cell: protocol.Cell,
-    proto: protocol.Protocol,
-    config: SimConfig | None = None,
-    inverted: bool = True,
-) -> list[TrialJob]:
-    """The protocol's trial jobs of one cell, trial 0 first."""
-    roles = tuple(zip(model.joint_names, model.roles, strict=True))
-    return [
-        TrialJob(
-            model.urdf,
-            roles,
-            model.chain.base_link,
-            float(cell.leg_cm),
-            float(cell.A_lat),
-            float(cell.A_vert),
-            float(cell.xi),
-            k,
-            seed,
-            cycles=proto.cycles,
-            period=proto.period,
-            config=config or SimConfig(),
-            inverted=inverted,
-            perturbation_scale=proto.perturbation_scale,
-            start=proto.start,
-            start_phase=proto.start_phase,
-            **proto.conventions(),
-        )
-        for k, seed in enumerate(proto.seeds(cell))
-    ]
 
 
 def _versions() -> dict[str, str]:
@@ -258,7 +81,6 @@ def check_sweep(
     return fastest
 
 
-@locks_folder("out_dir")  # one run at a time: a second one raises FolderLocked
 def sweep(
     models: dict[float, RobotModel],
     out_dir: Path,
@@ -266,10 +88,11 @@ def sweep(
     proto: protocol.Protocol = protocol.STANDARD,
     config: SimConfig | None = None,
     engine: Engine | None = None,
-    on_row: Callable[[TrialRow, int, int], None] | None = None,
-    quiet: bool = True,
-    allow_overspeed: bool = False,
+    *,
+    run: RunContext | None = None,
     cells: dict[float, list[protocol.Cell]] | None = None,
+    on_row: Callable[[TrialRow, int, int], None] | None = None,
+    plots: bool = False,
 ) -> list[TrialRow]:
     """Run (or resume) the simulated behaviour diagram and write its files in ``out_dir``.
 
@@ -279,13 +102,16 @@ def sweep(
         grid: Amplitudes A = A_lat = A_vert [rad] (within every robot's joint limits) and ξ.
         proto: Trials, cycles, seed, perturbation size and period.
         config: Simulation settings.
-        engine: Executor (default: :class:`~reduced.run.engine.LocalEngine` on every CPU).
-        on_row: Called with (row, finished, total) after each trial is stored.
-        quiet: No progress bar (the bar is on stderr, only when it is a terminal).
-        allow_overspeed: Run gaits whose peak commanded speed exceeds the servos' no-load
-            speed (marked in ``meta.json``) instead of raising.
+        engine: Deprecated (0.2's positional engine; this release only): give
+            ``run=RunContext(engine)``.
+        run: The engine (default: :class:`~reduced.run.engine.LocalEngine` on every CPU), the
+            progress bar (``quiet``), and whether gaits faster than the servos' no-load speed
+            run (``allow_overspeed``, marked in ``meta.json``) instead of raising.
         cells: Only these cells per leg length [cm] (each on the grid) instead of the whole
             grid: a resumable subset (the diagram then holds those cells only).
+        on_row: Called with (row, finished, total) after each trial is stored.
+        plots: Also draw, per leg, the P_sr heatmap and the efficiency maps
+            (:mod:`validation.plots`; their paths in ``meta.json``'s ``plots``).
 
     Returns:
         The diagram's rows (this grid only), sorted.
@@ -293,11 +119,38 @@ def sweep(
     Raises:
         FolderLocked: Another run holds ``out_dir`` (reduced.run.lock).
     """
-    config = config or SimConfig()
-    fastest = check_sweep(models, grid, proto, allow_overspeed)
-    engine = engine or LocalEngine()
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    if engine is not None:
+        warnings.warn(
+            "sweep(..., engine) is deprecated: pass run=RunContext(engine=...)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        run = RunContext(engine, *(() if run is None else (run.quiet, run.allow_overspeed)))
+    run = run or RunContext()
+    engine = run.engine or LocalEngine()
+    with writing(out_dir) as out:
+        rows, meta = _sweep(
+            models, out, grid, proto, config or SimConfig(), engine, run, cells, on_row
+        )
+        if plots:
+            meta["plots"] = _plot(out)
+        write_json(out / META, meta)
+    return rows
+
+
+def _sweep(
+    models: dict[float, RobotModel],
+    out_dir: Path,
+    grid: protocol.Grid,
+    proto: protocol.Protocol,
+    config: SimConfig,
+    engine: Engine,
+    run: RunContext,
+    cells: dict[float, list[protocol.Cell]] | None,
+    on_row: Callable[[TrialRow, int, int], None] | None,
+) -> tuple[list[TrialRow], dict]:
+    """:func:`sweep` in a held folder: its rows and the ``meta.json`` to write."""
+    fastest = check_sweep(models, grid, proto, run.allow_overspeed)
     fingerprint = {
         "robots": {repr(float(leg)): m.urdf_sha256 for leg, m in sorted(models.items())},
         "config": config.fingerprint(),
@@ -318,10 +171,8 @@ def sweep(
         for cell in (grid.cells(leg) if cells is None else cells.get(leg, []))
         for job in cell_jobs(model, cell, proto, config)
     ]
-    wanted = {trial_key(j.leg_cm, j.A_lat, j.xi, j.trial, j.seed) for j in jobs}
-    todo = [
-        j for j in jobs if trial_key(j.leg_cm, j.A_lat, j.xi, j.trial, j.seed) not in journal.done
-    ]
+    wanted = {_key(j) for j in jobs}
+    todo = [j for j in jobs if _key(j) not in journal.done]
     meta = {
         "fingerprint": fingerprint,
         "versions": _versions(),
@@ -337,10 +188,10 @@ def sweep(
         "peak_speed_rad_s": fastest.peak_speed(),
         "overspeed": any(overspeed(m, fastest.peak_speed()) for m in models.values()),
     }
-    write_atomic(out_dir / META, json.dumps(json_safe(meta), indent=2) + "\n")
+    write_json(out_dir / META, meta)
     wall0 = time.perf_counter()
     finished = len(jobs) - len(todo)
-    with progress_bar(len(jobs), "trials", quiet, "trial", initial=finished) as bar:
+    with progress_bar(len(jobs), "trials", run.quiet, "trial", initial=finished) as bar:
         for row in _rows(engine, todo):
             journal.append(row)
             finished += 1
@@ -358,8 +209,25 @@ def sweep(
         "ran": len(todo),
         "sim_s": float(sum(r.steps for r in rows) * config.timestep),
     }
-    write_atomic(out_dir / META, json.dumps(json_safe(meta), indent=2) + "\n")
-    return sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial))
+    return sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial)), meta
+
+
+def _key(job: TrialJob) -> tuple:
+    cell = job.cells[0]
+    return trial_key(cell.leg_cm, cell.A_lat, cell.xi, job.config.trial, trial_seed_of(job))
+
+
+def _plot(out: Path) -> dict[str, dict[str, str]]:
+    """Per leg of the folder's diagram, the P_sr heatmap and the efficiency maps: their
+    paths by leg (``%g`` cm)."""
+    from validation.plots import plot_diagram, plot_efficiency
+
+    diagram, paths = Diagram.read_csv(out / DIAGRAM), {}
+    for leg in diagram.legs_cm.tolist():
+        png = plot_diagram(diagram, leg, out / f"diagram_leg{leg:g}cm.png")
+        work, time_ = plot_efficiency(diagram, leg, out)
+        paths[f"{leg:g}"] = {"plot": str(png), "work_plot": str(work), "time_plot": str(time_)}
+    return paths
 
 
 def _rows(engine: Engine, jobs: list[TrialJob]) -> Iterator[TrialRow]:

@@ -9,12 +9,11 @@ numbers), else the command's printer turns it into the lines a person reads.
 from __future__ import annotations
 
 import json
-import math
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any, TextIO
 
-import numpy as np
+from reduced.run.files import json_safe
 
 Printer = Callable[[Mapping[str, Any]], Iterable[str]]
 
@@ -26,22 +25,6 @@ class Result(dict):
     def __init__(self, data: Mapping[str, Any], **context: Any) -> None:
         super().__init__(data)
         self.context = context
-
-
-def json_safe(value: object) -> object:
-    """``value`` as strict JSON data: non-finite floats → ``None``, NumPy scalars and arrays
-    → Python numbers and lists, tuples → lists, mappings' keys → strings."""
-    if isinstance(value, np.ndarray):
-        return json_safe(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, Mapping):
-        return {str(k): json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_safe(v) for v in value]
-    return value
 
 
 def emit(

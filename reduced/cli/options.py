@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 from reduced.cli.runner import UsageError
 from reduced.cli.types import (
-    _Alias,
+    Alias,
     angle,
     angle_list,
     int_within,
@@ -201,7 +201,7 @@ def protocol_arguments(
         "--replicas",
         type=positive_int,
         dest="trials",
-        action=_Alias,
+        action=Alias,
         new="--trials",
         metavar="N",
         help="deprecated alias of --trials (one release)",

@@ -20,7 +20,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import NoReturn
 
-from reduced.cli.emit import emit, json_safe  # noqa: F401 (json_safe: until its callers move)
+from reduced.cli.emit import emit
 from reduced.errors import SelfRightError
 
 

@@ -104,7 +104,7 @@ def _leg(text: str) -> float:
 leg_cm = typed(_leg, "leg length")
 
 
-class _Alias(argparse.Action):
+class Alias(argparse.Action):
     """An old option name kept one release: stores into the new one with a note on stderr."""
 
     def __init__(self, *args: Any, new: str, **kwargs: Any) -> None:

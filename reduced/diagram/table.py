@@ -33,6 +33,7 @@ from reduced.diagram.codec import DIAGRAM_CSV as DIAGRAM_CSV  # re-exported: rea
 from reduced.diagram.codec import REQUIRED as REQUIRED  # re-exported, as DIAGRAM_CSV
 from reduced.errors import InvalidValue
 from reduced.protocol import SUCCESS_P_SR
+from reduced.run.files import json_safe
 
 CSV_HEADER = COMMON_COLUMNS  # the predicted file's columns (then the measures, when computed)
 
@@ -117,7 +118,8 @@ class Diagram:
                 "xi": float(x),
                 "P_sr": float(self.p_sr[i, j, k]),
                 **{
-                    f"median_{name}": _finite(grid[i, j, k]) for name, grid in self.measures.items()
+                    f"median_{name}": json_safe(grid[i, j, k])
+                    for name, grid in self.measures.items()
                 },
             }
             for i, leg in enumerate(self.legs_cm)
@@ -214,11 +216,6 @@ class Diagram:
                 grid[at] = v
             grids[name] = grid
         return cls(legs, amps, xis, grids.pop("P_sr"), measures=grids)
-
-
-def _finite(value: float) -> float | None:
-    """A JSON-ready number: None for NaN."""
-    return float(value) if math.isfinite(value) else None
 
 
 def first_righting(p: np.ndarray, amplitudes: np.ndarray) -> np.ndarray:

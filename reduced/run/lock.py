@@ -1,9 +1,9 @@
 """One run at a time per output folder: an exclusive lock on ``DIR/.lock`` for the whole run.
 
-A command that writes a resumable folder (``validate sweep``, ``landscape diagram``) holds
-:func:`folder_lock` while it runs. The lock is an ``fcntl.flock`` on ``DIR/.lock``, taken
-without waiting; the holder writes its pid, host and command line into the file (and empties
-it when done) so that a second run can name it in :class:`~reduced.errors.FolderLocked`.
+A run that writes a folder holds :func:`folder_lock` while it writes, through
+:func:`reduced.run.folder.writing` (the one place it is taken). The lock is an
+``fcntl.flock`` on ``DIR/.lock``, taken without waiting; the holder writes its pid, host and
+command line into the file (and empties it when done) so that a second run can name it in :class:`~reduced.errors.FolderLocked`.
 
 The kernel drops a ``flock`` when its holder's last descriptor closes, so a run that was
 killed (even by SIGKILL) leaves no lock behind: the next run finds the file unlocked and takes
@@ -16,8 +16,6 @@ library call that locks it too); another thread or process may not.
 from __future__ import annotations
 
 import fcntl
-import functools
-import inspect
 import json
 import os
 import shlex
@@ -25,7 +23,7 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -131,30 +129,3 @@ def folder_lock(folder: Path) -> Iterator[Path]:
         del _HELD[key]
         os.ftruncate(fd, 0)  # before unlocking: a run refused later never reads a stale name
         os.close(fd)
-
-
-def locks_folder(parameter: str) -> Callable[[Callable[P, R]], Callable[P, R]]:
-    """Decorator: run the function under :func:`folder_lock` of its argument ``parameter``.
-
-    Args:
-        parameter: Name of the function's parameter that holds the output folder.
-
-    Raises:
-        TypeError: The function has no such parameter (raised when decorating).
-    """
-
-    def decorate(fn: Callable[P, R]) -> Callable[P, R]:
-        signature = inspect.signature(fn)
-        if parameter not in signature.parameters:
-            raise TypeError(f"{fn.__qualname__} has no parameter {parameter!r} to lock")
-
-        @functools.wraps(fn)
-        def locked(*args: P.args, **kwargs: P.kwargs) -> R:
-            bound = signature.bind(*args, **kwargs)
-            bound.apply_defaults()
-            with folder_lock(Path(bound.arguments[parameter])):
-                return fn(*args, **kwargs)
-
-        return locked
-
-    return decorate

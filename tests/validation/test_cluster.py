@@ -19,9 +19,11 @@ from reduced import protocol
 from reduced.model.loading import load_robot
 from reduced.protocol import Grid, Protocol
 from reduced.run.engine import INSTALL_HINT, DaskEngine, Engine, LocalEngine, Outcome
+from reduced.run.job import RunContext
 from validation.cli import main
 from validation.store import DIAGRAM, FAILED, JOURNAL, read_rows
-from validation.sweep import TrialJob, sweep
+from validation.sweep import sweep
+from validation.trial_jobs import TrialJob
 
 AMPLITUDES = ["pi/4", "pi/3"]
 XIS = ["0", "1"]
@@ -50,7 +52,7 @@ def reference(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def _sweep(out: Path, engine: Engine, **kwargs: object) -> list:
     grid, proto = Grid(tuple(A_VALUES), (0.0, 1.0)), Protocol(trials=TRIALS, cycles=1.0)
-    return sweep({0.0: load_robot(None, 0.0)}, out, grid, proto, engine=engine, **kwargs)
+    return sweep({0.0: load_robot(None, 0.0)}, out, grid, proto, run=RunContext(engine), **kwargs)
 
 
 def _keys(out: Path) -> list[tuple]:
@@ -91,7 +93,8 @@ def _trial(row: dict[str, str]) -> tuple[float, float, int]:
 
 def _poisoned(fn: Callable[[TrialJob], object], job: TrialJob) -> object:
     """``fn(job)``, except that the poison trial kills the worker process running it."""
-    if (job.A_lat, job.xi, job.trial) == POISON:
+    cell = job.cells[0]
+    if (cell.A_lat, cell.xi, job.config.trial) == POISON:
         os._exit(1)
     return fn(job)
 

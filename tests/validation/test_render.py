@@ -24,7 +24,7 @@ from validation.render import (
     link_colours,
 )
 from validation.sim import Simulator
-from validation.sweep import cell_jobs
+from validation.trial_jobs import cell_jobs, trial_gait, trial_perturbation
 
 CYCLES = 1.0  # gait cycles of the recorded trial (4 s: 40 frames)
 ATOL_PX = 1e-9  # [px]
@@ -38,9 +38,11 @@ def recorded() -> GifRecorder:
     model = load_robot(None, 0.11, None, None)
     cell = protocol.Cell.two_wave(11.0, math.pi / 4, 0.0)
     (job,) = cell_jobs(model, cell, protocol.Protocol(trials=1, cycles=CYCLES))
-    with Simulator(model, job.config) as sim:
-        recorder = GifRecorder(job.config.timestep, job.period, cycles=job.cycles)
-        sim.trial(job.gait(), protocol.perturbation(job.seed), job.cycles, True, recorder)
+    proto, config = job.protocol, job.config.sim
+    with Simulator(model, config) as sim:
+        recorder = GifRecorder(config.timestep, proto.period, cycles=proto.cycles)
+        gait, pert = trial_gait(job, model.n_joints), trial_perturbation(job)
+        sim.trial(gait, pert, proto.cycles, True, recorder)
     return recorder
 
 

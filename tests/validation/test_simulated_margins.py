@@ -20,7 +20,7 @@ from validation.cli import main
 from validation.sim import REVISION, SimConfig, Simulator, gravity
 from validation.simulated_margins import axis_jobs, evaluate_value
 from validation.state import quat_matrices
-from validation.sweep import cell_jobs, run_job
+from validation.trial_jobs import cell_jobs, run_job
 
 ATOL_ANGLE = 1e-12  # [rad] (and [rad/s]) the same waves evaluated two ways
 ATOL_TILT = math.radians(1.0)  # [rad] a body at rest on the floor, its up vs the floor normal

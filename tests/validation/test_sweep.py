@@ -18,6 +18,7 @@ from reduced.model.morphology import Morphology
 from reduced.model.robot import RobotModel
 from reduced.protocol import Grid, Protocol
 from reduced.run.engine import LocalEngine
+from reduced.run.job import RunContext
 from validation import health
 from validation.store import COLUMNS, DIAGRAM, JOURNAL, LEGACY_COLUMNS, META, Journal, read_rows
 from validation.sweep import sweep
@@ -37,7 +38,7 @@ def _table(path: Path) -> list[dict[str, str]]:
 def _run(limbless: RobotModel, out: Path, **kwargs: object) -> list:
     grid = Grid(tuple(AMPLITUDES), tuple(XIS))
     proto = Protocol(trials=1, cycles=CYCLES, seed=kwargs.pop("seed", 0))
-    return sweep({0.0: limbless}, out, grid, proto, engine=LocalEngine(1), **kwargs)
+    return sweep({0.0: limbless}, out, grid, proto, run=RunContext(LocalEngine(1)), **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -169,8 +170,8 @@ def test_parallel_sweep_equals_serial(
     """Full-protocol trials on 2 workers give the rows of a serial run, both leg lengths."""
     models = {0.0: limbless, 11.0: legged}
     grid, proto = Grid((math.pi / 6, math.pi / 3), (0.0, 0.8)), Protocol(trials=2)
-    sweep(models, tmp_path / "serial", grid, proto, engine=LocalEngine(1))
-    sweep(models, tmp_path / "pooled", grid, proto, engine=LocalEngine(2))
+    sweep(models, tmp_path / "serial", grid, proto, run=RunContext(LocalEngine(1)))
+    sweep(models, tmp_path / "pooled", grid, proto, run=RunContext(LocalEngine(2)))
     assert _table(tmp_path / "serial" / DIAGRAM) == _table(tmp_path / "pooled" / DIAGRAM)
 
 
@@ -184,7 +185,7 @@ def test_start_enters_the_fingerprint_only_when_not_default(
     assert meta["protocol"]["start"] == "settled"
     grid = Grid((math.pi / 4,), (0.0,))
     straight = Protocol(trials=1, cycles=0.1, start="straight", start_phase=math.pi / 2)
-    sweep({0.0: limbless}, tmp_path, grid, straight, engine=LocalEngine(1))
+    sweep({0.0: limbless}, tmp_path, grid, straight, run=RunContext(LocalEngine(1)))
     meta = json.loads((tmp_path / META).read_text())
     assert meta["fingerprint"]["start"] == "straight"
     assert meta["fingerprint"]["start_phase"] == math.pi / 2

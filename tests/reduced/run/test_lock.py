@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from reduced.errors import FolderLocked, InvalidValue
-from reduced.run.lock import LOCK, folder_lock, locks_folder
+from reduced.run.lock import LOCK, folder_lock
 
 ROOT = str(Path(__file__).resolve().parents[3])  # holds reduced/, for the helper processes
 TRY = """
@@ -118,20 +118,6 @@ def test_same_thread_reenters_other_thread_is_refused(tmp_path: Path) -> None:
         thread.join(60)
         assert _other_process_tries(tmp_path) == str(os.getpid())
     assert [err.pid for err in refused] == [os.getpid()]
-
-
-def test_decorator_locks_the_named_argument(tmp_path: Path) -> None:
-    """A function decorated with locks_folder runs with its folder argument locked (also when
-    the argument is its default), and a parameter it lacks is refused when decorating."""
-
-    @locks_folder("out")
-    def write(x: int, out: Path = tmp_path / "default") -> str:
-        return json.loads((Path(out) / LOCK).read_text())["command"]
-
-    assert write(1, out=tmp_path / "given") and write(2)
-    assert (tmp_path / "default" / LOCK).exists()
-    with pytest.raises(TypeError, match="folder"):
-        locks_folder("folder")(write)
 
 
 def test_folder_that_is_a_file_is_refused(tmp_path: Path) -> None:

@@ -1,13 +1,18 @@
-"""Options shared by the ``validate`` subcommands: trial protocol and simulation settings."""
+"""Options shared by the ``validate`` subcommands: trial protocol and simulation settings.
+
+The servo gains are spelt as ``--param`` and :class:`validation.sim.SimConfig` spell them,
+``--position-gain`` and ``--velocity-gain``; 0.2's ``--kp`` and ``--kd`` are accepted this
+release with a note.
+"""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from reduced.cli.options import protocol_arguments
+from reduced.cli.options import json_argument, protocol_arguments
 from reduced.cli.runner import UsageError
-from reduced.cli.types import number, positive, positive_int
+from reduced.cli.types import Alias, number, positive, positive_int
 from reduced.gait import DEFAULT_PERIOD
 from validation.render import HEIGHT, WIDTH
 from validation.sim import SimConfig
@@ -43,25 +48,33 @@ def sim_arguments(parser: argparse.ArgumentParser, trials: int) -> None:
         help=f"floor friction coefficient (default {d.friction}, acrylic/ABS "
         "on a hard floor; scaled per trial by the perturbation)",
     )
-    parser.add_argument(
-        "--kp",
-        type=positive("--kp"),
-        default=d.position_gain,
-        help=f"servo position gain (default {d.position_gain})",
-    )
-    parser.add_argument(
-        "--kd",
-        type=number("--kd"),
-        default=d.velocity_gain,
-        help=f"servo velocity gain (default {d.velocity_gain})",
-    )
+    for name, parse, default, what in (
+        ("position", positive("--position-gain"), d.position_gain, "position"),
+        ("velocity", number("--velocity-gain"), d.velocity_gain, "velocity"),
+    ):
+        parser.add_argument(
+            f"--{name}-gain",
+            type=parse,
+            default=default,
+            metavar="K",
+            help=f"servo {what} gain (PyBullet POSITION_CONTROL; default {default:g})",
+        )
+        parser.add_argument(
+            "--kp" if name == "position" else "--kd",
+            type=parse,
+            dest=f"{name}_gain",
+            action=Alias,
+            new=f"--{name}-gain",
+            metavar="K",
+            help=f"deprecated alias of --{name}-gain (one release)",
+        )
     parser.add_argument(
         "--solver-iterations",
         type=positive_int,
         default=d.solver_iterations,
         help=f"constraint solver iterations per step (default {d.solver_iterations})",
     )
-    parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    json_argument(parser)
 
 
 def sim_config(args: argparse.Namespace) -> SimConfig:
@@ -69,8 +82,8 @@ def sim_config(args: argparse.Namespace) -> SimConfig:
     return SimConfig(
         timestep=args.timestep,
         friction=args.friction,
-        position_gain=args.kp,
-        velocity_gain=args.kd,
+        position_gain=args.position_gain,
+        velocity_gain=args.velocity_gain,
         solver_iterations=args.solver_iterations,
     )
 
