@@ -3,7 +3,8 @@
 A run that writes a folder holds :func:`folder_lock` while it writes, through
 :func:`reduced.run.folder.writing` (the one place it is taken). The lock is an
 ``fcntl.flock`` on ``DIR/.lock``, taken without waiting; the holder writes its pid, host and
-command line into the file (and empties it when done) so that a second run can name it in :class:`~reduced.errors.FolderLocked`.
+command line into the file (and empties it when done) so that a second run can name it in
+:class:`~reduced.errors.FolderLocked`.
 
 The kernel drops a ``flock`` when its holder's last descriptor closes, so a run that was
 killed (even by SIGKILL) leaves no lock behind: the next run finds the file unlocked and takes
