@@ -4,22 +4,13 @@ from __future__ import annotations
 
 from reduced._imports import lazy
 
-_EXPORTS = {  # name → the module that defines it, imported on first use
-    "Branch": "optimize.rest_branches",
-    "FAMILIES": "optimize.families",
-    "Family": "optimize.families",
-    "FamilyGait": "optimize.families",
-    "Limits": "optimize.nlp",
-    "NlpSolution": "optimize.nlp",
-    "Optimum": "optimize.search",
-    "RestCalculus": "optimize.rest_branches",
-    "Searcher": "optimize.search",
-    "SolverFailure": "optimize.nlp",
-    "SymbolicRobot": "optimize.symbolic",
-    "Verdict": "optimize.confirm",
-    "solve_righting": "optimize.nlp",
-    "track": "optimize.rest_branches",
-    "verdicts": "optimize.confirm",
+_EXPORTS = {  # module → the public names it defines, each imported on first use
+    "optimize.confirm": ("Verdict", "verdicts"),
+    "optimize.families": ("FAMILIES", "Family", "FamilyGait"),
+    "optimize.nlp": ("Limits", "NlpSolution", "SolverFailure", "solve_righting"),
+    "optimize.rest_branches": ("Branch", "RestCalculus", "track"),
+    "optimize.search": ("Optimum", "Searcher"),
+    "optimize.symbolic": ("SymbolicRobot",),
 }
-__all__ = sorted(_EXPORTS)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

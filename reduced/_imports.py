@@ -78,10 +78,12 @@ class _Package(ModuleType):
 
 
 def lazy(
-    package: str, exports: dict[str, str]
+    package: str, modules: dict[str, tuple[str, ...]]
 ) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
-    """``__getattr__`` and ``__dir__`` of a package whose names (``exports``: name → module)
-    are imported on first use; the value is then cached in the package's namespace."""
+    """``__getattr__`` and ``__dir__`` of a package whose names (``modules``: module → the
+    names it defines) are imported on first use; a value is then cached in the package's
+    namespace."""
+    exports = {name: mod for mod, names in modules.items() for name in names}
     module = sys.modules[package]
     module.__class__ = _Package
     module._exports = exports

@@ -4,23 +4,15 @@ from __future__ import annotations
 
 from reduced._imports import lazy
 
-_EXPORTS = {  # name → the module that defines it, imported on first use
-    "Agreement": "validation.compare",
-    "CellResult": "validation.cell",
-    "Health": "validation.health",
-    "SimConfig": "validation.sim",
-    "SimulationError": "validation.sim",
-    "Simulator": "validation.sim",
-    "Trial": "validation.state",
-    "TrialJob": "validation.trial_jobs",
-    "TrialRow": "validation.store",
-    "agreement": "validation.compare",
-    "assess": "validation.health",
-    "compare": "validation.compare",
-    "run_cell": "validation.cell",
-    "run_cells": "validation.cell",
-    "run_job": "validation.trial_jobs",
-    "sweep": "validation.sweep",
+_EXPORTS = {  # module → the public names it defines, each imported on first use
+    "validation.cell": ("CellResult", "run_cell", "run_cells"),
+    "validation.compare": ("Agreement", "agreement", "compare"),
+    "validation.health": ("Health", "assess"),
+    "validation.sim": ("SimConfig", "SimulationError", "Simulator"),
+    "validation.state": ("Trial",),
+    "validation.store": ("TrialRow",),
+    "validation.sweep": ("sweep",),
+    "validation.trial_jobs": ("TrialJob", "run_job"),
 }
-__all__ = sorted(_EXPORTS)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -4,13 +4,10 @@ from __future__ import annotations
 
 from reduced._imports import lazy
 
-_EXPORTS = {  # name → the module that defines it, imported on first use
-    "AXES": "reduced.experiment.robustness",
-    "Axis": "reduced.experiment.robustness",
-    "Margin": "reduced.experiment.robustness",
-    "Param": "reduced.experiment.params",
-    "Sensitivity": "reduced.experiment.sensitivity",
-    "parse_param": "reduced.experiment.params",
+_EXPORTS = {  # module → the public names it defines, each imported on first use
+    "reduced.experiment.params": ("Param", "parse_param"),
+    "reduced.experiment.robustness": ("AXES", "Axis", "Margin"),
+    "reduced.experiment.sensitivity": ("Sensitivity",),
 }
-__all__ = sorted(_EXPORTS)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -4,14 +4,12 @@ from __future__ import annotations
 
 from reduced._imports import lazy
 
-_EXPORTS = {  # name → the module that defines it, imported on first use
-    "GRAVITY": "reduced.model.floor",
-    "Legs": "reduced.model.morphology",
-    "Morphology": "reduced.model.morphology",
-    "RobotModel": "reduced.model.robot",
-    "ServoModule": "reduced.model.morphology",
-    "load_robot": "reduced.model.loading",
-    "write_urdf": "reduced.model.urdf",
+_EXPORTS = {  # module → the public names it defines, each imported on first use
+    "reduced.model.floor": ("GRAVITY",),
+    "reduced.model.loading": ("load_robot",),
+    "reduced.model.morphology": ("Legs", "Morphology", "ServoModule"),
+    "reduced.model.robot": ("RobotModel",),
+    "reduced.model.urdf": ("write_urdf",),
 }
-__all__ = sorted(_EXPORTS)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -5,14 +5,10 @@ from __future__ import annotations
 
 from reduced._imports import lazy
 
-_EXPORTS = {  # name → the module that defines it, imported on first use
-    "DaskEngine": "reduced.run.engine",
-    "Engine": "reduced.run.engine",
-    "LocalEngine": "reduced.run.engine",
-    "Outcome": "reduced.run.engine",
-    "folder_lock": "reduced.run.lock",
-    "make_engine": "reduced.run.engine",
-    "write_atomic": "reduced.run.files",
+_EXPORTS = {  # module → the public names it defines, each imported on first use
+    "reduced.run.engine": ("DaskEngine", "Engine", "LocalEngine", "Outcome", "make_engine"),
+    "reduced.run.files": ("write_atomic",),
+    "reduced.run.lock": ("folder_lock",),
 }
-__all__ = sorted(_EXPORTS)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from reduced._imports import lazy
 
-_EXPORTS = {  # name → the module that defines it, imported on first use
-    "get_argument_parser": "righting.cli.parser",
-    "main": "righting.cli.parser",
+_EXPORTS = {  # module → the public names it defines, each imported on first use
+    "righting.cli.parser": ("get_argument_parser", "main"),
 }
-__all__ = sorted(_EXPORTS)
+__all__ = sorted(name for names in _EXPORTS.values() for name in names)
 __getattr__, __dir__ = lazy(__name__, _EXPORTS)
