@@ -7,6 +7,7 @@ import math
 
 from landscape.cli import commands, printing
 from reduced.cli.options import (
+    amplitude_argument,
     convention_arguments,
     engine_arguments,
     grid_arguments,
@@ -17,9 +18,10 @@ from reduced.cli.options import (
     quiet_argument,
     robot_arguments,
     robots_arguments,
+    xi_argument,
 )
 from reduced.cli.runner import OneLineParser, run_main
-from reduced.cli.types import angle, int_within, number, number_list, typed
+from reduced.cli.types import int_within, number_list, typed
 from reduced.experiment.params import parse_param
 from reduced.protocol import TRIALS
 
@@ -75,20 +77,9 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
         "[rad]; --leg in centimetres.",
     )
     robot_arguments(p)
-    p.add_argument(
-        "--amplitude",
-        type=angle("--amplitude"),
-        default=math.pi / 4,
-        metavar="A",
-        help="gait amplitude A_lat = A_vert: radians (0.785), pi/4-style or 45deg (default pi/4; "
-        "within the joint limits)",
-    )
-    p.add_argument(
-        "--xi",
-        type=number("--xi"),
-        default=0.0,
-        help="spatial frequency ξ (default 0: the rolling gait)",
-    )
+    amplitude_argument(p, math.pi / 4, "gait amplitude A_lat = A_vert: radians (0.785), "
+                       "pi/4-style or 45deg (default pi/4; within the joint limits)")  # fmt: skip
+    xi_argument(p, 0.0, "spatial frequency ξ (default 0: the rolling gait)")
     convention_arguments(p)
     p.add_argument(
         "--phases",

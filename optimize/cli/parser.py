@@ -7,9 +7,16 @@ import argparse
 from optimize.cli import commands, printing
 from optimize.families import FAMILIES
 from optimize.search import TORQUE_FRACTION
-from reduced.cli.options import convention_arguments, json_argument, out_argument, robot_arguments
+from reduced.cli.options import (
+    convention_arguments,
+    json_argument,
+    out_argument,
+    period_argument,
+    robot_arguments,
+    xi_argument,
+)
 from reduced.cli.runner import OneLineParser, run_main
-from reduced.cli.types import number, positive, typed
+from reduced.cli.types import positive, typed
 from reduced.gait import DEFAULT_PERIOD
 
 
@@ -27,13 +34,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         default="two-wave",
         help="gait family (default two-wave: A_lat = A_vert = A)",
     )
-    parser.add_argument(
-        "--xi",
-        type=number("--xi"),
-        default=None,
-        metavar="X",
-        help="spatial frequency ξ (default: the best of the grid 0…1.5)",
-    )
+    xi_argument(parser, None, "spatial frequency ξ (default: the best of the grid 0…1.5)")
     convention_arguments(parser)
     parser.add_argument(
         "--torque-fraction",
@@ -43,13 +44,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
         help=f"torque limit as a fraction of stall, or 'none' (default {TORQUE_FRACTION:g}: "
         "the stall torque)",
     )
-    parser.add_argument(
-        "--period",
-        type=positive("--period"),
-        default=DEFAULT_PERIOD,
-        metavar="S",
-        help=f"gait period T in seconds (default {DEFAULT_PERIOD:g})",
-    )
+    period_argument(parser, DEFAULT_PERIOD)
     parser.add_argument(
         "--rate",
         type=positive("--rate"),

@@ -46,35 +46,30 @@ SCHEDULER_HELP = (
 def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot",
-        default=None,
         metavar="FILE",
         help="robot morphology (.toml, SI units) or URDF (.urdf) instead of the reference robot",
     )
     parser.add_argument(
         "--roles",
         type=typed(parse_roles, "roles"),
-        default=None,
         metavar="NAME=ROLE,...",
         help="joint roles (vertical|lateral) of a URDF's spine (default: from each joint's axis)",
     )
-    parser.add_argument("--base-link", default=None, help="head link of a URDF (default: its root)")
+    parser.add_argument("--base-link", help="head link of a URDF (default: its root)")
     parser.add_argument(
         "--mesh-dir",
-        default=None,
         metavar="DIR",
         help="folder of a URDF's package:// and relative mesh files (then the URDF's folder)",
     )
     parser.add_argument(
         "--dorsal-axis",
         type=typed(parse_dorsal_axis, "dorsal axis"),
-        default=None,
         metavar="±x|±y|±z",
         help="dorsal axis of a URDF's base link (default +z)",
     )
     parser.add_argument(
         "--spine",
         type=typed(parse_spine, "spine"),
-        default=None,
         metavar="J1,J2,...",
         help="a URDF's spine joints from the base link outward (default: its longest chain of "
         "revolute joints); every other joint is locked",
@@ -82,7 +77,6 @@ def _robot_file_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lock",
         type=typed(parse_lock, "lock"),
-        default=None,
         metavar="NAME=ANGLE,...",
         help="angles of a URDF's locked (non-spine) joints [rad, any angle notation; default 0]",
     )
@@ -93,7 +87,6 @@ def robot_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--leg",
         type=leg_cm,
-        default=None,
         metavar="CM",
         help="leg length in centimetres (0 = limbless; default 0 for the reference robot)",
     )
@@ -161,7 +154,6 @@ def grid_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--amplitudes",
         type=angle_list("--amplitudes"),
-        default=None,
         metavar="LIST",
         help="amplitude sub-grid [rad]: a,b,c or START:STOP:STEP in any angle notation, "
         "e.g. pi/24:pi/2:pi/24 (the default grid) or 15deg,30deg; within the joint limits",
@@ -169,7 +161,6 @@ def grid_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--xis",
         type=number_list("--xis"),
-        default=None,
         metavar="LIST",
         help="ξ sub-grid: a,b,c or START:STOP:STEP (default 0:1.5:0.1; negative values as "
         "--xis=-1.5:0:0.1)",
@@ -228,14 +219,28 @@ def protocol_arguments(
             help=f"gait cycles per trial (default {CYCLES})",
         )
     if period is not None:
-        parser.add_argument(
-            "--period",
-            type=positive("--period"),
-            default=period,
-            metavar="S",
-            help=f"gait period T [s] (default {period:g}); its peak joint speed A·2π/T must stay "
-            "within the servos' no-load speed",
-        )
+        period_argument(parser, period, "; its peak joint speed A·2π/T must stay within the "
+                        "servos' no-load speed")  # fmt: skip
+
+
+def period_argument(parser: argparse.ArgumentParser, default: float, note: str = "") -> None:
+    """``--period S``: the gait period T [s] (``note`` continues the help)."""
+    help_ = f"gait period T [s] (default {default:g}){note}"
+    parser.add_argument(
+        "--period", type=positive("--period"), default=default, metavar="S", help=help_
+    )
+
+
+def amplitude_argument(parser: argparse.ArgumentParser, default: float | None, help_: str) -> None:
+    """``--amplitude A``: a wave amplitude A = A_lat = A_vert [rad] in any angle notation."""
+    parser.add_argument(
+        "--amplitude", type=angle("--amplitude"), default=default, metavar="A", help=help_
+    )
+
+
+def xi_argument(parser: argparse.ArgumentParser, default: float | None, help_: str) -> None:
+    """``--xi X``: the spatial frequency ξ of a cell."""
+    parser.add_argument("--xi", type=number("--xi"), default=default, metavar="X", help=help_)
 
 
 def convention_arguments(parser: argparse.ArgumentParser) -> None:
@@ -313,10 +318,9 @@ def engine_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--workers",
         type=positive_int,
-        default=None,
         help=f"worker processes on this machine (default: its CPUs, {cpu_count()} here)",
     )
-    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help=SCHEDULER_HELP)
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT", help=SCHEDULER_HELP)
 
 
 def quiet_argument(parser: argparse.ArgumentParser) -> None:
@@ -349,24 +353,17 @@ def margin_arguments(
     parser.add_argument(
         "--values",
         type=number_list("--values"),
-        default=None,
         metavar="LIST",
         help="evaluate exactly these values, in the axis's unit (a,b,c or START:STOP:STEP; "
         f"{values_note}) instead of the bisection",
     )
-    parser.add_argument(
-        "--amplitude",
-        type=angle("--amplitude"),
-        default=None,
-        metavar="A",
-        help="the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)",
+    amplitude_argument(
+        parser, None, "the cell's amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg)"
     )
-    parser.add_argument("--xi", type=number("--xi"), default=None, help="the cell's ξ (default 0)")
+    xi_argument(parser, None, "the cell's ξ (default 0)")
     parser.add_argument("--map", action="store_true", help=map_help)
     grid_arguments(parser)
-    parser.add_argument(
-        "--out", default=None, metavar="DIR", help=f"--map's folder (default ./{command}-out)"
-    )
+    parser.add_argument("--out", metavar="DIR", help=f"--map's folder (default ./{command}-out)")
 
 
 def margin_values(args: argparse.Namespace, check: Callable[[float], float]) -> Any:
@@ -388,7 +385,6 @@ def out_argument(parser: argparse.ArgumentParser, command: str, also: str = "") 
     (:func:`reduced.cli.runner.default_folder`; ``also``: what else the help says)."""
     parser.add_argument(
         "--out",
-        default=None,
         metavar="DIR",
         help=f"output directory (default ./{command}-out{also})",
     )

@@ -7,6 +7,7 @@ import argparse
 import math
 
 from reduced.cli.options import (
+    amplitude_argument,
     engine_arguments,
     grid_arguments,
     json_argument,
@@ -15,9 +16,10 @@ from reduced.cli.options import (
     quiet_argument,
     robot_arguments,
     robots_arguments,
+    xi_argument,
 )
 from reduced.cli.runner import OneLineParser, run_main
-from reduced.cli.types import angle, number, positive_int, positive_or_zero, typed
+from reduced.cli.types import angle, positive_int, positive_or_zero, typed
 from reduced.experiment.params import parse_param
 from reduced.protocol import TRIALS
 from validation.cli import commands, printing, studies
@@ -55,20 +57,11 @@ def _run(sub: argparse._SubParsersAction) -> None:
         "saved, and print rolls per cycle and P_sr. " + UNITS,
     )
     robot_arguments(p)
-    p.add_argument(
-        "--amplitude",
-        type=angle("--amplitude"),
-        default=None,
-        metavar="A",
-        help="wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, 45deg; within the joint "
-        "limits)",
-    )
-    p.add_argument(
-        "--xi", type=number("--xi"), default=None, help="spatial frequency ξ (default 0: rolling)"
-    )
+    amplitude_argument(p, None, "wave amplitude A = A_lat = A_vert [rad] (0.785, pi/4, "
+                       "45deg; within the joint limits)")  # fmt: skip
+    xi_argument(p, None, "spatial frequency ξ (default 0: rolling)")
     p.add_argument(
         "--gait",
-        default=None,
         metavar="FILE",
         help="instead of --amplitude: play DIR/gait.json of optimal-gait (any family; or DIR) "
         "on the robot it was made for (default its leg length), seeded as its rollout "
@@ -79,7 +72,6 @@ def _run(sub: argparse._SubParsersAction) -> None:
     engine_arguments(p)
     p.add_argument(
         "--gif",
-        default=None,
         metavar="PATH",
         help="draw trial 0 as an animated GIF that plays in real time (10 frames per "
         "simulated second)",
@@ -122,7 +114,6 @@ def _compare(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--simulated", required=True, metavar="DIR", help="PyBullet diagram dir")
     p.add_argument(
         "--out",
-        default=None,
         metavar="DIR",
         help="where to write the plots and agreement.json (default: --simulated)",
     )
@@ -153,9 +144,7 @@ def _sidewind(sub: argparse._SubParsersAction) -> None:
         metavar="A",
         help="lateral amplitude [rad] (default pi/3)",
     )
-    p.add_argument(
-        "--xi", type=number("--xi"), default=0.6, help="spatial frequency ξ (default 0.6)"
-    )
+    xi_argument(p, 0.6, "spatial frequency ξ (default 0.6)")
     p.add_argument(
         "--xi-sweep",
         action="store_true",
@@ -163,7 +152,7 @@ def _sidewind(sub: argparse._SubParsersAction) -> None:
     )
     sim_arguments(p, 1)
     engine_arguments(p)
-    p.add_argument("--plot", default=None, metavar="PNG", help="save the ξ curve as a PNG")
+    p.add_argument("--plot", metavar="PNG", help="save the ξ curve as a PNG")
     quiet_argument(p)
     p.set_defaults(func=commands.sidewind, text=printing.sidewind_lines)
 
@@ -193,7 +182,6 @@ def _sensitivity(sub: argparse._SubParsersAction) -> None:
     grid_arguments(p)
     p.add_argument(
         "--boundary",
-        default=None,
         metavar="PREDICTED_DIR",
         help="run only the cells within one grid step of A of each value's predicted "
         "boundary, read from the sensitivity.json that landscape sensitivity wrote there with "
@@ -253,19 +241,15 @@ def _recommend(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--simulated",
-        default=None,
         metavar="DIR",
         help="validate sweep's folder (default ./validate-sweep-out)",
     )
     p.add_argument(
         "--robustness",
-        default=None,
         metavar="DIR",
         help="validate robustness --map's folder (default ./validate-robustness-out; optional)",
     )
-    p.add_argument(
-        "--out", default=None, metavar="DIR", help="where to write the JSON (default: --simulated)"
-    )
+    p.add_argument("--out", metavar="DIR", help="where to write the JSON (default: --simulated)")
     json_argument(p)
     p.set_defaults(func=studies.recommend, text=printing.recommend_lines)
 
@@ -285,7 +269,6 @@ def _righting(sub: argparse._SubParsersAction) -> None:
     robot_arguments(p)
     p.add_argument(
         "--plan",
-        default=None,
         metavar="FILE",
         help="plan.json of righting plan (default: built for the robot now)",
     )
@@ -296,7 +279,7 @@ def _righting(sub: argparse._SubParsersAction) -> None:
         help=f"tip-overs (default {RIGHTING_TRIALS})",
     )
     p.add_argument("--seed", type=int, default=0, help="base seed of the tip-overs (default 0)")
-    p.add_argument("--gif", default=None, metavar="FILE", help="render trial 0's controller run")
+    p.add_argument("--gif", metavar="FILE", help="render trial 0's controller run")
     gif_size_argument(p)
     json_argument(p)
     engine_arguments(p)
