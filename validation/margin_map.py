@@ -32,7 +32,7 @@ from reduced.model.robot import RobotModel
 from reduced.protocol import Grid, Protocol
 from reduced.run.engine import LocalEngine
 from reduced.run.files import json_safe, write_atomic, write_json
-from reduced.run.folder import writing
+from reduced.run.folder import writes
 from reduced.run.job import Job, RobotRef, RunContext
 from reduced.run.journal import Journal, Layout
 from reduced.schema import Instance
@@ -105,6 +105,7 @@ def open_journal(out: Path, stem: str) -> Journal[dict[str, Any]]:
     return journal
 
 
+@writes("out")
 def robustness_map(
     model: RobotModel,
     out: Path,
@@ -137,21 +138,7 @@ def robustness_map(
         FolderLocked: Another run holds ``out`` (reduced.run.lock).
         InvalidValue: ``out`` holds a map of this axis with other settings.
     """
-    with writing(out) as folder:
-        return _map(model, folder, grid, proto, config, axis, values, run or RunContext())
-
-
-def _map(
-    model: RobotModel,
-    out: Path,
-    grid: Grid,
-    proto: Protocol,
-    config: SimConfig,
-    axis: str,
-    values: tuple[float, ...] | None,
-    run: RunContext,
-) -> dict[str, Any]:
-    """:func:`robustness_map` in a held folder."""
+    out, run = Path(out), run or RunContext()
     spec = axis_named(axis)
     stem = f"robustness_{axis}"
     fingerprint = {

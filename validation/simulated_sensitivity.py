@@ -39,7 +39,7 @@ from reduced.experiment.sensitivity import (
 )
 from reduced.model.robot import RobotModel
 from reduced.protocol import FULL_GRID, STANDARD, Cell, Grid, Protocol
-from reduced.run.folder import writing
+from reduced.run.folder import writes
 from reduced.run.job import RunContext
 from validation.sim import SimConfig
 from validation.store import DIAGRAM
@@ -132,6 +132,7 @@ def read_predicted(folder: Path) -> dict[str, Any]:
         raise InvalidValue("--boundary", str(path), "is not valid JSON") from err
 
 
+@writes("out")
 def simulate_sensitivity(
     params: list[Param],
     robots: list[tuple[float, RobotModel]],
@@ -161,25 +162,7 @@ def simulate_sensitivity(
     Raises:
         FolderLocked: Another run holds ``out``.
     """
-    run = run or RunContext()
-    with writing(out):
-        return _simulate(
-            params, robots, Path(out), grid, protocol, config, run, predicted, on_value
-        )
-
-
-def _simulate(
-    params: list[Param],
-    robots: list[tuple[float, RobotModel]],
-    out: Path,
-    grid: Grid,
-    protocol: Protocol,
-    config: SimConfig | None,
-    run: RunContext,
-    predicted: dict[str, Any] | None,
-    on_value: Callable[[str, int, int], None] | None,
-) -> Sensitivity:
-    """:func:`simulate_sensitivity` in a held folder."""
+    out, run = Path(out), run or RunContext()
     bases, todo, skipped = plan(params, robots, grid, protocol, config, run.allow_overspeed)
     by_name = {p.name: p for p in params}
     groups: dict[str, list[Variant]] = {BASELINE: bases}

@@ -27,7 +27,7 @@ from reduced.model.limits import check_amplitudes, check_speed, overspeed
 from reduced.model.robot import RobotModel
 from reduced.run.engine import Engine, LocalEngine, Outcome
 from reduced.run.files import write_json
-from reduced.run.folder import writing
+from reduced.run.folder import writes
 from reduced.run.job import RunContext
 from validation import health
 from validation.sim import SimConfig
@@ -81,6 +81,7 @@ def check_sweep(
     return fastest
 
 
+@writes("out_dir")
 def sweep(
     models: dict[float, RobotModel],
     out_dir: Path,
@@ -126,30 +127,8 @@ def sweep(
             stacklevel=2,
         )
         run = RunContext(engine, *(() if run is None else (run.quiet, run.allow_overspeed)))
-    run = run or RunContext()
+    run, config, out = run or RunContext(), config or SimConfig(), Path(out_dir)
     engine = run.engine or LocalEngine()
-    with writing(out_dir) as out:
-        rows, meta = _sweep(
-            models, out, grid, proto, config or SimConfig(), engine, run, cells, on_row
-        )
-        if plots:
-            meta["plots"] = _plot(out)
-        write_json(out / META, meta)
-    return rows
-
-
-def _sweep(
-    models: dict[float, RobotModel],
-    out_dir: Path,
-    grid: protocol.Grid,
-    proto: protocol.Protocol,
-    config: SimConfig,
-    engine: Engine,
-    run: RunContext,
-    cells: dict[float, list[protocol.Cell]] | None,
-    on_row: Callable[[TrialRow, int, int], None] | None,
-) -> tuple[list[TrialRow], dict]:
-    """:func:`sweep` in a held folder: its rows and the ``meta.json`` to write."""
     fastest = check_sweep(models, grid, proto, run.allow_overspeed)
     fingerprint = {
         "robots": {repr(float(leg)): m.urdf_sha256 for leg, m in sorted(models.items())},
@@ -163,8 +142,8 @@ def _sweep(
     for name in LATER_FIELDS:
         if getattr(proto, name) != getattr(protocol.STANDARD, name):
             fingerprint[name] = getattr(proto, name)
-    check_meta(out_dir / META, fingerprint)
-    journal = Journal(out_dir / JOURNAL)
+    check_meta(out / META, fingerprint)
+    journal = Journal(out / JOURNAL)
     jobs = [
         job
         for leg, model in sorted(models.items())
@@ -188,7 +167,7 @@ def _sweep(
         "peak_speed_rad_s": fastest.peak_speed(),
         "overspeed": any(overspeed(m, fastest.peak_speed()) for m in models.values()),
     }
-    write_json(out_dir / META, meta)
+    write_json(out / META, meta)
     wall0 = time.perf_counter()
     finished = len(jobs) - len(todo)
     with progress_bar(len(jobs), "trials", run.quiet, "trial", initial=finished) as bar:
@@ -199,7 +178,7 @@ def _sweep(
             if on_row is not None:
                 on_row(row, finished, len(jobs))
     rows = [r for r in journal.rows if r.key() in wanted]
-    write_diagram(out_dir / DIAGRAM, rows)
+    write_diagram(out / DIAGRAM, rows)
     meta["summary"] = {
         "trials": len(rows),
         "invalid": sum(not r.valid for r in rows),
@@ -209,7 +188,10 @@ def _sweep(
         "ran": len(todo),
         "sim_s": float(sum(r.steps for r in rows) * config.timestep),
     }
-    return sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial)), meta
+    if plots:
+        meta["plots"] = _plot(out)
+    write_json(out / META, meta)
+    return sorted(rows, key=lambda r: (r.leg_cm, r.A_rad, r.xi, r.trial))
 
 
 def _key(job: TrialJob) -> tuple:

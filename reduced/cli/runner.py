@@ -15,10 +15,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from reduced.cli.emit import emit
 from reduced.errors import SelfRightError
@@ -34,6 +34,29 @@ class OneLineParser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         """Raise instead of printing usage, so ``main`` prints one line and returns 2."""
         raise UsageError(f"{self.prog}: {message}")
+
+
+def command_parser(
+    prog: str, description: str, *subcommands: Callable[[Any], None]
+) -> argparse.ArgumentParser:
+    """A console script's parser (one-line errors); each of ``subcommands`` adds its
+    subcommand to the parser's subparsers (:func:`add_command`)."""
+    parser = OneLineParser(prog=prog, description=description)
+    if subcommands:
+        sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+        for add in subcommands:
+            add(sub)
+    return parser
+
+
+def add_command(
+    sub: Any, name: str, *, summary: str, description: str, func: Callable, text: Callable | None
+) -> argparse.ArgumentParser:
+    """Subcommand ``name`` (``summary`` in the list, ``description`` in its ``--help``) whose
+    ``func(args)`` returns the result and ``text`` prints it; its parser, for the options."""
+    p = sub.add_parser(name, help=summary, description=description)
+    p.set_defaults(func=func, text=text)
+    return p
 
 
 def run_main(parser: argparse.ArgumentParser, argv: list[str] | None) -> int:

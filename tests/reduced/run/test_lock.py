@@ -126,3 +126,19 @@ def test_folder_that_is_a_file_is_refused(tmp_path: Path) -> None:
     path.write_text("x")
     with pytest.raises(InvalidValue, match="file"), folder_lock(path):
         pass
+
+
+def test_a_writer_holds_its_folder_argument(tmp_path: Path) -> None:
+    """A function decorated with reduced.run.folder.writes runs with its folder argument held
+    (also when the argument is its default), and a parameter it lacks is refused when
+    decorating."""
+    from reduced.run.folder import writes
+
+    @writes("out")
+    def write(x: int, out: Path = tmp_path / "default") -> str:
+        return json.loads((Path(out) / LOCK).read_text())["command"]
+
+    assert write(1, out=tmp_path / "given") and write(2)
+    assert (tmp_path / "default" / LOCK).exists()
+    with pytest.raises(TypeError, match="folder"):
+        writes("folder")(write)
