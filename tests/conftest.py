@@ -7,7 +7,7 @@ import importlib.util
 import os
 import subprocess
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import ModuleType
 
@@ -94,3 +94,19 @@ def holder(tmp_path: Path) -> Iterator[subprocess.Popen]:
         yield proc
         if proc.poll() is None:
             proc.communicate("\n", timeout=30)
+
+
+@pytest.fixture(scope="session")
+def imported_by() -> Callable[[str], set[str]]:
+    """``imported_by(statement)``: the modules a fresh Python imports to run ``statement``
+    (those it had imported at start-up left out)."""
+
+    def run(statement: str) -> set[str]:
+        code = f"import sys\nbefore = set(sys.modules)\n{statement}\n"
+        code += "print('\\n'.join(sorted(set(sys.modules) - before)))\n"
+        out = subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True
+        )
+        return set(out.stdout.split())
+
+    return run

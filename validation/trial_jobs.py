@@ -125,15 +125,23 @@ def run_job(job: TrialJob) -> TrialRow:
     return trial_row(job, trial)
 
 
+def _identity(job: TrialJob) -> dict[str, float | int]:
+    """The fields that name a trial in its row: the cell (leg [cm], A [rad], ξ), k, seed."""
+    cell = job.cells[0]
+    return {
+        "leg_cm": float(cell.leg_cm),
+        "A_rad": float(cell.A_lat),
+        "xi": float(cell.xi),
+        "trial": job.config.trial,
+        "seed": trial_seed_of(job),
+    }
+
+
 def trial_row(job: TrialJob, trial: Trial) -> TrialRow:
     """The stored row of a finished trial."""
-    cell, count = job.cells[0], trial.count
+    count = trial.count
     return TrialRow(
-        leg_cm=float(cell.leg_cm),
-        A_rad=float(cell.A_lat),
-        xi=float(cell.xi),
-        trial=job.config.trial,
-        seed=trial_seed_of(job),
+        **_identity(job),
         rolls_per_cycle=trial.rolls_per_cycle,
         rightings=0 if count is None else count.rightings,
         valid=trial.valid,
@@ -154,13 +162,9 @@ def trial_row(job: TrialJob, trial: Trial) -> TrialRow:
 
 def failed_row(job: TrialJob, error: str) -> TrialRow:
     """The stored row of a trial the engine could not run (not valid, measures NaN)."""
-    cell, nan = job.cells[0], math.nan
+    nan = math.nan
     return TrialRow(
-        leg_cm=float(cell.leg_cm),
-        A_rad=float(cell.A_lat),
-        xi=float(cell.xi),
-        trial=job.config.trial,
-        seed=trial_seed_of(job),
+        **_identity(job),
         rolls_per_cycle=nan,
         rightings=0,
         valid=False,

@@ -20,7 +20,7 @@ from reduced.cli.options import (
     robots_arguments,
     xi_argument,
 )
-from reduced.cli.runner import OneLineParser, run_main
+from reduced.cli.runner import command_parser, run_main
 from reduced.cli.types import int_within, number_list, typed
 from reduced.experiment.params import parse_param
 from reduced.protocol import TRIALS
@@ -36,17 +36,15 @@ PARAM_HELP = (
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The ``landscape`` argument parser."""
-    parser = OneLineParser(
-        prog="landscape",
-        description="Quasi-static energy landscapes, barriers and predicted self-righting "
-        "behaviour diagrams. Energies in [J], lengths [m] (--leg in cm), angles [rad].",
+    return command_parser(
+        "landscape",
+        "Quasi-static energy landscapes, barriers and predicted self-righting behaviour "
+        "diagrams. Energies in [J], lengths [m] (--leg in cm), angles [rad].",
+        _add_compute,
+        _add_diagram,
+        _add_sensitivity,
+        _add_robustness,
     )
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
-    _add_compute(sub)
-    _add_diagram(sub)
-    _add_sensitivity(sub)
-    _add_robustness(sub)
-    return parser
 
 
 def main(argv: list[str] | None = None) -> int:

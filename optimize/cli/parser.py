@@ -15,17 +15,17 @@ from reduced.cli.options import (
     robot_arguments,
     xi_argument,
 )
-from reduced.cli.runner import OneLineParser, run_main
+from reduced.cli.runner import command_parser, run_main
 from reduced.cli.types import positive, typed
 from reduced.gait import DEFAULT_PERIOD
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The ``optimal-gait`` argument parser."""
-    parser = OneLineParser(
-        prog="optimal-gait",
-        description="Minimal-amplitude righting gait by CasADi/IPOPT, confirmed by the exact "
-        "quasi-static rollout. Angles in [rad] (and [deg] where said), torques [N·m], --leg in cm.",
+    parser = command_parser(
+        "optimal-gait",
+        "Minimal-amplitude righting gait by CasADi/IPOPT, confirmed by the exact quasi-static "
+        "rollout. Angles in [rad] (and [deg] where said), torques [N·m], --leg in cm.",
     )
     robot_arguments(parser)
     parser.add_argument(

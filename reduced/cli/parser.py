@@ -6,15 +6,15 @@ import argparse
 
 from reduced.cli import commands, printing
 from reduced.cli.options import json_argument, robot_arguments
-from reduced.cli.runner import OneLineParser, run_main
+from reduced.cli.runner import command_parser, run_main
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The ``python -m reduced`` argument parser."""
-    parser = OneLineParser(
-        prog="python -m reduced",
-        description="Summary of the robot model (masses [kg]/[g], lengths [m]/[mm], angles [rad], "
-        "torques [N·m]) and the URDF it builds.",
+    parser = command_parser(
+        "python -m reduced",
+        "Summary of the robot model (masses [kg]/[g], lengths [m]/[mm], angles [rad], torques "
+        "[N·m]) and the URDF it builds.",
     )
     robot_arguments(parser)
     parser.add_argument(

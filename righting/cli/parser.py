@@ -5,19 +5,22 @@ from __future__ import annotations
 import argparse
 
 from reduced.cli.options import json_argument, robot_arguments
-from reduced.cli.runner import OneLineParser, run_main
+from reduced.cli.runner import command_parser, run_main
 from righting.cli import commands, printing
 
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The ``righting`` argument parser."""
-    parser = OneLineParser(
-        prog="righting",
-        description="Automatic self-righting: the plan the on-robot controller "
-        "(righting.controller) runs, made from the toolkit's predictions. Units: --leg in "
-        "centimetres; angles [rad]; times [s].",
+    return command_parser(
+        "righting",
+        "Automatic self-righting: the plan the on-robot controller (righting.controller) runs, "
+        "made from the toolkit's predictions. Units: --leg in centimetres; angles [rad]; times "
+        "[s].",
+        _plan,
     )
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
+
+
+def _plan(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "plan",
         help="build plan.json from the predicted diagram, A*(ξ), torques and times to right",
@@ -38,7 +41,6 @@ def get_argument_parser() -> argparse.ArgumentParser:
     )
     json_argument(p)
     p.set_defaults(func=commands.plan, text=printing.plan_lines)
-    return parser
 
 
 def main(argv: list[str] | None = None) -> int:

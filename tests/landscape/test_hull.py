@@ -98,7 +98,7 @@ def test_edge_height_is_the_highest_point_of_its_tipping_arc(leg_cm: float, phas
 
 @pytest.mark.parametrize("leg_cm", [0.0, 11.0])
 @pytest.mark.parametrize("phase", [0.0, 0.8, 1.6, 2.9])
-def test_rest_faces_hold_the_com_projection(leg_cm: float, phase: float) -> None:
+def test_rest_faces_hold_the_com_projection(leg_cm: float, phase: float, widest_gap) -> None:
     """A face is a rest state iff the CoM's projection is inside it (the face's vertices,
     seen from the projection, leave no angular gap ≥ π), and tilting a rest state raises it."""
     shapes = _gait_shapes(leg_cm, math.pi / 4, np.array([phase]))
@@ -107,11 +107,7 @@ def test_rest_faces_hold_the_com_projection(leg_cm: float, phase: float) -> None
     tilt = 1e-3  # [rad]
     for f in range(graph.n_faces):
         n, h = graph.normals[f], graph.heights[f]
-        on_face = graph.vertices[np.abs(graph.vertices @ n - h) < 1e-9] - h * n
-        e1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-        e1 /= np.linalg.norm(e1)
-        angle = np.sort(np.arctan2(on_face @ np.cross(n, e1), on_face @ e1))
-        gap = np.max(np.diff(np.concatenate([angle, angle[:1] + 2 * math.pi])))
+        gap = widest_gap(graph.vertices, n, h)
         assert (gap < math.pi) == bool(graph.rest[f])
         if graph.rest[f]:
             t = rng.normal(size=(256, 3))

@@ -44,7 +44,7 @@ def _qhull_faces(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, set[tuple[int, 
     return np.array(planes), hull.vertices, pairs
 
 
-def _check_against_qhull(points: np.ndarray) -> None:
+def _check_against_qhull(points: np.ndarray, widest_gap) -> None:
     graph = hull_graph(points)
     q = -points
     planes, vertices, pairs = _qhull_faces(q)
@@ -64,27 +64,24 @@ def _check_against_qhull(points: np.ndarray) -> None:
     np.testing.assert_array_equal(graph.vertices, q[np.sort(vertices)])
     # rest: the CoM's projection inside the face, away from every edge of its polygon
     for f in range(graph.n_faces):
-        n, h = graph.normals[f], graph.heights[f]
-        on = graph.vertices[np.abs(graph.vertices @ n - h) < 1e-9] - h * n
-        e1 = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-        e1 /= np.linalg.norm(e1)
-        angle = np.sort(np.arctan2(on @ np.cross(n, e1), on @ e1))
-        gap = np.max(np.diff(np.concatenate([angle, angle[:1] + 2 * math.pi])))
+        gap = widest_gap(graph.vertices, graph.normals[f], graph.heights[f])
         assert (gap < math.pi) == bool(graph.rest[f])
 
 
 @pytest.mark.parametrize("n_points", [4, 12, 60, 300])
-def test_random_clouds_give_qhull_faces(n_points: int) -> None:
+def test_random_clouds_give_qhull_faces(n_points: int, widest_gap) -> None:
     """Random clouds: the same faces (normals, heights), edges, vertices as Qhull."""
     rng = np.random.default_rng(RNG_SEED + n_points)
     for _ in range(5):
         points = rng.normal(size=(n_points, 3)) * [0.2, 0.05, 0.03]
-        _check_against_qhull(points - points.mean(axis=0))
+        _check_against_qhull(points - points.mean(axis=0), widest_gap)
 
 
 @pytest.mark.parametrize("leg_cm", [0.0, 11.0])
 @pytest.mark.parametrize("amplitude, xi", [(0.0, 0.0), (math.pi / 4, 0.0), (1.0, 1.5)])
-def test_box_corner_shapes_give_qhull_faces(leg_cm: float, amplitude: float, xi: float) -> None:
+def test_box_corner_shapes_give_qhull_faces(
+    leg_cm: float, amplitude: float, xi: float, widest_gap
+) -> None:
     """Box corners (many coplanar and collinear points) merge into Qhull's faces."""
     model = RobotModel.from_morphology(Morphology.reference(leg_cm))
     phase = np.linspace(0.0, 2 * math.pi, 9)[:-1]
@@ -92,7 +89,7 @@ def test_box_corner_shapes_give_qhull_faces(leg_cm: float, amplitude: float, xi:
         model, Gait.two_wave(amplitude, xi).angles_at_phase(phase, model.roles)
     )
     for points in shapes.points:
-        _check_against_qhull(points)
+        _check_against_qhull(points, widest_gap)
 
 
 def test_unit_cube_has_six_faces_and_twelve_edges() -> None:

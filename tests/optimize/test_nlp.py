@@ -20,6 +20,7 @@ ATOL_GRAD = 1e-6  # [m/rad] stationarity at the NLP's samples
 RTOL_FOLD = 1e-6  # det H at the fold, relative to the largest det along the branch
 ATOL_PEAK = 1e-6  # [rad]
 ATOL_ROLLS = 1e-12  # rolls per cycle are counts / 3: equal or off by ≥ 1/3
+COARSE_GRID = [(0.0, 0.5), (0.11, 0.2), (0.11, 0.4)]  # (leg [m], ξ) of the slow agreement runs
 
 
 def _agreement(
@@ -36,26 +37,22 @@ def _agreement(
     assert abs(opt.peak_rad - reference) <= AGREEMENT
 
 
-@pytest.mark.parametrize(("leg_m", "xi"), [(0.0, 0.0), (0.11, 0.0)], ids=["limbless", "legged"])
+@pytest.mark.parametrize(
+    ("leg_m", "xi"),
+    [
+        pytest.param(0.0, 0.0, id="limbless"),
+        pytest.param(0.11, 0.0, id="legged"),
+        *(pytest.param(leg, xi, marks=pytest.mark.slow) for leg, xi in COARSE_GRID),
+    ],
+)
 def test_a_star_agrees_with_rollout_search(
     two_wave_of: Callable[[float, float], Optimum],
     searcher_of: Callable[..., Searcher],
     leg_m: float,
     xi: float,
 ) -> None:
-    """A*(ξ) from the NLP, confirmed by rollout, is within π/48 of the brute-force search."""
-    _agreement(two_wave_of, searcher_of, leg_m, xi)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(("leg_m", "xi"), [(0.0, 0.5), (0.11, 0.2), (0.11, 0.4)])
-def test_a_star_agrees_with_rollout_search_coarse_grid(
-    two_wave_of: Callable[[float, float], Optimum],
-    searcher_of: Callable[..., Searcher],
-    leg_m: float,
-    xi: float,
-) -> None:
-    """Same agreement at more points of the (leg, ξ) grid."""
+    """A*(ξ) from the NLP, confirmed by rollout, is within π/48 of the brute-force search (at
+    more points of the (leg, ξ) grid in the slow run)."""
     _agreement(two_wave_of, searcher_of, leg_m, xi)
 
 

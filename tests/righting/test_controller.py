@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -38,22 +39,17 @@ def run(controller: Controller, readings, q: np.ndarray, t0: float = 0.0) -> lis
     return [controller.step(imu, q, t0 + k * TICK) for k, imu in enumerate(readings)]
 
 
-def test_runtime_imports_numpy_only() -> None:
+def test_runtime_imports_numpy_only(imported_by: Callable[[str], set[str]]) -> None:
     """Importing the controller pulls in none of Pinocchio, CasADi, PyBullet, Numba, SciPy,
     matplotlib or the toolkit's other packages, and of reduced only its NumPy-only kinematics
     and floor (through the lazy package modules)."""
-    code = (
-        "import sys, righting.controller\n"
-        "bad = {'pinocchio', 'casadi', 'pybullet', 'numba', 'scipy', 'matplotlib', 'landscape',"
-        " 'optimize', 'validation'}\n"
-        "print(sorted(m for m in sys.modules if m.split('.')[0] in bad))\n"
-        "print(sorted(m for m in sys.modules if m.split('.')[0] == 'reduced'))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    heavy, ours = out.stdout.strip().splitlines()
-    assert heavy == "[]"
+    new = imported_by("import righting.controller")
+    bad = {"pinocchio", "casadi", "pybullet", "numba", "scipy", "matplotlib", "landscape"}
+    heavy = sorted(m for m in new if m.split(".")[0] in {*bad, "optimize", "validation"})
+    ours = sorted(m for m in new if m.split(".")[0] == "reduced")
+    assert heavy == []
     light = ["reduced", "reduced._imports", "reduced.model", "reduced.model.floor"]
-    assert ours == str(sorted([*light, "reduced.model.kinematics"]))
+    assert ours == sorted([*light, "reduced.model.kinematics"])
 
 
 def test_reading_a_plan_needs_no_model(plan: Plan, tmp_path) -> None:

@@ -18,7 +18,7 @@ import pytest
 from reduced import protocol
 from reduced.model.loading import load_robot
 from reduced.protocol import Grid, Protocol
-from reduced.run.engine import INSTALL_HINT, DaskEngine, Engine, LocalEngine, Outcome
+from reduced.run.engine import DaskEngine, Engine, LocalEngine, Outcome
 from reduced.run.job import RunContext
 from validation.cli import main
 from validation.store import DIAGRAM, FAILED, JOURNAL, read_rows
@@ -167,16 +167,3 @@ def test_killed_driver_resumes_to_the_same_results(
 def _rows_now(out: Path) -> list:
     """The journal's complete rows at this instant (none before it exists)."""
     return read_rows(out / JOURNAL) if (out / JOURNAL).exists() else []
-
-
-def test_sweep_without_distributed_is_one_line_and_exit_2(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """`validate sweep --scheduler` without dask.distributed: exit 2, the install hint on one
-    line of stderr, nothing written."""
-    monkeypatch.setitem(sys.modules, "distributed", None)
-    out = tmp_path / "never"
-    assert main([*ARGS, "--scheduler", "tcp://127.0.0.1:8786", "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and INSTALL_HINT in err
-    assert not out.exists()

@@ -173,29 +173,8 @@ def test_run_within_the_limits_is_not_marked(capsys: pytest.CaptureFixture[str])
 def test_sweep_then_compare_with_itself(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """A tiny sweep writes its files; comparing it with itself agrees fully."""
     out = tmp_path / "sim"
-    assert (
-        main(
-            [
-                "sweep",
-                "--leg",
-                "0",
-                "--amplitudes",
-                "pi/4",
-                "--xis",
-                "0",
-                "--trials",
-                "1",
-                "--cycles",
-                "0.5",
-                "--workers",
-                "1",
-                "--out",
-                str(out),
-                "--quiet",
-            ]
-        )
-        == 0
-    )
+    argv = "sweep --leg 0 --amplitudes pi/4 --xis 0 --trials 1 --cycles 0.5 --workers 1 --quiet"
+    assert main([*argv.split(), "--out", str(out)]) == 0
     assert {"trials.csv", "diagram.csv", "meta.json", "diagram_leg0cm.png"} <= {
         p.name for p in out.iterdir()
     }

@@ -18,7 +18,7 @@ from reduced.cli.options import (
     robots_arguments,
     xi_argument,
 )
-from reduced.cli.runner import OneLineParser, run_main
+from reduced.cli.runner import command_parser, run_main
 from reduced.cli.types import angle, positive_int, positive_or_zero, typed
 from reduced.experiment.params import parse_param
 from reduced.protocol import TRIALS
@@ -30,17 +30,12 @@ RIGHTING_TRIALS = 200  # validate righting's default number of seeded tip-overs
 
 def get_argument_parser() -> argparse.ArgumentParser:
     """The ``validate`` argument parser."""
-    parser = OneLineParser(
-        prog="validate",
-        description="PyBullet validation of the quasi-static predictions: trials, the simulated "
-        "behaviour diagram, predicted-vs-simulated comparison, sidewinding. " + UNITS,
+    description = (
+        "PyBullet validation of the quasi-static predictions: trials, the simulated behaviour "
+        "diagram, predicted-vs-simulated comparison, sidewinding. " + UNITS
     )
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
-    for add in (_run, _sweep, _compare, _sidewind, _sensitivity, _robustness):
-        add(sub)
-    _recommend(sub)
-    _righting(sub)
-    return parser
+    subcommands = (_run, _sweep, _compare, _sidewind, _sensitivity, _robustness, _recommend)
+    return command_parser("validate", description, *subcommands, _righting)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-import subprocess
 import sys
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -92,19 +92,14 @@ def test_roll_is_undefined_for_a_vertical_chord_or_cancelling_dorsal_axes(
     assert len(R) % 2 == 0 and math.isnan(chord_roll(R, p[0], p[-1], Z, opposed))
 
 
-def test_importing_the_kinematics_loads_numpy_and_the_standard_library_only() -> None:
+def test_importing_the_kinematics_loads_numpy_and_the_standard_library_only(
+    imported_by: Callable[[str], set[str]],
+) -> None:
     """Importing reduced.model.kinematics (what the robot runs) adds no module but NumPy's,
     the standard library's and reduced's lazy package modules: no Pinocchio, Numba or
     matplotlib."""
-    code = (
-        "import sys\n"
-        "before = set(sys.modules)\n"
-        "import reduced.model.kinematics\n"
-        "new = {m.split('.')[0] for m in set(sys.modules) - before}\n"
-        "print(sorted(new - set(sys.stdlib_module_names)))\n"
-        "print(sorted(m for m in sys.modules if m.startswith('reduced')))\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    tops, ours = out.stdout.strip().splitlines()
-    assert tops == str(["numpy", "reduced"])
-    assert ours == str(["reduced", "reduced._imports", "reduced.model", "reduced.model.kinematics"])
+    new = imported_by("import reduced.model.kinematics")
+    tops = sorted({m.split(".")[0] for m in new} - set(sys.stdlib_module_names))
+    ours = sorted(m for m in new if m.startswith("reduced"))
+    assert tops == ["numpy", "reduced"]
+    assert ours == ["reduced", "reduced._imports", "reduced.model", "reduced.model.kinematics"]
