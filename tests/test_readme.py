@@ -66,16 +66,16 @@ def test_the_table_runs_top_to_bottom(tmp_path: Path) -> None:
         assert proc.returncode == 0, (argv, proc.stderr[-2000:])
     for made in (
         "selfright.urdf",
-        "landscape-out/summary.json",
-        "diagram-out/diagram.csv",
-        "design-chart-out/design_chart.csv",
+        "landscape-compute-out/summary.json",
+        "landscape-diagram-out/diagram.csv",
+        "landscape-design-chart-out/design_chart.csv",
         "run.gif",
-        "simulated/diagram.csv",
-        "simulated/agreement.json",
-        "simulated/efficiency_leg11cm.png",
-        "robustness/robustness_torque.csv",
-        "simulated/recommended_leg11cm.json",
-        "robustness-predicted/robustness_torque.csv",
-        "optimal-gait/gait.json",
+        "validate-sweep-out/diagram.csv",
+        "validate-sweep-out/agreement.json",
+        "validate-sweep-out/efficiency_leg11cm.png",
+        "validate-robustness-out/robustness_torque.csv",
+        "validate-sweep-out/recommended_leg11cm.json",
+        "landscape-robustness-out/robustness_torque.csv",
+        "optimal-gait-out/gait.json",
     ):
         assert (tmp_path / made).exists(), made
