@@ -52,6 +52,7 @@ MOVED = {  # old module → the module it became (0.3.0; removed in 0.4.0)
     "optimize.rest": "optimize.rest_branches",
     "optimize.righting": "optimize.nlp",
     "validation.options": "validation.cli.options",
+    "validation.plots": "validation.simulated_plots",
     "validation.righting": "validation.closed_loop",
     "validation.robustness": "validation.simulated_margins",
     "validation.robustness_map": "validation.margin_map",

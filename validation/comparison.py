@@ -9,7 +9,7 @@ from typing import Any
 from reduced.run.files import write_json
 from reduced.run.folder import writing
 from validation.compare import compare, invalid_cells
-from validation.plots import plot_comparison, plot_efficiency_comparison
+from validation.simulated_plots import plot_comparison, plot_efficiency_comparison
 
 
 def write_comparison(predicted: str | Path, simulated: str | Path, out: Path) -> dict[str, Any]:

@@ -112,7 +112,7 @@ def sweep(
             grid: a resumable subset (the diagram then holds those cells only).
         on_row: Called with (row, finished, total) after each trial is stored.
         plots: Also draw, per leg, the P_sr heatmap and the efficiency maps
-            (:mod:`validation.plots`; their paths in ``meta.json``'s ``plots``).
+            (:mod:`validation.simulated_plots`; their paths in ``meta.json``'s ``plots``).
 
     Returns:
         The diagram's rows (this grid only), sorted.
@@ -202,7 +202,7 @@ def _key(job: TrialJob) -> tuple:
 def _plot(out: Path) -> dict[str, dict[str, str]]:
     """Per leg of the folder's diagram, the P_sr heatmap and the efficiency maps: their
     paths by leg (``%g`` cm)."""
-    from validation.plots import plot_diagram, plot_efficiency
+    from validation.simulated_plots import plot_diagram, plot_efficiency
 
     diagram, paths = Diagram.read_csv(out / DIAGRAM), {}
     for leg in diagram.legs_cm.tolist():

@@ -11,7 +11,7 @@ import pytest
 from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
 from validation.compare import agreement, compare, correlation, invalid_cells
-from validation.plots import plot_comparison, plot_efficiency_comparison
+from validation.simulated_plots import plot_comparison, plot_efficiency_comparison
 
 AMPS = [math.pi / 24 * k for k in (1, 2, 3, 4)]
 XIS = [0.0, 0.1, 0.2]

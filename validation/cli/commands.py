@@ -196,7 +196,7 @@ def sidewind(args: argparse.Namespace) -> dict[str, Any]:
     """Lateral displacement per cycle from an upright start, per robot and ξ."""
     from reduced.model.loading import load_robot
     from validation.cell import run_cells
-    from validation.plots import plot_sidewind
+    from validation.simulated_plots import plot_sidewind
 
     model = robot_from_args(args)
     plot = None if args.plot is None else writable(args.plot, "--plot")
