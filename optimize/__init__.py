@@ -8,8 +8,9 @@ _EXPORTS = {  # module → the public names it defines, each imported on first u
     "optimize.confirm": ("Verdict", "verdicts"),
     "optimize.families": ("FAMILIES", "Family", "FamilyGait"),
     "optimize.nlp": ("Limits", "NlpSolution", "SolverFailure", "solve_righting"),
+    "optimize.optimum": ("Optimum",),
     "optimize.rest_branches": ("Branch", "RestCalculus", "track"),
-    "optimize.search": ("Optimum", "Searcher"),
+    "optimize.search": ("Searcher",),
     "optimize.symbolic": ("SymbolicRobot",),
 }
 __all__ = sorted(name for names in _EXPORTS.values() for name in names)

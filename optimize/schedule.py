@@ -26,7 +26,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from landscape.barrier import gait_barriers
-from optimize.search import Optimum
+from optimize.optimum import Optimum
 from reduced.joint_waves import JointWaves
 from reduced.model.robot import RobotModel
 from reduced.protocol import roll_states

@@ -3,7 +3,7 @@ r"""The optimal-gait search: NLP optima re-checked, and refined, by the exact ro
 For the two-wave family at one ξ the search (1) finds starting points with a smooth rollout
 (:func:`optimize.rest_branches.track`, with falls) from the inverted state on an amplitude grid, in
 ascending batches, keeping the smallest amplitude at which the body leaves the inverted
-capture band (a gait is tracked only until it has left it; see :meth:`Searcher._scan`), (2)
+capture band (a gait is tracked only until it has left it; :mod:`optimize.start_scan`), (2)
 solves the righting NLP (:func:`optimize.nlp.solve_righting`) from it, and (3) moves its
 amplitudes to the lower edge of the righting interval by the protocol's trials
 (:mod:`optimize.confirm`): "rights in the rollout" means P_sr ≥ SUCCESS_P_SR over the seeded
@@ -26,95 +26,24 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
-from landscape.rollout import Rollout
 from optimize.confirm import Problem, Verdict, refine, trial_torques, verdicts
 from optimize.families import Family, FamilyGait
 from optimize.nlp import FOLD_ROLL, Limits, NlpSolution, SolverFailure, solve_righting
+from optimize.optimum import Optimum
 from optimize.rest_branches import Branch, RestCalculus, track
+from optimize.start_scan import BAND, SCAN_PHASES, Start, scan
 from optimize.symbolic import SymbolicRobot
 from reduced.gait import DEFAULT_PERIOD
 from reduced.model.robot import RobotModel
 from reduced.protocol import GRID_XIS, Cell, Protocol
 
-SCAN_AMPLITUDES = math.pi / 48 * np.arange(1, 25)  # [rad] starting-point grid
-SCAN_PHASES = 97  # phase samples of the starting-point tracker over one cycle
-SCAN_STRIDE = 2  # beyond its first batch the scan tracks every SCAN_STRIDE-th amplitude
-SCAN_BATCH = 3  # amplitudes per family tracked together
 A_MAX = math.pi / 2  # [rad] largest amplitude searched
 FREE_START_MARGIN = 0.05  # relative amplitude margin of a richer family's starting gait
 TORQUE_FRACTION = 1.0  # default torque limit as a fraction of stall (the servo's stall torque)
-BAND = (math.pi, FOLD_ROLL)  # [rad] the inverted capture band a start must leave
-
-
-@dataclass
-class Optimum:
-    """An optimal gait and how it was confirmed.
-
-    Attributes:
-        gait: The gait (family and parameters).
-        peak_rad: Its peak joint amplitude [rad] (the reported A*, the A of the trial
-            seeds): the two-wave A, the largest amplitude of a single-sinusoid family, the
-            densely sampled peak of a harmonic gait.
-        nlp_peak_rad: Peak amplitude of the NLP optimum before the rollout refinement [rad].
-        fold_phase_rad: Phase at which the NLP's inverted branch folds [rad].
-        rights_in_rollout: Whether the protocol's trials right (P_sr ≥ SUCCESS_P_SR).
-        rollout: The rollout shown (the first trial that rights, else trial 0).
-        verdict: All trials of ``gait``: seeds, rollouts, P_sr.
-        torque_peak_Nm: Largest |τ_j| over the rest states of all trials, per joint [N·m]
-            (:func:`optimize.confirm.trial_torques`).
-        torque_limit_Nm: The torque limit per joint [N·m], or None.
-        nlp: The NLP solution.
-        refine_rounds: Batched rollout rounds of the refinement.
-        fallback: Whether a richer family fell back to the two-wave gait it contains.
-        torque_bound_below: Whether the refinement's largest amplitude below A* rights but
-            exceeds the torque limit.
-        seconds: Wall time of its NLP plus the (shared) refinement [s].
-    """
-
-    gait: FamilyGait
-    peak_rad: float
-    nlp_peak_rad: float
-    fold_phase_rad: float
-    rights_in_rollout: bool
-    rollout: Rollout
-    verdict: Verdict
-    torque_peak_Nm: np.ndarray  # noqa: N815
-    torque_limit_Nm: np.ndarray | None  # noqa: N815
-    nlp: NlpSolution
-    refine_rounds: int = 0
-    fallback: bool = False
-    seconds: float = 0.0
-    torque_bound_below: bool = False
-
-    @property
-    def family(self) -> Family:
-        """The gait family."""
-        return self.gait.family
-
-    @property
-    def torque_held(self) -> bool:
-        """Whether the torque limit (if any) holds along every trial's rollout."""
-        return self.torque_limit_Nm is None or bool(
-            np.all(self.torque_peak_Nm <= self.torque_limit_Nm)
-        )
-
-    @property
-    def meets_limits(self) -> bool:
-        """Whether it rights in the rollout within the torque limit (if any)."""
-        return self.rights_in_rollout and self.torque_held
-
-    @property
-    def torque_binds(self) -> bool:
-        """Whether the torque limit set A*: the NLP's torque constraint is active (within
-        1 %), or the largest amplitude below A* that the refinement tried rights but exceeds
-        the limit."""
-        if self.torque_limit_Nm is None:
-            return False
-        return self.nlp.torque_peak >= 0.99 or self.torque_bound_below
 
 
 class Searcher:
@@ -152,103 +81,21 @@ class Searcher:
         self.a_max = float(min(A_MAX, np.min(model.joint_upper), -np.max(model.joint_lower)))
         self._solvers: dict = {}  # built righting NLPs, reused across ξ and starts
 
-    def _scan(self, families: list[Family]) -> list[tuple[list[tuple[float, Branch, bool]], bool]]:
-        """Per family, the smallest scanned amplitude found whose smooth rollout from the
-        inverted state leaves its capture band (:meth:`optimize.rest_branches.Branch.exit_segment`)
-        and whose inverted branch holds the torque limit, as ([(amplitude, exit piece, exit flag)],
-        True); when no leaving gait holds it, the smallest leaving one and False; ([], True) if
-        none leaves.
-
-        The first :data:`SCAN_BATCH` amplitudes are tracked, then every :data:`SCAN_STRIDE`-th,
-        in ascending batches of SCAN_BATCH for all families still without a start in one
-        :func:`optimize.rest_branches.track` call; then, in one more call for all families, the
-        amplitude skipped below a family's first leaving one. This finds the smallest leaving
-        amplitude of the full grid unless a skipped one leaves while the next tracked one stays.
-        """
-        amps = SCAN_AMPLITUDES[self.a_max >= SCAN_AMPLITUDES]
-        head = np.arange(min(SCAN_BATCH, len(amps)))
-        tail = np.arange(len(amps) - 1, len(head) - 1, -SCAN_STRIDE)[::-1]  # ends at a_max
-        batches = [head] + [tail[lo : lo + SCAN_BATCH] for lo in range(0, len(tail), SCAN_BATCH)]
-        found: list[tuple[int, Branch, bool] | None] = [None] * len(families)
-        leaving: list[tuple[int, Branch, bool] | None] = [None] * len(families)
-
-        def first(i: int, exits: list, held: bool = True) -> tuple[int, Branch, bool] | None:
-            """The first exit of family i (that holds the torque limit, if ``held``)."""
-            return next(
-                (
-                    e
-                    for e in exits
-                    if e is not None
-                    and (not held or self._holds_torque(families[i], amps[e[0]], e[1]))
-                ),
-                None,
-            )
-
-        for done, batch in enumerate(batches, 1):
-            todo = [i for i, f in enumerate(found) if f is None]
-            if not todo:
-                break
-            tracked = self._exits(families, amps, todo, [batch] * len(todo))
-            for i, exits in zip(todo, tracked, strict=True):
-                leaving[i] = leaving[i] or first(i, exits, held=False)
-                found[i] = first(i, exits)
-            self._report("scan", done, len(batches))
-        skipped = {  # untracked amplitudes between the last tracked one and the first leaving
-            i: np.arange(max(f[0] - SCAN_STRIDE + 1, len(head)), f[0])
-            for i, f in enumerate(found)
-            if f is not None
-        }
-        below = [i for i, k in skipped.items() if len(k)]
-        if below:
-            finer = [skipped[i] for i in below]
-            for i, exits in zip(below, self._exits(families, amps, below, finer), strict=True):
-                found[i] = first(i, exits) or found[i]
-        out = []
-        for f, g in zip(found, leaving, strict=True):
-            start, held = (f, True) if f is not None else (g, g is None)
-            out.append(([] if start is None else [(float(amps[start[0]]), *start[1:])], held))
-        return out
+    def _scan(self, families: list[Family]) -> list[tuple[list[Start], bool]]:
+        """Per family, the scan's starts and whether they hold the torque limit
+        (:func:`optimize.start_scan.scan`)."""
+        return scan(
+            self.model,
+            self.calc,
+            families,
+            a_max=self.a_max,
+            torque=self.limits.torque,
+            progress=lambda done, total: self._report("scan", done, total),
+        )
 
     def _report(self, stage: str, done: int, total: int) -> None:
         if self.progress is not None:
             self.progress(stage, done, total)
-
-    def _exits(
-        self, families: list[Family], amps: np.ndarray, todo: list[int], rows: list[np.ndarray]
-    ) -> list[list[tuple[int, Branch, bool] | None]]:
-        """Per family ``todo[j]`` and amplitude index k in ``rows[j]``, all tracked in one
-        call: (k, exit piece, exit flag), or None where the gait stays in the capture band."""
-        thetas = [
-            np.array([families[i].from_two_wave(a) for a in amps[r]])
-            for i, r in zip(todo, rows, strict=True)
-        ]
-
-        def angles(phi: np.ndarray) -> np.ndarray:
-            return np.concatenate(
-                [families[i].angles_batch(t, phi) for i, t in zip(todo, thetas, strict=True)]
-            )
-
-        phases = np.linspace(0.0, 2 * math.pi, SCAN_PHASES)
-        branches = iter(
-            track(self.model, angles, phases, np.array([math.pi, 0.0]), self.calc.beta, BAND)
-        )
-        out = []
-        for r in rows:
-            exits = []
-            for k in r:
-                exit_ = next(branches).exit_segment(math.pi, FOLD_ROLL)
-                exits.append(None if exit_ is None else (int(k), *exit_))
-            out.append(exits)
-        return out
-
-    def _holds_torque(self, family: Family, amplitude: float, piece: Branch) -> bool:
-        """Whether the smooth inverted branch ``piece`` of the family's two-wave gait of
-        ``amplitude`` [rad] stays within the torque limit (True without one)."""
-        if self.limits.torque is None:
-            return True
-        q = family.angles_batch(family.from_two_wave(amplitude), piece.phases)[0]
-        tau = np.array(self.calc.torques.map(len(q))(q.T, piece.z.T))
-        return bool(np.all(np.abs(tau) <= self.limits.torque[:, None]))
 
     def _solve(self, family: Family, starts: list[tuple[np.ndarray, Branch, bool]]) -> NlpSolution:
         best, failure = None, None
@@ -279,9 +126,7 @@ class Searcher:
             raise failure
         return best
 
-    def _nlp(
-        self, family: Family, scan: tuple[list[tuple[float, Branch, bool]], bool]
-    ) -> tuple[Family, NlpSolution]:
+    def _nlp(self, family: Family, scan: tuple[list[Start], bool]) -> tuple[Family, NlpSolution]:
         """The two-wave righting NLP of ``family`` from the scan's starts (and whether they
         hold the torque limit: only then may the first stand in when IPOPT fails)."""
         starts, held = scan

@@ -12,6 +12,7 @@ from contextlib import suppress
 from tqdm import tqdm
 
 from optimize.nlp import SolverFailure
+from optimize.optimum import Optimum
 from optimize.schedule import (
     optimum_record,
     plot_barrier,
@@ -19,7 +20,7 @@ from optimize.schedule import (
     write_gait_json,
     write_schedule,
 )
-from optimize.search import Optimum, Searcher
+from optimize.search import Searcher
 from reduced.cli.emit import Result
 from reduced.cli.options import (
     conventions_from_args,
