@@ -4,15 +4,12 @@ A study takes parameters (:mod:`reduced.experiment.params`) and, for each value 
 robot (one per leg length), the robot and protocol with that one parameter changed
 (:func:`variants`). Each variant gives a one-leg :class:`~reduced.diagram.table.Diagram` on the
 study's grid — predicted by ``landscape sensitivity``, simulated by ``validate sensitivity`` —
-and is summarised against the **baseline** (the same robot and protocol, nothing changed):
-
-- A*(ξ): the minimal righting amplitude per ξ [rad] (None where no amplitude rights);
-- the largest ξ at which some amplitude rights (None when none does);
-- the number of fractional cells (0 < P_sr < 1);
-- the **boundary shift** per ξ: index of A*(ξ) of the value − index of A*(ξ) of the baseline,
-  in grid steps of A (None where either has no A*; the ξ where exactly one has an A* are
-  counted apart, ``unmatched_xis``); and the shift of the largest righting ξ, in grid steps
-  of ξ.
+and is summarised against the **baseline** (the same robot and protocol, nothing changed) by
+the measures of :mod:`reduced.experiment.boundary`: A*(ξ), the largest righting ξ, the
+fractional cells and the shifts of the boundary in grid steps. What a study writes and prints
+is :mod:`reduced.experiment.sensitivity_report` (its names that both sides' command lines
+import from here, ``SENSITIVITY_JSON``, ``report_lines``, ``write_outputs`` and ``on_grid``,
+are re-exported).
 
 The tornado figure is the mean |shift in A| per parameter over its values, ξ and (separately)
 leg lengths. A value whose robot and protocol equal the baseline's is the baseline (its
@@ -23,30 +20,30 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from reduced.diagram.table import MATCH_DIGITS, Diagram
+from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
-from reduced.experiment.params import (
-    ANGLE_FIELDS,
-    Param,
-    Value,
-    apply,
-    format_value,
-    label,
-    reference_value,
+from reduced.experiment.boundary import (
+    a_star,
+    boundary_shift,
+    fractional_cells,
+    max_righting_xi,
+    unmatched_xis,
+    xi_shift,
 )
+from reduced.experiment.boundary import on_grid as on_grid
+from reduced.experiment.params import Param, Value, apply, format_value, reference_value
+from reduced.experiment.sensitivity_report import SENSITIVITY_JSON as SENSITIVITY_JSON
+from reduced.experiment.sensitivity_report import report_lines as report_lines
+from reduced.experiment.sensitivity_report import write_outputs as write_outputs
 from reduced.model.robot import RobotModel
-from reduced.protocol import SUCCESS_P_SR, Grid, Protocol
-from reduced.run.folder import writing
+from reduced.protocol import Grid, Protocol
 
-SENSITIVITY_CSV = "sensitivity.csv"
-SENSITIVITY_JSON = "sensitivity.json"
 CSV_HEADER = (
     "param",
     "value",
@@ -130,69 +127,6 @@ def variants(
                     Variant(param.name, value, base.leg_cm, label, model, new_proto, new_sim)
                 )
     return bases, out, skipped
-
-
-def on_grid(diagram: Diagram, grid: Grid, index: int = 0) -> Diagram:
-    """Leg ``index`` of ``diagram`` (:meth:`Diagram.select_index`) placed on the whole grid
-    (cells it lacks are NaN; A and ξ matched to MATCH_DIGITS decimals)."""
-    leg = diagram.select_index([index])
-    amps, xis = np.array(grid.amplitudes), np.array(grid.xis)
-    p = np.full((1, len(amps), len(xis)), np.nan)
-    ia = {round(float(a), MATCH_DIGITS): j for j, a in enumerate(amps)}
-    ix = {round(float(x), MATCH_DIGITS): k for k, x in enumerate(xis)}
-    for j, a in enumerate(leg.amplitudes):
-        for k, x in enumerate(leg.xis):
-            jj, kk = ia.get(round(float(a), MATCH_DIGITS)), ix.get(round(float(x), MATCH_DIGITS))
-            if jj is not None and kk is not None:
-                p[0, jj, kk] = leg.p_sr[0, j, k]
-    return Diagram(leg.legs_cm, amps, xis, p)
-
-
-def max_righting_xi(diagram: Diagram) -> float | None:
-    """The largest ξ at which some amplitude rights (P_sr ≥ SUCCESS_P_SR), or None."""
-    index = _max_righting_index(diagram)
-    return None if index is None else float(diagram.xis[index])
-
-
-def _max_righting_index(diagram: Diagram) -> int | None:
-    rights = (diagram.p_sr[0] >= SUCCESS_P_SR).any(axis=0)
-    return int(np.nonzero(rights)[0][-1]) if rights.any() else None
-
-
-def fractional_cells(diagram: Diagram) -> int:
-    """The number of cells with 0 < P_sr < 1."""
-    p = diagram.p_sr[0]
-    return int(((p > 0) & (p < 1)).sum())
-
-
-def a_star(diagram: Diagram) -> dict[str, float | None]:
-    """A*(ξ) as ``{"<xi>": rad or None}``."""
-    row = diagram.minimal_amplitudes()[0]
-    pairs = zip(diagram.xis, row, strict=True)
-    return {f"{x:g}": None if math.isnan(a) else float(a) for x, a in pairs}
-
-
-def boundary_shift(diagram: Diagram, baseline: Diagram) -> list[int | None]:
-    """Per ξ, A*-index of ``diagram`` − A*-index of ``baseline`` [grid steps of A]."""
-    return [
-        None if b is None or b0 is None else b - b0
-        for b, b0 in zip(diagram.boundary(0), baseline.boundary(0), strict=True)
-    ]
-
-
-def xi_shift(diagram: Diagram, baseline: Diagram) -> int | None:
-    """Shift of the largest righting ξ against the baseline [grid steps of ξ], or None."""
-    k, k0 = _max_righting_index(diagram), _max_righting_index(baseline)
-    return None if k is None or k0 is None else k - k0
-
-
-def unmatched_xis(diagram: Diagram, baseline: Diagram) -> int:
-    """The number of ξ at which exactly one of the two has an A* (one rights, the other not):
-    a change the boundary shift cannot measure in steps."""
-    return sum(
-        (b is None) != (b0 is None)
-        for b, b0 in zip(diagram.boundary(0), baseline.boundary(0), strict=True)
-    )
 
 
 def json_value(value: Value) -> object:
@@ -336,20 +270,6 @@ class Sensitivity:
         Path(path).write_text(json.dumps(data, indent=2) + "\n")
 
 
-def write_outputs(study: Sensitivity, out: Path, extra: dict[str, Any]) -> dict[str, Any]:
-    """Write the study's CSV, figures and JSON into ``out`` (``extra`` has the run's own
-    fields, JSON-safe, and ``side``: predicted or simulated); the result as plain data."""
-    from reduced.experiment.sensitivity_plots import plot_study
-
-    files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
-    with writing(out):
-        study.write_csv(files[0])
-        files += plot_study(study, out, extra["side"])
-        extra = {**extra, "files": [str(f) for f in files]}
-        study.write_json(files[1], extra)
-    return {**extra, **study.to_dict()}
-
-
 def references(params: list[Param], bases: list[Variant]) -> dict[str, Value]:
     """The baseline's value of each parameter (of the first robot that has it)."""
     out: dict[str, Value] = {}
@@ -363,50 +283,3 @@ def references(params: list[Param], bases: list[Variant]) -> dict[str, Value]:
 def _has_legs(base: Variant) -> bool:
     morph = base.model.morphology
     return morph is not None and morph.legs.length > 0
-
-
-def report_lines(result: dict[str, Any]) -> list[str]:
-    """A study's result (:meth:`Sensitivity.to_dict` plus ``side``, ``elapsed_s``, ``files``)
-    as the lines a person reads: per value and leg, the boundary against the baseline."""
-    from reduced.model.units import format_angle
-
-    lines = [f"{result['side']} sensitivity, {result['elapsed_s']:.1f} s; baseline:"]
-    for b in result["baseline"]:
-        first = next(iter(b["A_star"].items()))
-        lines.append(
-            f"  leg {b['leg_cm']:g} cm: largest righting ξ {_text(b['max_righting_xi'])}, "
-            f"{b['fractional_cells']} fractional cells, A*(ξ = {first[0]}) {format_angle(first[1])}"
-        )
-    lines.append(
-        "shift of A*(ξ) per ξ in grid steps of A (· = no A* on one side), and of the largest "
-        "righting ξ in grid steps of ξ:"
-    )
-    for r in result["results"]:
-        shifts = " ".join("·" if s is None else f"{s:+d}" for s in r["shift_A_steps"].values())
-        value = _text(r["value"], name=r["param"])
-        lines.append(
-            f"  {r['param']} = {value}, leg {r['leg_cm']:g} cm: ξ-shift "
-            f"{_text(r['shift_xi_steps'])}, {r['fractional_cells']} fractional, A-shift {shifts}"
-        )
-    for s in result["skipped"]:
-        lines.append(f"  skipped {s['param']} on leg {s['leg_cm']:g} cm: {s['reason']}")
-    tornado = result["tornado_mean_abs_shift_A_steps"]
-    lines.append(
-        "mean |A shift| per parameter [grid steps]: "
-        + "; ".join(
-            f"{name} " + ", ".join(f"leg {leg} cm {_text(v, '.2f')}" for leg, v in per.items())
-            for name, per in tornado.items()
-        )
-    )
-    lines.append("wrote " + ", ".join(result["files"]))
-    return lines
-
-
-def _text(value: object, fmt: str = "g", name: str = "") -> str:
-    if value is None:
-        return "none"
-    if name in ANGLE_FIELDS and isinstance(value, float):
-        return label(name, value)
-    if isinstance(value, list):
-        return "+".join(str(v) for v in value)
-    return format(value, fmt) if isinstance(value, int | float) else str(value)

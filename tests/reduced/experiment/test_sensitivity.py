@@ -8,19 +8,17 @@ import numpy as np
 import pytest
 
 from reduced.diagram.table import Diagram
-from reduced.experiment.params import parse_param
-from reduced.experiment.sensitivity import (
-    Entry,
-    Sensitivity,
+from reduced.experiment.boundary import (
     a_star,
     boundary_shift,
     fractional_cells,
     max_righting_xi,
     on_grid,
     unmatched_xis,
-    variants,
     xi_shift,
 )
+from reduced.experiment.params import parse_param
+from reduced.experiment.sensitivity import Entry, Sensitivity, variants
 from reduced.model.morphology import Morphology
 from reduced.model.robot import RobotModel
 from reduced.protocol import STANDARD, Grid
