@@ -25,6 +25,7 @@ import numpy as np
 
 from reduced.errors import InvalidValue
 from reduced.gait import CONVENTIONS, DEFAULT_PERIOD, phase_indices, role_indices
+from reduced.joint_waves import JointWaves
 from reduced.schema import Choice, Spec, check, validate
 
 FAMILIES = ("two-wave", "separate", "per-joint", "harmonic")
@@ -266,8 +267,9 @@ class FamilyGait:
         phases = np.linspace(0.0, 2.0 * math.pi, samples, endpoint=False)
         return float(np.abs(self.angles_at_phase(phases, self.family.roles)).max())
 
-    def peak_speed(self, samples: int = 720) -> float:
-        """Largest commanded joint speed |dq/dt| [rad/s] (dense sampling)."""
-        phases = np.linspace(0.0, 2.0 * math.pi, samples + 1)
-        q = self.angles_at_phase(phases, self.family.roles)
-        return float(np.abs(np.diff(q, axis=0)).max() / (phases[1] - phases[0]) * self.omega)
+    def peak_speed(self) -> float:
+        """Largest commanded joint speed max_j max_φ |dq_j/dt| [rad/s], exact (no sampling):
+        every family is a sum of harmonics of φ, so the gait's own
+        (:meth:`reduced.joint_waves.JointWaves.fit`) give it from the roots of each joint's
+        acceleration (:meth:`reduced.joint_waves.JointWaves.peak_speed`)."""
+        return JointWaves.fit(self, self.family.roles).peak_speed()

@@ -58,8 +58,11 @@ CONVENTIONS: dict[str, Spec] = {
 class GaitLike(Protocol):
     """What the rollout, the simulator and the optimiser read from a gait.
 
-    :class:`Gait` implements it, and so do the optimiser's family gaits
-    (:class:`optimize.families.FamilyGait`). Implementations are frozen dataclasses with a
+    :class:`Gait` implements it (and its jittered form,
+    :class:`reduced.experiment.robustness.JitteredGait`), and so do the saved harmonics
+    (:class:`reduced.joint_waves.JointWaves`) and the optimiser's family gaits
+    (:class:`optimize.families.FamilyGait`); one contract suite (``tests/test_contracts.py``)
+    checks every class the tree plays as a gait. Implementations are frozen dataclasses with a
     ``phase`` field: the simulator adds a trial's phase offset with :func:`dataclasses.replace`.
     """
 
