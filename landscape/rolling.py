@@ -26,7 +26,7 @@ a slope a runaway, on a level floor an error, as for a descent that does not end
 **Between shapes.** A trial carries its contact triangle: skeleton points by their index and
 added points as (piece, direction), which give the same material point of the piece in the
 next shape as nearly as its contact point at that direction does. The triangle is kept, and
-on a tilted floor the tilt carried, by :func:`landscape.descent._keep_contact` exactly as on
+on a tilted floor the tilt carried, by :func:`landscape.follow._keep_contact` exactly as on
 a polytope; the refinement then settles the new shape. A body without curved pieces never
 comes here (its skeleton is exact).
 
@@ -38,15 +38,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from landscape.descent import (
-    MAX_EVENTS,
-    RolloutError,
-    _descend_one,
-    _keep_contact,
-    _point_dot,
-    _scratch,
-    _tilts,
-)
+from landscape.descent import MAX_EVENTS, RolloutError, _descend_one, _point_dot, _scratch, _tilts
+from landscape.follow import _keep_contact
 from reduced.model.compiled import kernel
 
 GAP = 1e-10  # [m] exact height above the polytope's at a rest state that ends the refinement
@@ -332,7 +325,7 @@ def follow_exact(
     tilt: np.ndarray | None = None,
 ) -> np.ndarray:
     """Follow every trial's exact rest state through its shapes, in place
-    (:func:`landscape.descent.follow` made exact).
+    (:func:`landscape.follow.follow` made exact).
 
     Args:
         points: Table of skeletons (S, P, 3) [m].

@@ -45,7 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from landscape.descent import RolloutError, descend, follow
+from landscape.descent import RolloutError, descend
+from landscape.follow import follow
 from landscape.rolling import descend_exact, follow_exact
 from reduced.experiment.robustness import MAX_SLOPE_DEG
 from reduced.gait import GaitLike

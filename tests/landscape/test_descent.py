@@ -9,8 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from landscape.descent import descend, follow
+from landscape.descent import descend
 from landscape.energy import Shapes
+from landscape.follow import follow
 from landscape.hull import hull_graphs
 from landscape.rolling import descend_exact, follow_exact
 from reduced.gait import Gait
