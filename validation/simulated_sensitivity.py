@@ -26,17 +26,17 @@ import numpy as np
 
 from reduced.diagram.table import Diagram
 from reduced.errors import InvalidValue
+from reduced.experiment.boundary import on_grid
 from reduced.experiment.params import Param, format_value
 from reduced.experiment.sensitivity import (
-    SENSITIVITY_JSON,
     Entry,
     Sensitivity,
     Variant,
     json_value,
-    on_grid,
     references,
     variants,
 )
+from reduced.experiment.sensitivity_report import SENSITIVITY_JSON
 from reduced.model.robot import RobotModel
 from reduced.protocol import FULL_GRID, STANDARD, Cell, Grid, Protocol
 from reduced.run.folder import writes

@@ -111,7 +111,7 @@ def sensitivity(args: argparse.Namespace) -> dict[str, Any]:
     """The predicted sensitivity study and its files."""
     from landscape.predicted_sensitivity import plan, predict_sensitivity
     from reduced.cli.progress import progress_bar, progress_callback
-    from reduced.experiment.sensitivity import write_outputs
+    from reduced.experiment.sensitivity_report import write_outputs
 
     out = output_folder(default_folder(args.out, "landscape-sensitivity"))
     grid, protocol = grid_from_args(args), protocol_from_args(args)

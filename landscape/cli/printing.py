@@ -80,7 +80,7 @@ def diagram_lines(result: Result) -> Iterator[str]:
 
 def sensitivity_lines(result: Result) -> Iterator[str]:
     """``landscape sensitivity``: the boundary per value and leg against the baseline."""
-    from reduced.experiment.sensitivity import report_lines
+    from reduced.experiment.sensitivity_report import report_lines
 
     yield from report_lines(result)
 

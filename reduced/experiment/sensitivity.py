@@ -7,9 +7,7 @@ study's grid — predicted by ``landscape sensitivity``, simulated by ``validate
 and is summarised against the **baseline** (the same robot and protocol, nothing changed) by
 the measures of :mod:`reduced.experiment.boundary`: A*(ξ), the largest righting ξ, the
 fractional cells and the shifts of the boundary in grid steps. What a study writes and prints
-is :mod:`reduced.experiment.sensitivity_report` (its names that both sides' command lines
-import from here, ``SENSITIVITY_JSON``, ``report_lines``, ``write_outputs`` and ``on_grid``,
-are re-exported).
+is :mod:`reduced.experiment.sensitivity_report`.
 
 The tornado figure is the mean |shift in A| per parameter over its values, ξ and (separately)
 leg lengths. A value whose robot and protocol equal the baseline's is the baseline (its
@@ -36,11 +34,7 @@ from reduced.experiment.boundary import (
     unmatched_xis,
     xi_shift,
 )
-from reduced.experiment.boundary import on_grid as on_grid
 from reduced.experiment.params import Param, Value, apply, format_value, reference_value
-from reduced.experiment.sensitivity_report import SENSITIVITY_JSON as SENSITIVITY_JSON
-from reduced.experiment.sensitivity_report import report_lines as report_lines
-from reduced.experiment.sensitivity_report import write_outputs as write_outputs
 from reduced.model.robot import RobotModel
 from reduced.protocol import Grid, Protocol
 

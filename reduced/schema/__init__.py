@@ -12,7 +12,7 @@ The same declarations serve
 - the files: :func:`read_json`, :func:`read_toml` and :func:`read_csv` read a file and check
   it against a :class:`Table` (or, for a CSV, its columns), turning every way a file can be
   unreadable (missing, a directory, not UTF-8 text, not JSON/TOML, a bad row) into the same
-  one-line error (:mod:`reduced.schema.files`).
+  one-line error (:mod:`reduced.schema.readers`).
 
 Every refusal is one :class:`~reduced.errors.InvalidField` (or the subclass a schema names)
 that carries the file, the field's path (``attempts[1].xi``), the offending value and what
@@ -30,7 +30,7 @@ from reduced._imports import lazy
 
 _EXPORTS = {  # module → the public names it defines, each imported on first use
     "reduced.schema.configs": ("dataclass_table", "validate"),
-    "reduced.schema.files": (
+    "reduced.schema.readers": (
         "csv_fields",
         "csv_flag",
         "csv_number",

@@ -30,7 +30,7 @@ from validation.cli.options import sim_config, writable
 # ---- sensitivity --------------------------------------------------------------------------------
 def sensitivity(args: argparse.Namespace) -> dict[str, Any]:
     """The simulated sensitivity study: a sweep per value, summarised against the baseline."""
-    from reduced.experiment.sensitivity import write_outputs
+    from reduced.experiment.sensitivity_report import write_outputs
     from validation.simulated_sensitivity import plan, read_predicted, simulate_sensitivity
 
     out = output_folder(default_folder(args.out, "validate-sensitivity"))
