@@ -42,6 +42,7 @@ def predict_diagram(
     grid: Grid = FULL_GRID,
     protocol: Protocol = STANDARD,
     engine: Engine | None = None,
+    *,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
     efficiency: bool = False,
@@ -113,7 +114,7 @@ def minimal_righting_amplitude(
     """
     leg = model.leg_cm if leg_cm is None else float(leg_cm)
     d = predict_diagram(
-        [(leg, model)], Grid(tuple(amplitudes), (xi,)), protocol, None, steps_per_cycle
+        [(leg, model)], Grid(tuple(amplitudes), (xi,)), protocol, steps_per_cycle=steps_per_cycle
     )
     a = float(d.minimal_amplitudes()[0, 0])
     return None if math.isnan(a) else a
@@ -125,6 +126,7 @@ def one_shot_minimal_amplitude(
     amplitudes: Sequence[float] | np.ndarray = FULL_GRID.amplitudes,
     protocol: Protocol = STANDARD,
     engine: Engine | None = None,
+    *,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
 ) -> float | None:
@@ -187,6 +189,7 @@ def design_chart(
     grid: Grid = FULL_GRID,
     protocol: Protocol = STANDARD,
     engine: Engine | None = None,
+    *,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
 ) -> tuple[DesignChart, Diagram]:
@@ -206,7 +209,9 @@ def design_chart(
         raise InvalidValue("legs", legs_cm, "must be a non-empty list of lengths ≥ 0 cm")
     robots = [(float(leg), robot_for_leg(float(leg))) for leg in legs]
     half = None if progress is None else (lambda done, total: progress(done, 2 * total))
-    diagram = predict_diagram(robots, grid, protocol, engine, steps_per_cycle, half)
+    diagram = predict_diagram(
+        robots, grid, protocol, engine, steps_per_cycle=steps_per_cycle, progress=half
+    )
     a_star = diagram.minimal_amplitudes()
     best = np.nanmin(np.where(np.isnan(a_star), np.inf, a_star), axis=1)
     best = np.where(np.isfinite(best), best, np.nan)
@@ -221,7 +226,8 @@ def design_chart(
                 progress(len(robots) * total + i * total + done, 2 * len(robots) * total)
 
         a = one_shot_minimal_amplitude(
-            model, leg, grid.amplitudes, protocol, engine, steps_per_cycle, report
-        )
+            model, leg, grid.amplitudes, protocol, engine, steps_per_cycle=steps_per_cycle,
+            progress=report,
+        )  # fmt: skip
         one_shot.append(np.nan if a is None else a)
     return DesignChart(legs, np.array(one_shot), best, best_xi), diagram

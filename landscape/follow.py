@@ -131,7 +131,7 @@ def _keep_contact(
 
 
 @kernel
-def _follow(
+def _follow(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     points: np.ndarray,
     rows: np.ndarray,
     d: np.ndarray,
@@ -159,6 +159,7 @@ def follow(
     d: np.ndarray,
     tri: np.ndarray,
     downs: np.ndarray,
+    *,
     tilt: np.ndarray | None = None,
     settled: np.ndarray | None = None,
 ) -> np.ndarray:

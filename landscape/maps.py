@@ -195,6 +195,7 @@ def roll_barrier(
     mass: float,
     start: tuple[float, float],
     target_roll: float,
+    *,
     samples: int = 361,
     refine: int = 3,
 ) -> float:

@@ -264,9 +264,9 @@ def margin_maps(
     grid: Grid,
     protocol: Protocol,
     axis: Axis,
+    *,
     values: Sequence[float] | None = None,
     steps_per_cycle: int = STEPS_PER_CYCLE,
-    *,
     quiet: bool = True,
 ) -> list[dict[str, Any]]:
     """Every robot's margin map along ``axis``, written into ``out``: one

@@ -54,6 +54,7 @@ def predict_sensitivity(
     grid: Grid = FULL_GRID,
     protocol: Protocol = STANDARD,
     engine: Engine | None = None,
+    *,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Progress | None = None,
 ) -> Sensitivity:
@@ -86,7 +87,9 @@ def predict_sensitivity(
                 progress(offset + round(n * size * cells / max(of, 1)), total)
 
         members = [(unique[k].label_cm, unique[k].model) for k in keys]
-        d = predict_diagram(members, grid, proto, engine, steps_per_cycle, report)
+        d = predict_diagram(
+            members, grid, proto, engine, steps_per_cycle=steps_per_cycle, progress=report
+        )
         for i, key in enumerate(keys):
             diagrams[key] = d.select_index([i])
         done += len(keys) * cells

@@ -267,13 +267,15 @@ def _batch(
     if table.pieces is None:
         d, tri, settled = descend(table.points[start_rows], -up0, tau0)
         downs[:, 0] = d
-        settled = follow(table.points, rows, d, tri, downs, tau0, settled)
+        settled = follow(table.points, rows, d, tri, downs, tilt=tau0, settled=settled)
     else:  # curved pieces: every rest state exact (landscape.rolling)
         centres, axes, radius = table.pieces
         s = start_rows
         state = descend_exact(table.points[s], centres[s], axes[s], radius, -up0, tau0)
         downs[:, 0] = state[0]
-        settled = follow_exact(table.points, centres, axes, radius, rows, state, downs, tau0)
+        settled = follow_exact(
+            table.points, centres, axes, radius, rows, state, downs=downs, tilt=tau0
+        )
     gamma = table.roll(rows.reshape(-1), -downs.reshape(-1, 3)).reshape(N, length)
     gamma = unwrap_roll(gamma.T).T
 

@@ -117,7 +117,7 @@ def reaction_shares(points: np.ndarray, up: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def _torques(
+def _torques(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     R: np.ndarray,
     o: np.ndarray,
     up: np.ndarray,

@@ -161,6 +161,7 @@ def solve_righting(
     guesses: Sequence[Branch],
     limits: Limits,
     a_max: float,
+    *,
     starts: Sequence[float] = STARTS,
     exits: Sequence[bool] | None = None,
     samples: int = SAMPLES,
@@ -194,7 +195,7 @@ def solve_righting(
         built = _Program(calc, family, limits, len(starts), samples)
         if cache is not None:
             cache[key] = built
-    return built.solve(calc, family, theta0, guesses, a_max, starts, exits)
+    return built.solve(calc, family, theta0, guesses, a_max, starts=starts, exits=exits)
 
 
 class _Program:
@@ -284,6 +285,7 @@ class _Program:
         theta0: np.ndarray,
         guesses: Sequence[Branch],
         a_max: float,
+        *,
         starts: Sequence[float],
         exits: Sequence[bool],
     ) -> NlpSolution:

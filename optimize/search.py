@@ -108,8 +108,8 @@ class Searcher:
                     [branch],
                     self.limits,
                     self.a_max,
-                    (math.pi,),
-                    (exit_,),
+                    starts=(math.pi,),
+                    exits=(exit_,),
                     cache=self._solvers,
                 )
             except SolverFailure as err:

@@ -204,9 +204,9 @@ def _render(model: RobotModel, job: TrialJob, path: Path, size: tuple[int, int])
             trial_perturbation(job),
             proto.cycles,
             job.config.inverted,
-            recorder,
-            proto.start,
-            proto.start_phase,
+            observer=recorder,
+            start=proto.start,
+            start_phase=proto.start_phase,
         )
         recorder.save(path)
     return trial_row(job, trial)

@@ -299,6 +299,7 @@ class Simulator:
         perturbation: Perturbation | None = None,
         cycles: float = CYCLES,
         inverted: bool = True,
+        *,
         observer: object | None = None,
         start: str = "settled",
         start_phase: float = 0.0,

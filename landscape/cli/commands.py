@@ -80,12 +80,14 @@ def diagram(args: argparse.Namespace) -> dict[str, Any]:
         if legs is not None:
             by_leg = dict(zip(legs, (model for _, model in robots), strict=True))
             chart, result = design_chart(
-                by_leg.__getitem__, legs, grid, protocol, jobs, args.steps_per_cycle, report
-            )
+                by_leg.__getitem__, legs, grid, protocol, jobs,
+                steps_per_cycle=args.steps_per_cycle, progress=report,
+            )  # fmt: skip
         else:
             result = predict_diagram(
-                robots, grid, protocol, jobs, args.steps_per_cycle, report, args.efficiency
-            )
+                robots, grid, protocol, jobs, steps_per_cycle=args.steps_per_cycle,
+                progress=report, efficiency=args.efficiency,
+            )  # fmt: skip
     elapsed = time.perf_counter() - start
     summary = {
         "robot": _robot_name(args),
@@ -123,14 +125,9 @@ def sensitivity(args: argparse.Namespace) -> dict[str, Any]:
         progress_bar(1, "sensitivity", args.quiet, "cell") as bar,
     ):
         study = predict_sensitivity(
-            args.param,
-            robots,
-            grid,
-            protocol,
-            engine,
-            args.steps_per_cycle,
-            progress_callback(bar),
-        )
+            args.param, robots, grid, protocol, engine, steps_per_cycle=args.steps_per_cycle,
+            progress=progress_callback(bar),
+        )  # fmt: skip
     extra = {
         "side": "predicted",
         "robot": _robot_name(args),
@@ -159,8 +156,9 @@ def robustness(args: argparse.Namespace) -> dict[str, Any]:
         for _, model in robots:
             check_amplitudes(model, grid.amplitudes, "--amplitudes")
         maps = margin_maps(
-            robots, out, grid, proto, axis, values, args.steps_per_cycle, quiet=args.quiet
-        )
+            robots, out, grid, proto, axis, values=values, steps_per_cycle=args.steps_per_cycle,
+            quiet=args.quiet,
+        )  # fmt: skip
         return {"side": "predicted", "maps": maps, "elapsed_s": time.perf_counter() - start}
     if args.leg and len(args.leg) > 1:
         raise UsageError("one --leg for one cell (--map takes several)")

@@ -48,6 +48,7 @@ def draw_heatmap(
     d: Diagram,
     index: int,
     title: str,
+    *,
     values: np.ndarray | None = None,
     cmap: str = CMAP,
     clim: tuple[float, float] | None = (0.0, 1.0),
@@ -178,6 +179,7 @@ def save_heatmap(
     index: int,
     path: str | Path,
     title: str,
+    *,
     values: np.ndarray | None = None,
     label: str = "P_sr",
     cmap: str = CMAP,
@@ -192,7 +194,7 @@ def save_heatmap(
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.6), gridspec_kw=_MARGINS)
-    tiles = draw_heatmap(ax, d, index, title, values, cmap, clim)
+    tiles = draw_heatmap(ax, d, index, title, values=values, cmap=cmap, clim=clim)
     draw_boundary(ax, d, index, f"A*(ξ): lowest A with P_sr ≥ {SUCCESS_P_SR}", "w-")
     _legend(fig, ax, None if values is None else blank)
     fig.colorbar(tiles, cax=fig.add_axes(_BAR), label=label)
@@ -221,7 +223,12 @@ def save_efficiency_maps(
         values = d.measures[column][index] if column in d.measures else nan
         title = f"{side} {what}, legs {leg:g} cm"
         path = Path(out_dir) / f"{prefix}_leg{leg:g}cm.png"
-        paths.append(save_heatmap(d, index, path, title, values, label, "plasma", None, blank))
+        paths.append(
+            save_heatmap(
+                d, index, path, title, values=values, label=label, cmap="plasma", clim=None,
+                blank=blank,
+            )
+        )  # fmt: skip
     return paths
 
 

@@ -143,11 +143,11 @@ def save_margin_heatmap(
         0,
         path,
         f"{side} {axis.name} margin, legs {leg_cm:g} cm (range end = at least)",
-        margins[order],
-        f"{axis.name} margin [{axis.unit}] ({robust} = more robust)",
-        "plasma" if axis.severe > 0 else "plasma_r",
-        (axis.lo, axis.hi),
-        NO_MARGIN,
+        values=margins[order],
+        label=f"{axis.name} margin [{axis.unit}] ({robust} = more robust)",
+        cmap="plasma" if axis.severe > 0 else "plasma_r",
+        clim=(axis.lo, axis.hi),
+        blank=NO_MARGIN,
     )
 
 

@@ -18,6 +18,7 @@ def load_robot(
     leg_m: float | None = None,
     roles: dict[str, str] | None = None,
     base_link: str | None = None,
+    *,
     mesh_dir: str | Path | None = None,
     spine: tuple[str, ...] | None = None,
     lock: dict[str, float] | None = None,
@@ -52,7 +53,10 @@ def load_robot(
         if suffix == ".urdf":
             if leg_m is not None:
                 raise InvalidRobot(str(path), "--leg applies to generated robots, not to a URDF")
-            imported = import_file(path, mesh_dir, roles, base_link, spine, lock, dorsal_axis)
+            imported = import_file(
+                path, mesh_dir, roles=roles, base_link=base_link, spine=spine, lock=lock,
+                dorsal_axis=dorsal_axis,
+            )  # fmt: skip
             for line in imported.warnings:
                 print(line, file=sys.stderr)
             if imported.reversed:

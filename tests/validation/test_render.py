@@ -42,7 +42,7 @@ def recorded() -> GifRecorder:
     with Simulator(model, config) as sim:
         recorder = GifRecorder(config.timestep, proto.period, cycles=proto.cycles)
         gait, pert = trial_gait(job, model.n_joints), trial_perturbation(job)
-        sim.trial(gait, pert, proto.cycles, True, recorder)
+        sim.trial(gait, pert, proto.cycles, True, observer=recorder)
     return recorder
 
 

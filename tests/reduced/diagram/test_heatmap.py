@@ -45,7 +45,7 @@ def test_p_sr_tiles_are_the_cells_run_on_the_unit_scale(ax: object) -> None:
 def test_value_tiles_scale_to_the_values_and_grey_the_cells_without_one(ax: object) -> None:
     """With values, cells holding one are coloured on the values' range; a cell run without a
     value is one grey tile; a cell not run is not drawn."""
-    tiles = draw_heatmap(ax, _diagram(), 0, "work", VALUES, "plasma", None)
+    tiles = draw_heatmap(ax, _diagram(), 0, "work", values=VALUES, cmap="plasma", clim=None)
     assert sorted(tiles.get_array()) == [1.0, 2.0, 3.0, 4.0]
     assert tiles.get_clim() == (1.0, 4.0)
     (grey,) = [c for c in ax.collections if c is not tiles]
@@ -68,6 +68,16 @@ def test_value_map_names_its_grey_cells_in_the_legend(
 
     monkeypatch.setattr(Figure, "legend", spy)
     d = _diagram()
-    path = save_heatmap(d, 0, tmp_path / "w.png", "t", VALUES, "J", "plasma", None, "no value")
+    path = save_heatmap(
+        d,
+        0,
+        tmp_path / "w.png",
+        "t",
+        values=VALUES,
+        label="J",
+        cmap="plasma",
+        clim=None,
+        blank="no value",
+    )
     assert path.stat().st_size > 0
     assert seen[0][-1] == "no value"
