@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 
 from reduced.errors import InvalidValue
-from reduced.gait import CONVENTIONS, DEFAULT_PERIOD, phase_indices, role_indices
+from reduced.gait import CONVENTIONS, DEFAULT_PERIOD, PhaseClock, phase_indices, role_indices
 from reduced.joint_waves import JointWaves
 from reduced.schema import Choice, Spec, check, validate
 
@@ -213,7 +213,7 @@ def _rates_function(family: Family) -> ca.Function:
 
 
 @dataclass(frozen=True)
-class FamilyGait:
+class FamilyGait(PhaseClock):
     """A gait of a family: a :class:`reduced.gait.GaitLike`, usable wherever a gait is read.
 
     Attributes:
@@ -228,15 +228,6 @@ class FamilyGait:
     period: float = DEFAULT_PERIOD  # [s]
     phase: float = 0.0  # [rad]
 
-    @property
-    def omega(self) -> float:
-        """Angular frequency ω = 2π/T [rad/s]."""
-        return 2.0 * math.pi / self.period
-
-    def phase_at(self, t: np.ndarray | float) -> np.ndarray:
-        """Gait phase ωt [rad] at times ``t`` [s] (φ0 not included)."""
-        return self.omega * np.asarray(t, dtype=float)
-
     def angles_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         """Joint angles [rad], shape (len(phase), n_joints), at gait phases ωt [rad]."""
         if tuple(roles) != self.family.roles:
@@ -244,10 +235,6 @@ class FamilyGait:
         phase = np.atleast_1d(np.asarray(phase, dtype=float)) + self.phase
         f = self.family.angles_function().map(len(phase))
         return np.array(f(np.array(self.theta), phase[None, :])).T
-
-    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint angles [rad], shape (len(t), n_joints), at times ``t`` [s]."""
-        return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
     def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         """Joint velocities ω ∂q/∂φ [rad/s], shape (len(phase), n_joints), at phases ωt [rad]
@@ -257,10 +244,6 @@ class FamilyGait:
         phase = np.atleast_1d(np.asarray(phase, dtype=float)) + self.phase
         f = _rates_function(self.family).map(len(phase))
         return self.omega * np.array(f(np.array(self.theta), phase[None, :])).T
-
-    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
-        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
     def peak_amplitude(self, samples: int = 720) -> float:
         """Largest |q_j(φ)| over the cycle [rad] (dense sampling)."""

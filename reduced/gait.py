@@ -98,8 +98,31 @@ class GaitLike(Protocol):
         ...
 
 
+class PhaseClock:
+    """The time side of a gait written by its phase: ω, ωt, and the angles and velocities at
+    times from those at phases. Every :class:`GaitLike` implementation inherits it (they have
+    ``period`` [s], ``angles_at_phase`` and ``velocities_at_phase``)."""
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency ω = 2π/T [rad/s]."""
+        return 2.0 * math.pi / self.period
+
+    def phase_at(self, t: np.ndarray | float) -> np.ndarray:
+        """Gait phase ωt [rad] at times ``t`` [s] (φ0 not included)."""
+        return self.omega * np.asarray(t, dtype=float)
+
+    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint angles [rad], shape (len(t), n_joints), model order, at times ``t`` [s]."""
+        return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
+        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
+        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
+
+
 @dataclass(frozen=True)
-class Gait:
+class Gait(PhaseClock):
     """Parameters of the two-wave gait.
 
     Attributes:
@@ -139,19 +162,6 @@ class Gait:
         """Equal lateral and vertical amplitudes ``amplitude`` [rad]."""
         return cls(A_lat=amplitude, A_vert=amplitude, xi=xi, **kwargs)
 
-    @property
-    def omega(self) -> float:
-        """Angular frequency ω = 2π/T [rad/s]."""
-        return 2.0 * math.pi / self.period
-
-    def phase_at(self, t: np.ndarray | float) -> np.ndarray:
-        """Gait phase ωt [rad] at times ``t`` [s] (φ0 not included)."""
-        return self.omega * np.asarray(t, dtype=float)
-
-    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint angles [rad], shape (len(t), n_joints), model order, at times ``t`` [s]."""
-        return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
-
     def _argument(
         self, phase: np.ndarray | float, roles: Sequence[str]
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -171,10 +181,6 @@ class Gait:
         arg, is_lat = self._argument(phase, roles)
         vert = self.vertical_sign * self.A_vert
         return np.where(is_lat, self.A_lat * np.sin(arg), vert * np.cos(arg))
-
-    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
-        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
     def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         r"""Joint velocities [rad/s], shape (len(phase), n_joints), at gait phases ωt [rad].

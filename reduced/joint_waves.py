@@ -26,7 +26,7 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 
 from reduced.errors import InvalidValue
-from reduced.gait import DEFAULT_PERIOD
+from reduced.gait import DEFAULT_PERIOD, PhaseClock
 from reduced.schema import (
     MISSING,
     Array,
@@ -61,7 +61,7 @@ def _some(name: str) -> Rule:
 
 
 @dataclass(frozen=True)
-class JointWaves:
+class JointWaves(PhaseClock):
     """A periodic gait as per-joint harmonics, usable wherever a :class:`reduced.gait.Gait`
     is played (angles and velocities at times or phases).
 
@@ -95,15 +95,6 @@ class JointWaves:
         """Number of joints n."""
         return len(self.amplitudes[0])
 
-    @property
-    def omega(self) -> float:
-        """Angular frequency ω = 2π/T [rad/s]."""
-        return 2.0 * math.pi / self.period
-
-    def phase_at(self, t: np.ndarray | float) -> np.ndarray:
-        """Gait phase ωt [rad] at times ``t`` [s] (φ0 not included)."""
-        return self.omega * np.asarray(t, dtype=float)
-
     def _argument(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         """k(φ + φ0) + ψ_kj, shape (len(phase), K, n) [rad]."""
         if len(roles) != self.n_joints:
@@ -117,20 +108,12 @@ class JointWaves:
         a = np.asarray(self.amplitudes)[None]
         return (a * np.sin(self._argument(phase, roles))).sum(axis=1)
 
-    def angles(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint angles [rad], shape (len(t), n_joints), at times ``t`` [s]."""
-        return self.angles_at_phase(self.phase_at(np.atleast_1d(t)), roles)
-
     def velocities_at_phase(self, phase: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
         r"""Joint velocities [rad/s], shape (len(phase), n_joints), at gait phases ωt [rad]:
         :math:`\dot q_j = \omega \sum_k k\, a_{kj} \cos(\cdot)`."""
         k = np.arange(1, len(self.amplitudes) + 1, dtype=float)
         ka = (k[:, None] * np.asarray(self.amplitudes))[None]
         return self.omega * (ka * np.cos(self._argument(phase, roles))).sum(axis=1)
-
-    def velocities(self, t: np.ndarray | float, roles: Sequence[str]) -> np.ndarray:
-        """Joint velocities dq/dt [rad/s], shape (len(t), n_joints), at times ``t`` [s]."""
-        return self.velocities_at_phase(self.phase_at(np.atleast_1d(t)), roles)
 
     def peak_speed(self) -> float:
         r"""Largest commanded joint speed :math:`\max_j \max_\varphi |\dot q_j|` [rad/s],
