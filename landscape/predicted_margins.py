@@ -265,13 +265,13 @@ def margin_maps(
     protocol: Protocol,
     axis: Axis,
     *,
-    values: Sequence[float] | None = None,
-    steps_per_cycle: int = STEPS_PER_CYCLE,
     quiet: bool = True,
+    **options: Any,
 ) -> list[dict[str, Any]]:
     """Every robot's margin map along ``axis``, written into ``out``: one
     ``robustness_<axis>.csv`` of all legs' rows and one ``robustness_<axis>_leg<L>cm.png`` per
-    leg (label [cm], robot); a summary per leg (the files, its cells' margins, the wall time)."""
+    leg (label [cm], robot); a summary per leg (the files, its cells' margins, the wall time).
+    ``options`` are :func:`margin_map`'s (``values``, ``steps_per_cycle``)."""
     from reduced.cli.progress import progress_bar
     from reduced.experiment.robustness_report import CSV_COLUMNS, csv_line, save_margin_heatmap
 
@@ -279,7 +279,7 @@ def margin_maps(
     csv = out / f"robustness_{axis.name}.csv"
     with writing(out), progress_bar(len(robots), "legs", quiet, "leg") as bar:
         for leg, model in robots:
-            records, wall = margin_map(model, grid, protocol, axis, values, steps_per_cycle)
+            records, wall = margin_map(model, grid, protocol, axis, **options)
             rows += [csv_line(leg, r, axis.severe) for r in records]
             png = out / f"robustness_{axis.name}_leg{leg:g}cm.png"
             save_margin_heatmap(records, leg, axis, (grid.amplitudes, grid.xis), png, SIDE)
@@ -301,7 +301,7 @@ def margin_maps(
                         for r in records
                     ],
                     "protocol": protocol.constants(),
-                    "steps_per_cycle": steps_per_cycle,
+                    "steps_per_cycle": options.get("steps_per_cycle", STEPS_PER_CYCLE),
                     "run_wall_s": wall,
                 }
             )

@@ -34,27 +34,32 @@ def parse_spine(text: str) -> tuple[str, ...]:
     return names
 
 
-def parse_lock(text: str) -> dict[str, float]:
-    """Locked joint angles [rad] from ``NAME=ANGLE,…`` (any angle notation)."""
-    lock = {}
+def _pairs(text: str, option: str, value: str) -> list[tuple[str, str, str]]:
+    """(name, value text, item) of each ``NAME=VALUE`` item of ``text``, empty items skipped
+    (``value`` names the right-hand side in the error)."""
+    out = []
     for item in text.split(","):
         if not item.strip():
             continue
-        name, sep, value = item.partition("=")
+        name, sep, right = item.partition("=")
         if not sep or not name.strip():
-            raise InvalidValue("--lock", item, "expected NAME=ANGLE")
-        lock[name.strip()] = parse_angle(value, f"--lock {name.strip()}")
-    return lock
+            raise InvalidValue(option, item, f"expected NAME={value}")
+        out.append((name.strip(), right.strip(), item))
+    return out
+
+
+def parse_lock(text: str) -> dict[str, float]:
+    """Locked joint angles [rad] from ``NAME=ANGLE,…`` (any angle notation)."""
+    return {
+        name: parse_angle(v, f"--lock {name}") for name, v, _ in _pairs(text, "--lock", "ANGLE")
+    }
 
 
 def parse_roles(text: str) -> dict[str, str]:
     """Joint roles from ``name=role,name=role`` text (role ``vertical`` or ``lateral``)."""
     roles = {}
-    for item in text.split(","):
-        if not item.strip():
-            continue
-        name, sep, role = item.partition("=")
-        if not sep or role.strip() not in ROLES or not name.strip():
+    for name, role, item in _pairs(text, "--roles", f"ROLE with ROLE in {ROLES}"):
+        if role not in ROLES:
             raise InvalidValue("--roles", item, f"expected NAME=ROLE with ROLE in {ROLES}")
-        roles[name.strip()] = role.strip()
+        roles[name] = role
     return roles

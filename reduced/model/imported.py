@@ -38,6 +38,7 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -305,16 +306,10 @@ def import_urdf(
 
 
 def import_file(
-    path: str | Path,
-    mesh_dir: str | Path | None = None,
-    *,
-    roles: dict[str, str] | None = None,
-    base_link: str | None = None,
-    spine: tuple[str, ...] | None = None,
-    lock: dict[str, float] | None = None,
-    dorsal_axis: np.ndarray | None = None,
+    path: str | Path, mesh_dir: str | Path | None = None, **options: Any
 ) -> ImportedRobot:
-    """:func:`import_urdf` of a file; relative mesh paths are resolved against its folder."""
+    """:func:`import_urdf` of a file (``options``: its ``roles``, ``base_link``, ``spine``,
+    ``lock``, ``dorsal_axis``); relative mesh paths are resolved against its folder."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -324,9 +319,5 @@ def import_file(
         text,
         path.parent.resolve(),
         None if mesh_dir is None else Path(mesh_dir),
-        roles=roles,
-        base_link=base_link,
-        spine=spine,
-        lock=lock,
-        dorsal_axis=dorsal_axis,
+        **options,
     )

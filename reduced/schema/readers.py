@@ -42,12 +42,16 @@ def read_json(
     path: str | Path, spec: Spec | None = None, error: type[InvalidField] = InvalidField
 ) -> Any:
     """A JSON file, checked against ``spec`` when given (errors name the file)."""
-    text = read_text(path, error)
     try:
-        data = json.loads(text)
+        data = json.loads(read_text(path, error))
     except json.JSONDecodeError as err:
         reason = f"is not JSON ({err.msg}, line {err.lineno})"
         raise error("file", str(path), reason) from err
+    return _checked(data, path, spec, error)
+
+
+def _checked(data: Any, path: str | Path, spec: Spec | None, error: type[InvalidField]) -> Any:
+    """A file's parsed ``data`` checked against ``spec`` (as it is without one)."""
     return data if spec is None else spec.check(data, At(str(path), "", error))
 
 
@@ -55,12 +59,11 @@ def read_toml(
     path: str | Path, spec: Spec | None = None, error: type[InvalidField] = InvalidField
 ) -> Any:
     """A TOML file, checked against ``spec`` when given (errors name the file)."""
-    text = read_text(path, error)
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(read_text(path, error))
     except tomllib.TOMLDecodeError as err:
         raise error("file", str(path), f"not valid TOML ({err})") from err
-    return data if spec is None else spec.check(data, At(str(path), "", error))
+    return _checked(data, path, spec, error)
 
 
 def csv_number(text: str) -> float:

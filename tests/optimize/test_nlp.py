@@ -23,20 +23,6 @@ ATOL_ROLLS = 1e-12  # rolls per cycle are counts / 3: equal or off by ≥ 1/3
 COARSE_GRID = [(0.0, 0.5), (0.11, 0.2), (0.11, 0.4)]  # (leg [m], ξ) of the slow agreement runs
 
 
-def _agreement(
-    two_wave_of: Callable[[float, float], Optimum],
-    searcher_of: Callable[..., Searcher],
-    leg_m: float,
-    xi: float,
-) -> None:
-    opt = two_wave_of(leg_m, xi)
-    model = searcher_of(leg_m).model
-    reference = minimal_righting_amplitude(model, xi, amplitudes=BISECTION_AMPLITUDES)
-    assert opt.rights_in_rollout
-    assert reference is not None
-    assert abs(opt.peak_rad - reference) <= AGREEMENT
-
-
 @pytest.mark.parametrize(
     ("leg_m", "xi"),
     [
@@ -53,7 +39,12 @@ def test_a_star_agrees_with_rollout_search(
 ) -> None:
     """A*(ξ) from the NLP, confirmed by rollout, is within π/48 of the brute-force search (at
     more points of the (leg, ξ) grid in the slow run)."""
-    _agreement(two_wave_of, searcher_of, leg_m, xi)
+    opt = two_wave_of(leg_m, xi)
+    model = searcher_of(leg_m).model
+    reference = minimal_righting_amplitude(model, xi, amplitudes=BISECTION_AMPLITUDES)
+    assert opt.rights_in_rollout
+    assert reference is not None
+    assert abs(opt.peak_rad - reference) <= AGREEMENT
 
 
 def test_nlp_solution_satisfies_its_constraints(
