@@ -105,6 +105,7 @@ def minimal_righting_amplitude(
     xi: float,
     amplitudes: Sequence[float] | np.ndarray = FULL_GRID.amplitudes,
     protocol: Protocol = STANDARD,
+    *,
     leg_cm: float | None = None,
     steps_per_cycle: int = STEPS_PER_CYCLE,
 ) -> float | None:

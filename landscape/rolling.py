@@ -75,7 +75,7 @@ def _contact(
 
 
 @kernel
-def _refine(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
+def _refine(
     W: np.ndarray,
     m: int,
     centre: np.ndarray,
@@ -115,7 +115,7 @@ def _refine(  # noqa: PLR0917 (a compiled kernel takes its arguments by position
 
 
 @kernel
-def _place(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
+def _place(
     W: np.ndarray,
     points: np.ndarray,
     centres: np.ndarray,
@@ -169,7 +169,7 @@ def _carry(
 
 
 @kernel
-def _descend_exact(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
+def _descend_exact(
     points: np.ndarray,
     centres: np.ndarray,
     axes: np.ndarray,
@@ -207,7 +207,7 @@ def _descend_exact(  # noqa: PLR0917 (a compiled kernel takes its arguments by p
 
 
 @kernel
-def _follow_exact(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
+def _follow_exact(
     points: np.ndarray,
     centres: np.ndarray,
     axes: np.ndarray,

@@ -117,7 +117,14 @@ def reaction_shares(points: np.ndarray, up: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def _torques(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
+def _place(R: np.ndarray, o: np.ndarray, s: int, k: int, v: np.ndarray, out: np.ndarray) -> None:
+    """``out`` ← R[s, k] v + o[s, k]: the point v (3,) [m] of link k in shape s's frame."""
+    for a in range(3):
+        out[a] = R[s, k, a, 0] * v[0] + R[s, k, a, 1] * v[1] + R[s, k, a, 2] * v[2] + o[s, k, a]
+
+
+@kernel
+def _torques(
     R: np.ndarray,
     o: np.ndarray,
     up: np.ndarray,
@@ -145,24 +152,13 @@ def _torques(  # noqa: PLR0917 (a compiled kernel takes its arguments by positio
     for s in range(S):
         com[:] = 0.0
         for k in range(K):
+            _place(R, o, s, k, levers[k], centres[k])
             for a in range(3):
-                centres[k, a] = (
-                    R[s, k, a, 0] * levers[k, 0]
-                    + R[s, k, a, 1] * levers[k, 1]
-                    + R[s, k, a, 2] * levers[k, 2]
-                    + o[s, k, a]
-                )
                 com[a] += masses[k] * centres[k, a]
         com /= total
         for i in range(P):
-            k = owner[i]
+            _place(R, o, s, owner[i], local[i], pts[i])
             for a in range(3):
-                pts[i, a] = (
-                    R[s, k, a, 0] * local[i, 0]
-                    + R[s, k, a, 1] * local[i, 1]
-                    + R[s, k, a, 2] * local[i, 2]
-                    + o[s, k, a]
-                )
                 rel[i, a] = pts[i, a] - com[a]
         _shares(rel, up[s], f)
         link_f[:] = 0.0

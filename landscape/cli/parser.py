@@ -79,20 +79,14 @@ def _add_compute(sub: argparse._SubParsersAction) -> None:
                        "pi/4-style or 45deg (default pi/4; within the joint limits)")  # fmt: skip
     xi_argument(p, 0.0, "spatial frequency ξ (default 0: the rolling gait)")
     convention_arguments(p)
-    p.add_argument(
-        "--phases",
-        type=int_within(1, 4096),
-        default=64,
-        metavar="N",
-        help="gait phases over one cycle ωt ∈ [0, 2π) (default 64)",
-    )
-    p.add_argument(
-        "--grid",
-        type=int_within(1000, 1_000_000),
-        default=40000,
-        metavar="N",
-        help="points of the sphere grid that checks the exact barrier (default 40000)",
-    )
+    for flag, kind, default, what in (
+        ("--phases", int_within(1, 4096), 64, "gait phases over one cycle ωt ∈ [0, 2π)"),
+        ("--grid", int_within(1000, 1_000_000), 40000, "points of the sphere grid that checks "
+         "the exact barrier"),
+    ):  # fmt: skip
+        p.add_argument(
+            flag, type=kind, default=default, metavar="N", help=f"{what} (default {default})"
+        )
     out_argument(p, "landscape-compute")
     json_argument(p, "the summary")
     p.set_defaults(func=commands.compute, text=printing.compute_lines)
