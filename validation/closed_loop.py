@@ -202,9 +202,12 @@ class _Trial:
 
 
 def _finish(trial: _Trial, start: float, ttr: float, work_ttr: float, k: int, **kw) -> Run:
+    """The run of ``trial`` after ``k`` steps from distance ``start`` [rad], righted at
+    ``ttr`` [s] for ``work_ttr`` [J] (NaN if never); ``kw``: ``cause`` (``ok`` = success),
+    ``attempts``, ``final_delta_rad``. An unhealthy trial's cause is its health state."""
     health = trial.health_state()
-    if health != "ok":
-        kw.update(success=False, cause=health)
+    kw["cause"] = kw["cause"] if health == "ok" else health
+    kw["success"] = kw["cause"] == "ok"
     return Run(
         started_tipped=start > CAPTURE,
         start_delta_rad=start,
@@ -262,16 +265,9 @@ def run_controller(
             cause = "not-settled" if upright else "not-righted"
     else:
         cause = "ok" if upright else "turned-over"
+    attempts, final = controller.attempts_made, trial.delta()
     return _finish(
-        trial,
-        start,
-        ttr,
-        work_ttr,
-        k,
-        success=cause == "ok",
-        cause=cause,
-        attempts=controller.attempts_made,
-        final_delta_rad=trial.delta(),
+        trial, start, ttr, work_ttr, k, cause=cause, attempts=attempts, final_delta_rad=final
     )
 
 
@@ -298,17 +294,7 @@ def run_baseline(sim: Simulator, tip: TipOver, config: SimConfig, period: float)
         if tipped
         else ("ok" if final <= CAPTURE else "turned-over")
     )
-    return _finish(
-        trial,
-        start,
-        ttr,
-        work_ttr,
-        n,
-        success=cause == "ok",
-        cause=cause,
-        attempts=0,
-        final_delta_rad=final,
-    )
+    return _finish(trial, start, ttr, work_ttr, n, cause=cause, attempts=0, final_delta_rad=final)
 
 
 @dataclass(frozen=True)

@@ -128,14 +128,10 @@ def sensitivity(args: argparse.Namespace) -> dict[str, Any]:
             args.param, robots, grid, protocol, engine, steps_per_cycle=args.steps_per_cycle,
             progress=progress_callback(bar),
         )  # fmt: skip
-    extra = {
-        "side": "predicted",
-        "robot": _robot_name(args),
-        "protocol": protocol.constants(),
-        "steps_per_cycle": args.steps_per_cycle,
-        "elapsed_s": time.perf_counter() - start,
-    }
-    return write_outputs(study, out, extra)
+    return write_outputs(
+        study, out, side="predicted", robot=args.robot, protocol=protocol, started=start,
+        steps_per_cycle=args.steps_per_cycle,
+    )  # fmt: skip
 
 
 # ---- robustness ---------------------------------------------------------------------------------

@@ -8,6 +8,7 @@ figures of :mod:`reduced.experiment.sensitivity_plots`) and print the same lines
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -16,20 +17,39 @@ from reduced.run.folder import writing
 
 if TYPE_CHECKING:  # the study imports this module: only its type is needed here
     from reduced.experiment.sensitivity import Sensitivity
+    from reduced.protocol import Protocol
 
 SENSITIVITY_CSV = "sensitivity.csv"
 SENSITIVITY_JSON = "sensitivity.json"
 
 
-def write_outputs(study: Sensitivity, out: Path, extra: dict[str, Any]) -> dict[str, Any]:
-    """Write the study's CSV, figures and JSON into ``out`` (``extra`` has the run's own
-    fields, JSON-safe, and ``side``: predicted or simulated); the result as plain data."""
+def write_outputs(
+    study: Sensitivity,
+    out: Path,
+    *,
+    side: str,
+    robot: str | None,
+    protocol: Protocol,
+    started: float,
+    **fields: object,
+) -> dict[str, Any]:
+    """Write the study's CSV, figures and JSON into ``out``; the result as plain data: the
+    ``side`` (predicted or simulated), the robot (``robot``: its file, None for the reference
+    robot), the protocol, the side's own ``fields`` and the time since ``started``
+    (:func:`time.perf_counter`) [s], then the study's own data."""
     from reduced.experiment.sensitivity_plots import plot_study
 
+    extra = {
+        "side": side,
+        "robot": "reference" if robot is None else str(robot),
+        "protocol": protocol.constants(),
+        **fields,
+        "elapsed_s": time.perf_counter() - started,
+    }
     files = [out / SENSITIVITY_CSV, out / SENSITIVITY_JSON]
     with writing(out):
         study.write_csv(files[0])
-        files += plot_study(study, out, extra["side"])
+        files += plot_study(study, out, side)
         extra = {**extra, "files": [str(f) for f in files]}
         study.write_json(files[1], extra)
     return {**extra, **study.to_dict()}

@@ -44,15 +44,10 @@ def sensitivity(args: argparse.Namespace) -> dict[str, Any]:
             args.param, robots, out, grid, protocol, config, run=run_context(args, engine),
             predicted=predicted,
         )  # fmt: skip
-    extra = {
-        "side": "simulated",
-        "robot": "reference" if args.robot is None else str(args.robot),
-        "protocol": protocol.constants(),
-        "config": asdict(config),
-        "boundary": args.boundary,
-        "elapsed_s": time.perf_counter() - start,
-    }
-    return write_outputs(study, out, extra)
+    return write_outputs(
+        study, out, side="simulated", robot=args.robot, protocol=protocol, started=start,
+        config=asdict(config), boundary=args.boundary,
+    )  # fmt: skip
 
 
 # ---- robustness ---------------------------------------------------------------------------------
