@@ -42,28 +42,39 @@ def read_json(
     path: str | Path, spec: Spec | None = None, error: type[InvalidField] = InvalidField
 ) -> Any:
     """A JSON file, checked against ``spec`` when given (errors name the file)."""
-    try:
-        data = json.loads(read_text(path, error))
-    except json.JSONDecodeError as err:
-        reason = f"is not JSON ({err.msg}, line {err.lineno})"
-        raise error("file", str(path), reason) from err
-    return _checked(data, path, spec, error)
-
-
-def _checked(data: Any, path: str | Path, spec: Spec | None, error: type[InvalidField]) -> Any:
-    """A file's parsed ``data`` checked against ``spec`` (as it is without one)."""
-    return data if spec is None else spec.check(data, At(str(path), "", error))
+    return _read(path, spec, error, json.loads, json.JSONDecodeError, _json_reason)
 
 
 def read_toml(
     path: str | Path, spec: Spec | None = None, error: type[InvalidField] = InvalidField
 ) -> Any:
     """A TOML file, checked against ``spec`` when given (errors name the file)."""
+    return _read(path, spec, error, tomllib.loads, tomllib.TOMLDecodeError, _toml_reason)
+
+
+def _json_reason(err: json.JSONDecodeError) -> str:
+    return f"is not JSON ({err.msg}, line {err.lineno})"
+
+
+def _toml_reason(err: tomllib.TOMLDecodeError) -> str:
+    return f"not valid TOML ({err})"
+
+
+def _read(
+    path: str | Path,
+    spec: Spec | None,
+    error: type[InvalidField],
+    parse: Callable[[str], Any],
+    fault: type[Exception],
+    reason: Callable[[Any], str],
+) -> Any:
+    """A file's text parsed by ``parse`` (a ``fault`` is one error saying ``reason(fault)``)
+    and checked against ``spec`` when given."""
     try:
-        data = tomllib.loads(read_text(path, error))
-    except tomllib.TOMLDecodeError as err:
-        raise error("file", str(path), f"not valid TOML ({err})") from err
-    return _checked(data, path, spec, error)
+        data = parse(read_text(path, error))
+    except fault as err:
+        raise error("file", str(path), reason(err)) from err
+    return data if spec is None else spec.check(data, At(str(path), "", error))
 
 
 def csv_number(text: str) -> float:

@@ -11,14 +11,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from reduced.cli.options import (
-    engine_from_args,
-    grid_from_args,
-    margin_values,
-    protocol_from_args,
-    robot_from_args,
-    robots_from_args,
-)
+from reduced.cli import options
 from reduced.cli.progress import progress_bar
 from reduced.cli.runner import default_folder, output_folder
 from reduced.protocol import Cell, Protocol
@@ -34,12 +27,16 @@ def sensitivity(args: argparse.Namespace) -> dict[str, Any]:
     from validation.simulated_sensitivity import plan, read_predicted, simulate_sensitivity
 
     out = output_folder(default_folder(args.out, "validate-sensitivity"))
-    grid, protocol, config = grid_from_args(args), protocol_from_args(args), sim_config(args)
-    robots = robots_from_args(args)
+    grid, protocol, config = (
+        options.grid_from_args(args),
+        options.protocol_from_args(args),
+        sim_config(args),
+    )
+    robots = options.robots_from_args(args)
     plan(args.param, robots, grid, protocol, config, args.allow_overspeed)  # before any file
     predicted = None if args.boundary is None else read_predicted(Path(args.boundary))
     start = time.perf_counter()
-    with engine_from_args(args) as engine:
+    with options.engine_from_args(args) as engine:
         study = simulate_sensitivity(
             args.param, robots, out, grid, protocol, config, run=run_context(args, engine),
             predicted=predicted,
@@ -60,13 +57,17 @@ def robustness(args: argparse.Namespace) -> dict[str, Any]:
     from validation.sweep import check_sweep
 
     axis = axis_named(args.axis)
-    values = margin_values(args, axis.check)
-    model, proto, config = robot_from_args(args), protocol_from_args(args), sim_config(args)
+    values = options.margin_values(args, axis.check)
+    model, proto, config = (
+        options.robot_from_args(args),
+        options.protocol_from_args(args),
+        sim_config(args),
+    )
     if args.map:
         out = output_folder(default_folder(args.out, "validate-robustness"))
-        grid = grid_from_args(args)
+        grid = options.grid_from_args(args)
         check_sweep({model.leg_cm: model}, grid, proto, args.allow_overspeed, "--amplitudes")
-        with engine_from_args(args) as engine:
+        with options.engine_from_args(args) as engine:
             return robustness_map(
                 model, out, grid, proto, config, axis=axis.name, values=values,
                 run=run_context(args, engine),
@@ -76,7 +77,7 @@ def robustness(args: argparse.Namespace) -> dict[str, Any]:
     start = time.perf_counter()
     expected = len(values) if values is not None else math.ceil(math.log2(len(axis.grid()))) + 2
     with (
-        engine_from_args(args) as engine,
+        options.engine_from_args(args) as engine,
         progress_bar(expected, f"{axis.name} values", args.quiet, "value") as bar,
     ):
         margin = cell_margin(
@@ -152,7 +153,7 @@ def righting(args: argparse.Namespace) -> dict[str, Any]:
     from validation.tipover import tip_over
 
     gif = None if args.gif is None else writable(args.gif, "--gif")
-    model = robot_from_args(args)
+    model = options.robot_from_args(args)
     plan, origin = _plan(args, model)
     config = SimConfig()
     period = plan.attempts[0].period_s
@@ -163,7 +164,10 @@ def righting(args: argparse.Namespace) -> dict[str, Any]:
     ]
     start = time.perf_counter()
     mine, base = [None] * len(jobs), [None] * len(jobs)
-    with engine_from_args(args) as engine, progress_bar(len(jobs), "trials", args.quiet) as bar:
+    with (
+        options.engine_from_args(args) as engine,
+        progress_bar(len(jobs), "trials", args.quiet) as bar,
+    ):
         for k, controller_run, baseline_run in engine.map_unordered(run_righting_job, jobs):
             mine[k], base[k] = controller_run, baseline_run
             bar.update(1)
