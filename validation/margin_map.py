@@ -35,10 +35,10 @@ from reduced.run.files import json_safe, write_atomic, write_json
 from reduced.run.folder import writes
 from reduced.run.job import Job, RobotRef, RunContext
 from reduced.run.journal import Journal, Layout
+from reduced.run.meta import check_settings
 from reduced.schema import Instance
 from validation.sim import SimConfig
 from validation.simulated_margins import cell_margin
-from validation.store import check_meta
 
 
 @dataclass(frozen=True)
@@ -151,7 +151,7 @@ def robustness_map(
         "resolution": spec.resolution,
         "range": [spec.lo, spec.hi],
     }
-    check_meta(out / f"{stem}.meta.json", fingerprint)
+    check_settings(out / f"{stem}.meta.json", fingerprint, "margin map")
     meta = {
         "fingerprint": fingerprint,
         "grid": {"A_rad": list(grid.amplitudes), "xi": list(grid.xis)},

@@ -16,7 +16,6 @@ were not run) and the summaries read the cells that were run.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
@@ -36,7 +35,7 @@ from reduced.experiment.sensitivity import (
     references,
     variants,
 )
-from reduced.experiment.sensitivity_report import SENSITIVITY_JSON
+from reduced.experiment.sensitivity_report import SENSITIVITY_JSON, read_study
 from reduced.model.robot import RobotModel
 from reduced.protocol import FULL_GRID, STANDARD, Cell, Grid, Protocol
 from reduced.run.folder import writes
@@ -122,14 +121,10 @@ def _same_leg(record: dict[str, Any], variant: Variant) -> bool:
 
 
 def read_predicted(folder: Path) -> dict[str, Any]:
-    """The ``sensitivity.json`` of a ``landscape sensitivity`` folder."""
-    path = Path(folder) / SENSITIVITY_JSON
-    try:
-        return json.loads(path.read_text())
-    except OSError as err:
-        raise InvalidValue("--boundary", str(folder), f"has no {SENSITIVITY_JSON}") from err
-    except json.JSONDecodeError as err:
-        raise InvalidValue("--boundary", str(path), "is not valid JSON") from err
+    """The ``sensitivity.json`` of a ``landscape sensitivity`` folder (``--boundary``)."""
+    if not (Path(folder) / SENSITIVITY_JSON).is_file():
+        raise InvalidValue("--boundary", str(folder), f"has no {SENSITIVITY_JSON}")
+    return read_study(folder)
 
 
 @writes("out")

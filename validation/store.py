@@ -32,16 +32,13 @@ Floats are written with ``repr`` so that they read back bit for bit.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Any
 
 from reduced.diagram.codec import COLUMN_SPECS, TRIAL_MEASURES, write_diagram_csv
 from reduced.diagram.table import cell_median
-from reduced.errors import InvalidValue
 from reduced.protocol import p_sr
 from reduced.run import journal
 from reduced.run.journal import Layout, read_journal
@@ -177,19 +174,3 @@ def write_diagram(path: Path, rows: list[TrialRow]) -> None:
     values = {key: cell_p_sr(members) for key, members in cells.items()}
     table = ({**asdict(row), "P_sr": values[row.key()[:3]]} for row in rows)
     write_diagram_csv(path, DIAGRAM_COLUMNS, ([data[c] for c in DIAGRAM_COLUMNS] for data in table))
-
-
-def check_meta(path: Path, fingerprint: dict[str, Any]) -> None:
-    """Refuse to resume into a directory whose sweep used other settings."""
-    if not path.exists():
-        return
-    try:
-        old = json.loads(path.read_text()).get("fingerprint")
-    except json.JSONDecodeError as err:
-        raise InvalidValue(str(path), "<file>", "is not valid JSON") from err
-    new = json.loads(json.dumps(fingerprint))  # as the file holds it (tuples → lists, …)
-    if old is not None and old != new:  # by value: 3 == 3.0 (older files wrote whole numbers)
-        changed = sorted(k for k in {*new, *old} if old.get(k) != new.get(k))
-        raise InvalidValue(
-            "--out", str(path.parent), f"holds a sweep with other settings ({', '.join(changed)})"
-        )

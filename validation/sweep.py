@@ -29,6 +29,7 @@ from reduced.run.engine import Engine, LocalEngine, Outcome
 from reduced.run.files import write_json
 from reduced.run.folder import writes
 from reduced.run.job import RunContext
+from reduced.run.meta import check_settings
 from validation import health
 from validation.sim import SimConfig
 from validation.store import (
@@ -37,7 +38,6 @@ from validation.store import (
     META,
     Journal,
     TrialRow,
-    check_meta,
     trial_key,
     write_diagram,
 )
@@ -142,7 +142,7 @@ def sweep(
     for name in LATER_FIELDS:
         if getattr(proto, name) != getattr(protocol.STANDARD, name):
             fingerprint[name] = getattr(proto, name)
-    check_meta(out / META, fingerprint)
+    check_settings(out / META, fingerprint, "sweep")
     journal = Journal(out / JOURNAL)
     jobs = [
         job

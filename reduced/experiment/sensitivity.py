@@ -17,7 +17,6 @@ diagram is not computed twice, and its shifts are 0).
 from __future__ import annotations
 
 import csv
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -37,6 +36,7 @@ from reduced.experiment.boundary import (
 from reduced.experiment.params import Param, Value, apply, format_value, reference_value
 from reduced.model.robot import RobotModel
 from reduced.protocol import Grid, Protocol
+from reduced.run.files import write_json
 
 CSV_HEADER = (
     "param",
@@ -260,8 +260,7 @@ class Sensitivity:
 
     def write_json(self, path: str | Path, extra: dict[str, Any] | None = None) -> None:
         """Write :meth:`to_dict` (plus ``extra``) as indented JSON."""
-        data = {**(extra or {}), **self.to_dict()}
-        Path(path).write_text(json.dumps(data, indent=2) + "\n")
+        write_json(path, {**(extra or {}), **self.to_dict()})
 
 
 def references(params: list[Param], bases: list[Variant]) -> dict[str, Value]:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 from reduced.experiment.params import ANGLE_FIELDS, label
 from reduced.run.folder import writing
+from reduced.schema import Custom, ListOf, MapOf, Maybe, Number, Table, Text, read_json
 
 if TYPE_CHECKING:  # the study imports this module: only its type is needed here
     from reduced.experiment.sensitivity import Sensitivity
@@ -21,6 +22,25 @@ if TYPE_CHECKING:  # the study imports this module: only its type is needed here
 
 SENSITIVITY_CSV = "sensitivity.csv"
 SENSITIVITY_JSON = "sensitivity.json"
+_A_STAR = MapOf(Maybe(Number(ge=0, unit="rad")))  # A*(ξ) by ξ (%g), None where none rights
+STUDY_FILE = Table(  # what is read back of a sensitivity.json (validate sensitivity --boundary)
+    {
+        "baseline": ListOf(Table({"leg_cm": Number(ge=0), "A_star": _A_STAR}, extra="keep")),
+        "results": ListOf(
+            Table(
+                {"param": Text(), "value": Custom(lambda v: v, "any"), "leg_cm": Number(ge=0),
+                 "A_star": _A_STAR},
+                extra="keep",
+            )
+        ),
+    },
+    extra="keep",
+)  # fmt: skip
+
+
+def read_study(folder: str | Path) -> dict[str, Any]:
+    """The ``sensitivity.json`` a study wrote into ``folder``, checked (:data:`STUDY_FILE`)."""
+    return read_json(Path(folder) / SENSITIVITY_JSON, STUDY_FILE)
 
 
 def write_outputs(

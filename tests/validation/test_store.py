@@ -13,6 +13,7 @@ import pytest
 from reduced.diagram.codec import COMMON_COLUMNS
 from reduced.diagram.table import TRIAL_MEASURES, Diagram
 from reduced.errors import InvalidValue
+from reduced.run.meta import check_settings
 from validation.store import (
     COLUMNS,
     DIAGRAM,
@@ -24,7 +25,6 @@ from validation.store import (
     TrialRow,
     cell_medians,
     cell_p_sr,
-    check_meta,
     read_rows,
     write_diagram,
 )
@@ -245,8 +245,8 @@ def test_settings_are_compared_by_value(tmp_path: Path) -> None:
     another value, or a setting only one side has, is refused naming it."""
     meta = tmp_path / "meta.json"
     meta.write_text(json.dumps({"fingerprint": {"cycles": 3, "seed": 0}}))
-    check_meta(meta, {"cycles": 3.0, "seed": 0})
+    check_settings(meta, {"cycles": 3.0, "seed": 0})
     with pytest.raises(InvalidValue, match="cycles"):
-        check_meta(meta, {"cycles": 2.0, "seed": 0})
+        check_settings(meta, {"cycles": 2.0, "seed": 0})
     with pytest.raises(InvalidValue, match="start"):
-        check_meta(meta, {"cycles": 3.0, "seed": 0, "start": "straight"})
+        check_settings(meta, {"cycles": 3.0, "seed": 0, "start": "straight"})

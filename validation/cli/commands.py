@@ -5,7 +5,6 @@ parsed: call the library (which writes the files) and return the result as plain
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from dataclasses import asdict, replace
@@ -138,6 +137,7 @@ def _run_gait(args: argparse.Namespace, gif: Path | None, run_gait: Any) -> dict
 def sweep(args: argparse.Namespace) -> dict[str, Any]:
     """Run or resume the simulated diagram (with its plots); per leg the summary."""
     from reduced.diagram.table import Diagram
+    from reduced.run.meta import read_meta
     from validation.store import DIAGRAM, META
     from validation.sweep import check_sweep
     from validation.sweep import sweep as run_sweep
@@ -150,7 +150,7 @@ def sweep(args: argparse.Namespace) -> dict[str, Any]:
         rows = run_sweep(
             models, out, grid, proto, sim_config(args), run=run_context(args, engine), plots=True
         )
-    diagram, meta = Diagram.read_csv(out / DIAGRAM), json.loads((out / META).read_text())
+    diagram, meta = Diagram.read_csv(out / DIAGRAM), read_meta(out / META)
     legs = []
     for i, leg in enumerate(diagram.legs_cm.tolist()):
         mine = [r for r in rows if r.leg_cm == leg]
