@@ -1,17 +1,44 @@
 """Pictures of the predicted diagram: P_sr heatmaps (reduced.diagram.heatmap) and the design
-chart."""
+chart.
+
+This module imports matplotlib and the diagram's table only (not the rollout), so that a
+plotting process (:mod:`landscape.plot_process`) forked before the computation loads no more
+than it draws with.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from landscape.diagram import DesignChart
 from reduced.diagram.heatmap import save_efficiency_maps, save_heatmap
 from reduced.diagram.table import Diagram
+
+if TYPE_CHECKING:
+    from landscape.diagram import DesignChart
+
+
+def plot_tasks(
+    diagram: Diagram, out: Path, chart: DesignChart | None = None, efficiency: bool = False
+) -> list[Callable[[], Path | list[Path]]]:
+    """The pictures of ``landscape diagram`` into ``out`` (:mod:`landscape.outputs`), each a
+    call that draws one (or one leg's efficiency maps) and returns its path(s): the heatmap
+    of every leg, the design chart with ``chart``, the efficiency maps with ``efficiency``."""
+    tasks: list[Callable[[], Path | list[Path]]] = [
+        partial(plot_heatmap, diagram, i, out / f"heatmap_leg{leg:g}cm.png")
+        for i, leg in enumerate(diagram.legs_cm)
+    ]
+    if chart is not None:
+        tasks.append(partial(plot_design_chart, chart, out / "design_chart.png"))
+    if efficiency:
+        tasks += [partial(plot_efficiency, diagram, i, out) for i in range(len(diagram.legs_cm))]
+    return tasks
 
 
 def plot_heatmap(diagram: Diagram, index: int, path: str | Path) -> Path:
@@ -28,8 +55,8 @@ def plot_efficiency(diagram: Diagram, index: int, out_dir: str | Path) -> list[P
     return save_efficiency_maps(diagram, index, out_dir, side, "no trial righted")
 
 
-def plot_design_chart(chart: DesignChart, path: str | Path) -> None:
-    """A* [deg] versus leg length [cm] for the one-shot gait and the best ξ; PNG."""
+def plot_design_chart(chart: DesignChart, path: str | Path) -> Path:
+    """A* [deg] versus leg length [cm] for the one-shot gait and the best ξ; the PNG's path."""
     fig = Figure(figsize=(7.0, 4.5), dpi=110)
     ax = fig.subplots()
     ax.plot(chart.legs_cm, np.degrees(chart.one_shot), "o-", label="one-shot (½ cycle, ξ = 0)")
@@ -52,3 +79,4 @@ def plot_design_chart(chart: DesignChart, path: str | Path) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(path)
+    return Path(path)

@@ -13,14 +13,16 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from landscape.compute import LandscapeReport
-from landscape.diagram import DesignChart
-from landscape.plot_process import PlotProcess
-from reduced.diagram.table import Diagram
+from landscape.plot_process import PlotProcess, draw
 from reduced.run.files import write_atomic
 from reduced.run.folder import writing
+
+if TYPE_CHECKING:  # a diagram's files need no landscape analysis, and the reverse
+    from landscape.compute import LandscapeReport
+    from landscape.diagram import DesignChart
+    from reduced.diagram.table import Diagram
 
 
 def _write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> None:
@@ -95,11 +97,7 @@ def _write_landscape(report: LandscapeReport, out: Path, plots: PlotProcess | No
     )
     paths.append(out / "summary.json")
     paths[-1].write_text(json.dumps(report.summary(), indent=2) + "\n")
-    if plots is None:
-        from landscape.plots import plot_all  # matplotlib only when plots are written
-
-        return paths + plot_all(report, out)
-    return paths + plots.wait()
+    return paths + (draw("landscape.plots", report, out) if plots is None else plots.wait())
 
 
 def write_diagram(
@@ -109,24 +107,29 @@ def write_diagram(
     *,
     chart: DesignChart | None = None,
     efficiency: bool = False,
+    plots: PlotProcess | None = None,
 ) -> list[str]:
     """Write a predicted diagram's files into ``out`` (module docstring); ``summary`` (the
     run's settings and A*, JSON data) goes into ``meta.json`` with the list of files. The
-    paths written, ``meta.json`` last."""
-    from landscape.diagram_plots import plot_design_chart, plot_efficiency, plot_heatmap
-
+    pictures are drawn by ``plots`` (a :class:`landscape.plot_process.PlotProcess` of
+    :mod:`landscape.diagram_plots` made before the computation) while the tables are written,
+    or in this process without one. The paths written, ``meta.json`` last."""
     with writing(out):
+        if plots is not None:
+            plots.start(diagram, out, chart, efficiency)
         files = [out / "diagram.csv"]
         diagram.write_csv(files[0])
-        for i, leg in enumerate(diagram.legs_cm):
-            files.append(plot_heatmap(diagram, i, out / f"heatmap_leg{leg:g}cm.png"))
         if chart is not None:
-            files += [out / "design_chart.csv", out / "design_chart.png"]
-            chart.write_csv(files[-2])
-            plot_design_chart(chart, files[-1])
-        if efficiency:
-            for i in range(len(diagram.legs_cm)):
-                files += plot_efficiency(diagram, i, out)
+            chart.write_csv(out / "design_chart.csv")
+        if plots is None:
+            pictures = draw("landscape.diagram_plots", diagram, out, chart, efficiency)
+        else:
+            pictures = plots.wait()
+        legs = len(diagram.legs_cm)
+        files += pictures[:legs]
+        if chart is not None:
+            files += [out / "design_chart.csv", pictures[legs]]
+        files += pictures[legs + (chart is not None) :]
         names = [str(f) for f in [*files, out / "meta.json"]]
         write_atomic(out / "meta.json", json.dumps({**summary, "files": names}, indent=2) + "\n")
     return names

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -207,14 +209,25 @@ def plot_barrier(report: LandscapeReport, path: Path) -> None:
     fig.savefig(path, dpi=DPI)
 
 
-def plot_all(report: LandscapeReport, out: Path) -> list[Path]:
-    """Every plot of ``landscape compute`` into ``out``; returns their paths."""
-    paths = [
-        out / "straight_landscape.png",
-        out / "gait_landscape.png",
-        out / "energy_map.png",
-        out / "barrier_phase.png",
+def plot_tasks(report: LandscapeReport, out: Path) -> list[Callable[[], Path]]:
+    """The plots of ``landscape compute`` into ``out``, each a call that draws one and returns
+    its path (:mod:`landscape.plot_process` shares them among processes)."""
+    plots = [
+        (plot_straight, "straight_landscape.png"),
+        (plot_gait, "gait_landscape.png"),
+        (plot_map, "energy_map.png"),
+        (plot_barrier, "barrier_phase.png"),
     ]
-    for plot, path in zip((plot_straight, plot_gait, plot_map, plot_barrier), paths, strict=True):
-        plot(report, path)
-    return paths
+    return [partial(_drawn, plot, report, out / name) for plot, name in plots]
+
+
+def _drawn(
+    plot: Callable[[LandscapeReport, Path], None], report: LandscapeReport, path: Path
+) -> Path:
+    plot(report, path)
+    return path
+
+
+def plot_all(report: LandscapeReport, out: Path) -> list[Path]:
+    """Every plot of ``landscape compute`` into ``out``, drawn here; returns their paths."""
+    return [task() for task in plot_tasks(report, out)]

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import argparse
 import time
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from reduced.cli.emit import Result
 from reduced.cli.options import (
@@ -19,6 +20,9 @@ from reduced.cli.options import (
     robots_from_args,
 )
 from reduced.cli.runner import UsageError, default_folder, output_folder
+
+if TYPE_CHECKING:
+    from landscape.plot_process import PlotProcess
 
 CHART_FOLDER = "landscape-design-chart"  # --leg-sweep's command name for its default folder
 
@@ -60,14 +64,25 @@ def _sweep_legs(args: argparse.Namespace) -> list[float]:
 
 def diagram(args: argparse.Namespace) -> dict[str, Any]:
     """The predicted diagram (or design chart) and its files."""
+    from landscape.plot_process import PlotProcess
+
+    legs = None if args.leg_sweep is None else _sweep_legs(args)
+    command = "landscape-diagram" if legs is None else CHART_FOLDER
+    out = output_folder(default_folder(args.out, command))
+    # matplotlib loads in a child while this process loads the robots and computes
+    with PlotProcess("landscape.diagram_plots") as plots:
+        return _diagram(args, legs, out, plots)
+
+
+def _diagram(
+    args: argparse.Namespace, legs: list[float] | None, out: Path, plots: PlotProcess
+) -> dict[str, Any]:
+    """:func:`diagram` once its folder is known and its plotting process started."""
     from landscape.diagram import design_chart, predict_diagram
     from landscape.outputs import write_diagram
     from reduced.cli.progress import progress_bar, progress_callback
     from reduced.model.limits import check_amplitudes
 
-    legs = None if args.leg_sweep is None else _sweep_legs(args)
-    command = "landscape-diagram" if legs is None else CHART_FOLDER
-    out = output_folder(default_folder(args.out, command))
     grid, protocol = grid_from_args(args), protocol_from_args(args)
     robots = robots_from_args(args, legs)
     for _, model in robots:  # before anything is computed or written
@@ -104,7 +119,9 @@ def diagram(args: argparse.Namespace) -> dict[str, Any]:
     }
     if chart is not None:
         summary["design_chart"] = chart.records()
-    files = write_diagram(out, result, summary, chart=chart, efficiency=args.efficiency)
+    files = write_diagram(
+        out, result, summary, chart=chart, efficiency=args.efficiency, plots=plots
+    )
     return {**summary, "cells": result.cells(), "files": files, "elapsed_s": elapsed}
 
 

@@ -1,18 +1,24 @@
-"""The plots of landscape compute drawn by a forked process."""
+"""The plots of landscape compute and landscape diagram drawn by forked processes."""
 
 from __future__ import annotations
 
 import math
 import multiprocessing as mp
+import os
+from functools import partial
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from landscape import plot_process
 from landscape.compute import compute
-from landscape.outputs import write_outputs
+from landscape.diagram import DesignChart, predict_diagram
+from landscape.outputs import write_diagram, write_outputs
 from landscape.plot_process import PlotError, PlotProcess
+from reduced.diagram.table import Diagram
 from reduced.gait import Gait
+from reduced.protocol import Grid, Protocol
 
 PNGS = ["straight_landscape.png", "gait_landscape.png", "energy_map.png", "barrier_phase.png"]
 
@@ -56,3 +62,70 @@ def test_the_child_stops_when_the_computation_fails() -> None:
         raise RuntimeError("the computation failed")
     assert child is None or not child.is_alive()
     assert "fork" not in mp.get_all_start_methods() or child is not None
+
+
+FORK = "fork" in mp.get_all_start_methods()
+
+
+def _mark(index: int, out: Path) -> Path:
+    """A 'plot' that records which process drew it."""
+    path = out / f"{index}-{os.getpid()}.txt"
+    path.write_text("drawn")
+    return path
+
+
+def _fail() -> Path:
+    raise ValueError("no such colour map")
+
+
+@pytest.mark.skipif(not FORK, reason="processes cannot be forked here")
+def test_the_plots_are_shared_among_processes_in_order(tmp_path: Path, monkeypatch) -> None:
+    """With three CPUs, seven plots are drawn by three processes (every third each) and their
+    paths come back in the order of the tasks."""
+    monkeypatch.setattr(plot_process, "cpu_count", lambda: 3)
+    tasks = [partial(_mark, i, tmp_path) for i in range(7)]
+    drawn = plot_process._draw_shared(tasks)
+    assert [Path(p).name.split("-")[0] for p in drawn] == [str(i) for i in range(7)]
+    pids = [Path(p).stem.split("-")[1] for p in drawn]
+    assert len(set(pids)) == 3
+    assert pids[0] == pids[3] == pids[6] == str(os.getpid())
+
+
+@pytest.mark.skipif(not FORK, reason="processes cannot be forked here")
+def test_a_failure_in_a_helper_is_one_error(tmp_path: Path, monkeypatch) -> None:
+    """A plot that fails in a helper process: a PlotError naming its cause."""
+    monkeypatch.setattr(plot_process, "cpu_count", lambda: 2)
+    with pytest.raises(PlotError, match="ValueError: no such colour map"):
+        plot_process._draw_shared([partial(_mark, 0, tmp_path), _fail])
+
+
+@pytest.fixture(scope="module")
+def diagram(limbless, legged) -> Diagram:
+    """A small predicted diagram of both reference legs, with its efficiency measures."""
+    proto = Protocol(trials=2)
+    grid = Grid((math.pi / 6, math.pi / 3), (0.0, 0.5))
+    robots = [(0.0, limbless), (11.0, legged)]
+    return predict_diagram(robots, grid, proto, steps_per_cycle=48, efficiency=True)
+
+
+def test_the_diagram_pictures_are_the_same_drawn_apart_or_here(diagram, tmp_path: Path) -> None:
+    """The heatmaps, the design chart and the efficiency maps drawn by the plotting processes
+    are the files drawn in this process, listed in the same order (meta.json last)."""
+    chart = DesignChart(
+        np.array([0.0, 11.0]), np.array([0.5, np.nan]), np.array([0.5, 1.0]), np.array([0, 0.5])
+    )
+    summary = {"robot": "reference"}
+    with PlotProcess("landscape.diagram_plots") as plots:
+        apart = write_diagram(
+            tmp_path / "apart", diagram, summary, chart=chart, efficiency=True, plots=plots
+        )
+    here = write_diagram(tmp_path / "here", diagram, summary, chart=chart, efficiency=True)
+    names = [Path(p).name for p in here]
+    assert [Path(p).name for p in apart] == names
+    assert names[:3] == ["diagram.csv", "heatmap_leg0cm.png", "heatmap_leg11cm.png"]
+    assert names[3:5] == ["design_chart.csv", "design_chart.png"]
+    assert names[5:] == [
+        "work_leg0cm.png", "time_leg0cm.png", "work_leg11cm.png", "time_leg11cm.png", "meta.json"
+    ]  # fmt: skip
+    for a, b in zip(apart[:-1], here[:-1], strict=True):
+        assert Path(a).read_bytes() == Path(b).read_bytes(), Path(a).name
