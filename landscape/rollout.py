@@ -48,6 +48,7 @@ import numpy as np
 from landscape.descent import RolloutError, descend
 from landscape.follow import follow
 from landscape.rolling import descend_exact, follow_exact
+from landscape.rollout_settings import STEPS_PER_CYCLE
 from reduced.experiment.robustness import MAX_SLOPE_DEG
 from reduced.gait import GaitLike
 from reduced.model.floor import gravity_direction
@@ -57,7 +58,6 @@ from reduced.model.roll import held_roll, roll_frame, unwrap_roll, up_direction
 from reduced.protocol import CYCLES, START, Perturbation, RollCount, count_rolls
 from reduced.schema import check
 
-STEPS_PER_CYCLE = 192  # shapes per gait cycle (see the module docstring)
 # shapes per table: cells are rolled out in batches this size, one thread per core (a small
 # working set is faster than one table of every cell; trials do not interact, so the results
 # are the same whatever the batches and threads)

@@ -14,11 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from landscape.rollout import STEPS_PER_CYCLE, Rollout, rollouts
+from landscape.rollout import Rollout, rollouts
+from landscape.rollout_settings import STEPS_PER_CYCLE, RolloutSettings
 from reduced.diagram.table import TRIAL_MEASURES
 from reduced.model.robot import RobotModel
-from reduced.protocol import Cell, Protocol
-from reduced.run.engine import Engine
+from reduced.protocol import Cell, Perturbation, Protocol
+from reduced.run.engine import Engine, EngineError
+from reduced.run.job import Job, RobotRef
 
 CELLS_PER_JOB = 48  # cells per engine job: a job's fixed cost is then small against its work
 
@@ -41,11 +43,26 @@ def trial_rollouts(
     Returns:
         Seeds and rollouts, each indexed [gait][trial].
     """
-    seeds = [protocol.seeds(cell) for cell in cells]
     perts = [protocol.perturbations(cell) for cell in cells]
+    return _seeds(perts), _rollouts(model, gaits, perts, protocol, steps_per_cycle, progress)
+
+
+def _seeds(perts: Sequence[Sequence[Perturbation]]) -> list[list[int]]:
+    """The seeds the perturbations were drawn from (each cell's list, trial 0 first)."""
+    return [[p.seed for p in mine] for mine in perts]
+
+
+def _rollouts(
+    model: RobotModel,
+    gaits: Sequence[object],
+    perts: Sequence[Sequence[Perturbation]],
+    protocol: Protocol,
+    steps_per_cycle: int,
+    progress: Progress | None,
+) -> list[list[Rollout]]:
     if not gaits:
-        return seeds, []
-    runs = rollouts(
+        return []
+    return rollouts(
         model,
         list(gaits),
         perts,
@@ -55,7 +72,6 @@ def trial_rollouts(
         protocol.start,
         protocol.start_phase,
     )
-    return seeds, runs
 
 
 @dataclass
@@ -80,48 +96,30 @@ def cell_rolls(
     """Seeds (C, R), signed rolls per cycle (C, R) and, with ``efficiency``, the predicted
     measures (C, R, M) of the trials of each cell."""
     gaits = [protocol.gait(cell) for cell in cells]
-    seeds, runs = trial_rollouts(model, gaits, cells, protocol, steps_per_cycle, progress)
+    perts = [protocol.perturbations(cell) for cell in cells]  # each trial's seed drawn once
+    runs = _rollouts(model, gaits, perts, protocol, steps_per_cycle, progress)
     rolls = np.array([[r.count.rolls_per_cycle for r in cell] for cell in runs], dtype=float)
     shape = (len(cells), protocol.trials)
     measures = None
     if efficiency:
         from landscape.efficiency import cell_measures
 
-        perts = [protocol.perturbations(cell) for cell in cells]
         measures = cell_measures(model, gaits, perts, runs)
-    return CellTrials(
-        np.array(seeds, dtype=np.int64).reshape(shape), rolls.reshape(shape), measures
+    seeds = np.array(_seeds(perts), dtype=np.int64).reshape(shape)
+    return CellTrials(seeds, rolls.reshape(shape), measures)
+
+
+def run_cells_job(job: Job[RolloutSettings]) -> CellTrials:
+    """The trials of one job's cells (its robot built once per worker process,
+    :meth:`reduced.run.job.RobotRef.model`)."""
+    settings = RolloutSettings() if job.config is None else job.config
+    return cell_rolls(
+        job.robot.model(),
+        job.cells,
+        job.protocol,
+        settings.steps_per_cycle,
+        efficiency=settings.efficiency,
     )
-
-
-@dataclass(frozen=True)
-class CellsJob:
-    """Cells ``start … start + len(cells)`` of robot ``robot`` (picklable: the model travels).
-
-    Attributes:
-        robot: Index of the robot in the diagram.
-        start: Index of the first cell in the robot's cell list.
-        model: The robot.
-        cells: The cells.
-        protocol: How they are run.
-        steps_per_cycle: Shapes per cycle of the rollout.
-    """
-
-    robot: int
-    start: int
-    model: RobotModel
-    cells: tuple[Cell, ...]
-    protocol: Protocol
-    steps_per_cycle: int
-    efficiency: bool = False
-
-
-def run_cells_job(job: CellsJob) -> tuple[int, int, CellTrials]:
-    """(robot, start, the trials of the job's cells) of one job."""
-    trials = cell_rolls(
-        job.model, job.cells, job.protocol, job.steps_per_cycle, efficiency=job.efficiency
-    )
-    return job.robot, job.start, trials
 
 
 def engine_rolls(
@@ -136,34 +134,44 @@ def engine_rolls(
 ) -> CellTrials:
     """The trials (L, C, R) of every robot's cells, chunked through ``engine``.
 
-    ``cells[i]`` are the cells of ``models[i]`` (all robots the same number of cells);
-    ``progress(done, total)`` counts finished cells. A job that fails raises its error.
+    ``cells[i]`` are the cells of ``models[i]`` (all robots the same number of cells); each
+    job is a :class:`reduced.run.job.Job` of up to ``cells_per_job`` cells whose config is the
+    :class:`~landscape.rollout_settings.RolloutSettings`. ``progress(done, total)`` counts
+    finished cells. A job that fails raises its error.
     """
-    jobs = [
-        CellsJob(
-            i,
-            start,
-            model,
-            tuple(mine[start : start + cells_per_job]),
-            protocol,
-            steps_per_cycle,
-            efficiency,
-        )
-        for i, (model, mine) in enumerate(zip(models, cells, strict=True))
-        for start in range(0, len(mine), cells_per_job)
-    ]
+    settings = RolloutSettings(steps_per_cycle, efficiency)
+    # With workers forked at the first job, each robot's first cell runs here first: it loads
+    # Numba's compiler, the rollout's compiled kernels and the robot's extreme points (SciPy's
+    # hull), which the workers then start with instead of each loading them again.
+    here = 1 if engine.forks else 0
     total = sum(len(mine) for mine in cells)
     shape = (len(models), len(cells[0]) if cells else 0, protocol.trials)
     out = CellTrials(np.zeros(shape, dtype=np.int64), np.zeros(shape))
     if efficiency:
         out.measures = np.zeros((*shape, len(TRIAL_MEASURES)))
     done = 0
-    for i, start, part in engine.map_unordered(run_cells_job, jobs):
-        at = slice(start, start + len(part.seeds))
-        out.seeds[i, at], out.rolls[i, at] = part.seeds, part.rolls
-        if out.measures is not None:
-            out.measures[i, at] = part.measures
-        done += len(part.seeds)
+
+    def store(part: CellTrials, at: list[tuple[int, int]]) -> None:
+        nonlocal done
+        for i, start in at:
+            rows = slice(start, start + len(part.seeds))
+            out.seeds[i, rows], out.rolls[i, rows] = part.seeds, part.rolls
+            if out.measures is not None:
+                out.measures[i, rows] = part.measures
+            done += len(part.seeds)
         if progress is not None:
             progress(done, total)
+
+    places: dict[Job[RolloutSettings], list[tuple[int, int]]] = {}  # job → (robot, first cell)
+    for i, (model, mine) in enumerate(zip(models, cells, strict=True)):
+        robot = RobotRef.of(model)
+        if here and mine:
+            store(run_cells_job(Job(robot, (mine[0],), protocol, settings)), [(i, 0)])
+        for start in range(here, len(mine), cells_per_job):
+            job = Job(robot, tuple(mine[start : start + cells_per_job]), protocol, settings)
+            places.setdefault(job, []).append((i, start))
+    for outcome in engine.outcomes(run_cells_job, places):
+        if not outcome.ok:
+            raise outcome.exception or EngineError(outcome.error)
+        store(outcome.result, places[outcome.job])
     return out

@@ -6,6 +6,7 @@ import argparse
 import math
 
 from landscape.cli import commands, printing
+from landscape.rollout_settings import STEPS_PER_CYCLE
 from reduced.cli.options import (
     amplitude_argument,
     convention_arguments,
@@ -54,8 +55,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def _steps_argument(parser: argparse.ArgumentParser) -> None:
     """``--steps-per-cycle``: the rollout's shapes per gait cycle."""
-    from landscape.rollout import STEPS_PER_CYCLE
-
     parser.add_argument(
         "--steps-per-cycle",
         type=int_within(4),

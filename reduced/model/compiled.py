@@ -8,6 +8,11 @@ loads it instead of compiling again. The cache is per user: ``$SELFRIGHT_CACHE_D
 set by the user wins over all three). Numba keys the cache by the kernel's source file and
 its argument types, so editing a kernel recompiles it.
 
+Loading a cached kernel is quick (a few milliseconds each, 40 ms for the rollout's), but the
+first kernel a process calls pays for Numba's compiler itself: its typing and lowering
+registries, and with them SciPy's linear algebra, about 0.37 s of CPU on the 2-CPU
+development machine. Worker processes forked after a kernel ran start with both.
+
 The kernels are compiled for exactness, not speed tricks: no ``fastmath`` (IEEE arithmetic,
 no reassociation), and NumPy's error model (a division by zero gives ±inf or NaN, as in the
 NumPy code, instead of raising).

@@ -24,6 +24,7 @@ of memory) is run again:
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator
@@ -100,6 +101,13 @@ class Engine(Protocol):
         run the work itself, unpacked into jobs)."""
         return False
 
+    @property
+    def forks(self) -> bool:
+        """Whether the jobs run in worker processes forked from this one when the first job is
+        submitted, so that they start with everything this process has loaded by then (a
+        caller may load what every job needs once, before submitting)."""
+        return False
+
     def close(self) -> None:
         """Release what the engine holds (nothing by default)."""
 
@@ -140,6 +148,12 @@ class LocalEngine(Engine):
     def serial(self) -> bool:
         """One worker: the jobs run in the calling process."""
         return self.workers == 1
+
+    @property
+    def forks(self) -> bool:
+        """Several workers, started by fork (the default on Linux): the pool is made when the
+        first job is submitted (:meth:`Engine.forks`)."""
+        return self.workers > 1 and mp.get_context().get_start_method() == "fork"
 
     def outcomes(self, fn: Callable[[J], R], jobs: Iterable[J]) -> Iterator[Outcome[J, R]]:
         """Yield each job's outcome as it finishes; stops the pool if the consumer stops."""

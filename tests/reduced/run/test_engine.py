@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import os
 import re
 import sys
@@ -61,6 +62,26 @@ def test_bad_worker_count(workers: object) -> None:
     """Worker counts that are not positive integers are refused."""
     with pytest.raises(InvalidValue):
         LocalEngine(workers)
+
+
+_LOADED = {"here": False}
+
+
+def _loaded_here(_: int) -> bool:
+    return _LOADED["here"]
+
+
+@pytest.mark.skipif("fork" not in mp.get_all_start_methods(), reason="no fork here")
+def test_forked_workers_start_with_what_was_loaded_before_the_first_job() -> None:
+    """Several local workers fork (on Linux) when the first job is submitted, so they see what
+    this process loaded before it; one worker runs here and forks nothing."""
+    engine = LocalEngine(2)
+    assert engine.forks and not LocalEngine(1).forks
+    _LOADED["here"] = True
+    try:
+        assert all(engine.map_unordered(_loaded_here, range(4)))
+    finally:
+        _LOADED["here"] = False
 
 
 def test_default_workers_is_cpu_count() -> None:
