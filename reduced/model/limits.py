@@ -15,6 +15,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from reduced.errors import InvalidValue
+from reduced.gait import Gait
 from reduced.model.robot import RobotModel
 
 ROLES = ("vertical", "lateral")
@@ -108,7 +109,16 @@ REACH_SAMPLES = 720  # phases over one cycle at which any gait's joint angles ar
 
 def check_reach(model: RobotModel, gait: object, name: str = "gait") -> None:
     """Raise :class:`InvalidValue` when any gait (anything with ``angles_at_phase``) drives a
-    joint beyond its limits at some phase of its cycle (sampled at REACH_SAMPLES phases)."""
+    joint beyond its limits at some phase of its cycle (sampled at REACH_SAMPLES phases).
+
+    A two-wave :class:`~reduced.gait.Gait` never drives a joint of a role beyond that role's
+    amplitude (|A sin| ≤ |A|), so one within :func:`joint_range` of both roles is within
+    reach without sampling (a diagram checks hundreds of gaits); any other is sampled."""
+    if isinstance(gait, Gait) and all(
+        role not in model.roles or abs(a) <= joint_range(model, role) + 1e-12
+        for role, a in (("lateral", gait.A_lat), ("vertical", gait.A_vert))
+    ):
+        return
     phase = np.linspace(0.0, 2.0 * math.pi, REACH_SAMPLES, endpoint=False)
     q = np.asarray(gait.angles_at_phase(phase, model.roles), dtype=float)
     lower = np.asarray(model.joint_lower, dtype=float) - 1e-12

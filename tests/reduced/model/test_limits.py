@@ -1,4 +1,5 @@
-"""The one overspeed comparison: the slowest servo decides, and every check agrees with it."""
+"""What a gait may ask of the servos and the joints: the one overspeed comparison (the slowest
+servo decides) and the reach of a gait within the joint limits."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ import pytest
 from reduced.errors import InvalidValue
 from reduced.gait import Gait
 from reduced.joint_waves import JointWaves
-from reduced.model.limits import SPEED_RTOL, check_speed, no_load_speed, overspeed
+from reduced.model.limits import SPEED_RTOL, check_reach, check_speed, no_load_speed, overspeed
 
 SERVOS = SimpleNamespace(velocity_limit=np.array([6.0, 5.0, 7.0]))  # [rad/s], joint 1 slowest
 ROLES = ("vertical", "lateral", "vertical")
@@ -47,3 +48,42 @@ def test_a_saved_gait_and_its_two_wave_gait_are_judged_alike(period: float, over
     waves = JointWaves.fit(gait, ROLES)
     assert overspeed(SERVOS, gait.peak_speed()) is over
     assert overspeed(SERVOS, waves.peak_speed()) is over
+
+
+LIMITED = SimpleNamespace(  # lateral joints reach −1.2 … 1.0 rad, vertical ones ±0.5 rad
+    roles=ROLES,
+    joint_names=("v1", "l1", "v2"),
+    joint_lower=np.array([-0.5, -1.2, -0.5]),
+    joint_upper=np.array([0.5, 1.0, 0.5]),
+)
+
+
+class Sampled:
+    """A gait seen only through its joint angles (what check_reach samples)."""
+
+    def __init__(self, gait: Gait) -> None:
+        self.angles_at_phase = gait.angles_at_phase
+
+
+def _reach(gait: object) -> str | None:
+    try:
+        check_reach(LIMITED, gait)
+    except InvalidValue as err:
+        return str(err)
+    return None
+
+
+@pytest.mark.parametrize(
+    ("A_lat", "A_vert", "xi"),
+    [(1.0, 0.5, 0.3), (0.2, 0.1, 1.0), (1.0 + 1e-13, 0.5, 0.0), (1.1, 0.1, 0.5), (0.3, 0.6, 0.2),
+     (-1.05, 0.2, 0.4), (0.9, -0.7, 1.5)],
+)  # fmt: skip
+def test_a_two_wave_gait_is_within_reach_exactly_when_its_sampled_angles_are(
+    A_lat: float, A_vert: float, xi: float
+) -> None:
+    """A two-wave gait, checked by its amplitudes against each role's range, is refused
+    exactly when its joint angles sampled over the cycle leave the joint limits, with the
+    same message (the lateral joints' range is asymmetric: 1.1 rad is beyond it)."""
+    gait = Gait(A_lat, A_vert, xi)
+    assert _reach(gait) == _reach(Sampled(gait))
+    assert (_reach(gait) is None) == (abs(A_lat) <= 1.0 + 1e-12 and abs(A_vert) <= 0.5 + 1e-12)
