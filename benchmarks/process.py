@@ -6,6 +6,35 @@ Each command runs once first (kernels compiled and cached, files written), then
 median CPU time of the process and its children (less disturbed when the machine is shared),
 are printed with the machine's load average. Targets: 1.5 s each.
 
+Measured on the shared 2-CPU development machine (load 1–2 from other work; phases from
+timestamps in the process, medians of 5, before → after the work on the process around the
+compiled core):
+
+=================================================  ===================  ===================
+phase [s]                                          diagram --leg 0 -11  compute --leg 11
+=================================================  ===================  ===================
+start and imports (NumPy, Numba, Pinocchio, CLI)   0.56 → 0.58          0.58 → 0.59
+computation (Numba's compiler 0.37, SciPy's hull   1.36 → 1.33          0.59 → 0.61
+0.1, the kernels 0.04, then the rollouts or the
+analysis)
+files and plots after it                           0.81 → 0.27          0.70 → 0.51
+exit                                               0.19 → 0.08          0.30 → 0.08
+whole process                                      2.92 → 2.26          2.18 → 1.80
+=================================================  ===================  ===================
+
+What moved: the plots are drawn by processes forked before the computation, which import
+matplotlib meanwhile and share the plots among the CPUs (:mod:`landscape.plot_process`;
+the heatmaps take 0.31 s instead of 0.52, compute's four plots 0.47 s instead of 0.70); the
+process ends without the interpreter's last garbage collections (:mod:`reduced.cli.runner`);
+a diagram's 384 gaits are checked against the joint limits by their amplitudes
+(:func:`reduced.model.limits.check_reach`, 0.1 s of CPU); on two forked workers the rollouts
+take as long as in this process's two threads (1.37 s and 1.33 s under load 2, whole process
+2.45 s and 2.50 s, medians of 11), each robot's first cell run here so that the workers
+start with the compiled kernels. This script printed 2.44 s (CPU 4.11 s) and 2.12 s (CPU
+3.44 s) at load 0.5, 3.16 s and 2.29 s before. What remains above the goal is fixed cost:
+importing Numba (0.2 s) and loading its compiler (0.37 s), Python's imports of the toolkit
+(0.15 s, mostly its dataclasses), and the rollouts themselves.
+
 Run: ``python benchmarks/process.py``.
 """
 

@@ -13,10 +13,10 @@ A plotting module (:mod:`landscape.plots`, :mod:`landscape.diagram_plots`) defin
 ``plot_tasks(*args)``: the plots of one result, each a callable without arguments that draws
 one plot (or a few) and returns its path (or their paths).
 
-Measured on the 2-CPU development machine (``benchmarks/process.py``): the four plots of
-``landscape compute --leg 11`` take 0.65 s one after the other and 0.35 s two by two; the two
-heatmaps of ``landscape diagram --leg 0 --leg 11`` 0.42 s and 0.21 s; the child's import of
-matplotlib (0.4 s) is hidden behind the computation.
+Measured on the shared 2-CPU development machine (medians of 5, in a process that has
+imported matplotlib): the four plots of ``landscape compute --leg 11`` take 0.70 s one after
+the other and 0.47 s two by two, the two heatmaps of ``landscape diagram --leg 0 --leg 11``
+0.52 s and 0.31 s; the child's import of matplotlib (0.45 s) ends before the computation does.
 """
 
 from __future__ import annotations

@@ -5,6 +5,14 @@ draws for it — the same one dynamic trial k of that cell uses. Rollouts of dif
 not interact (each advances on its own, :mod:`landscape.rollout`), so a job that holds a chunk
 of cells gives bit for bit the rows the whole batch gives, whichever worker runs it.
 :func:`cell_rolls` is the computation itself, used alike in-process and on the workers.
+
+On an engine, the cells travel in the one job shape, :class:`reduced.run.job.Job` (the robot
+as its reference, a chunk of cells, the protocol, :class:`RolloutSettings` as config). Local
+workers are forked from this process at the first job, after each robot's first cell ran
+here: they start with the robots, Numba's compiler, the compiled kernels and SciPy's hull
+(about 0.5 s of CPU that each would otherwise spend again), and take as long as the two
+threads of the in-process rollout (``landscape diagram --leg 0 --leg 11``: 1.37 s on two
+workers, 1.33 s in this process, medians of 7 under load 2 on the 2-CPU development machine).
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@ status 2. Default output folders follow one rule, ``./<tool>-<subcommand>-out``
 (:func:`default_folder`).
 
 A process that ran a command ends without the interpreter's last cyclic garbage collections
-(:func:`gc.freeze` at exit): they walk every object Numba's compiler made, and took 0.23 s of
-``landscape diagram``'s 2.4 s on the 2-CPU development machine (0.05 s without them). The exit
+(:func:`gc.freeze` at exit): they walk every object Numba's compiler made, and took 0.28 s of
+``landscape diagram``'s exit on the 2-CPU development machine (0.05 s without them). The exit
 handlers still run; only objects in reference cycles are left unfinalized to the operating
 system with the rest of the process (every file a command writes is closed when written).
 """
