@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing as mp
+import signal
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import TracebackType
@@ -50,14 +51,25 @@ def draw(module: str, *args: Any) -> list[Path]:
     return [Path(p) for task in plots.plot_tasks(*args) for p in _paths(task())]
 
 
+def _reply(conn: Any, reply: tuple[str, Any] | None) -> None:
+    """Send ``reply`` (if any) up the pipe and close it; a process whose parent is gone (stopped
+    by an interrupt) has nobody to tell."""
+    try:
+        if reply is not None:
+            conn.send(reply)
+    except BrokenPipeError:
+        pass
+    finally:
+        conn.close()
+
+
 def _helper(tasks: Sequence[PlotTask], conn: Any) -> None:
     """A helper of the child: draw ``tasks`` and send their paths (or the error) back."""
     try:
-        conn.send(("ok", [_paths(task()) for task in tasks]))
+        reply = ("ok", [_paths(task()) for task in tasks])
     except Exception as err:  # handed to the child, which hands it on
-        conn.send(("error", f"{type(err).__name__}: {err}"))
-    finally:
-        conn.close()
+        reply = ("error", f"{type(err).__name__}: {err}")
+    _reply(conn, reply)
 
 
 def _draw_shared(tasks: Sequence[PlotTask]) -> list[str]:
@@ -89,16 +101,21 @@ def _draw_shared(tasks: Sequence[PlotTask]) -> list[str]:
     return [path for paths in drawn for path in paths]
 
 
-def _child(conn: Any, module: str) -> None:
+def _child(conn: Any, parent_end: Any, module: str) -> None:
     """The child: import the plotting module, wait for its arguments, draw, send the paths."""
+    # an interrupt (Ctrl-C reaches the whole process group) is the parent's to handle: it
+    # stops this child; the helpers forked from here inherit the same
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent_end.close()  # so that the parent's end closing is the end of the pipe here
     try:
         plots = importlib.import_module(module)
         args = conn.recv()
-        conn.send(("ok", _draw_shared(plots.plot_tasks(*args))))
+        reply = ("ok", _draw_shared(plots.plot_tasks(*args)))
+    except EOFError:  # the parent ended without a result to draw
+        reply = None
     except Exception as err:  # handed to the parent, which raises it as a PlotError
-        conn.send(("error", f"{type(err).__name__}: {err}"))
-    finally:
-        conn.close()
+        reply = ("error", f"{type(err).__name__}: {err}")
+    _reply(conn, reply)
 
 
 class PlotProcess:
@@ -118,7 +135,7 @@ class PlotProcess:
             ctx = mp.get_context("fork")
             self._conn, child = ctx.Pipe()
             # not a daemon: it forks the helpers that draw beside it
-            self._proc = ctx.Process(target=_child, args=(child, module))
+            self._proc = ctx.Process(target=_child, args=(child, self._conn, module))
             self._proc.start()
             child.close()
 
@@ -136,9 +153,9 @@ class PlotProcess:
         try:
             status, value = self._conn.recv()
         except EOFError as err:
-            raise PlotError(f"the plotting process ended ({self._proc.exitcode})") from err
-        finally:
             self._proc.join()
+            raise PlotError(f"the plotting process ended ({self._proc.exitcode})") from err
+        self._proc.join()
         if status != "ok":
             raise PlotError(value)
         return [Path(p) for p in value]

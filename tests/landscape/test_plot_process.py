@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import multiprocessing as mp
 import os
+import signal
+import time
 from functools import partial
 from pathlib import Path
 
@@ -129,3 +131,38 @@ def test_the_diagram_pictures_are_the_same_drawn_apart_or_here(diagram, tmp_path
     ]  # fmt: skip
     for a, b in zip(apart[:-1], here[:-1], strict=True):
         assert Path(a).read_bytes() == Path(b).read_bytes(), Path(a).name
+
+
+def _wait_until_ignored(pid: int, sig: int, timeout: float = 60.0) -> None:
+    """Wait until process ``pid`` ignores ``sig`` (its status's SigIgn mask, Linux)."""
+    status = Path(f"/proc/{pid}/status")
+    if not status.exists():
+        pytest.skip("no /proc to read a process's signal mask")
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        mask = next(line for line in status.read_text().splitlines() if line.startswith("SigIgn"))
+        if int(mask.split()[1], 16) >> (sig - 1) & 1:
+            return
+        time.sleep(0.01)
+    pytest.fail(f"process {pid} never ignored signal {sig}")
+
+
+@pytest.mark.skipif(not FORK, reason="processes cannot be forked here")
+def test_an_interrupt_is_left_to_the_parent(report, tmp_path: Path) -> None:
+    """Ctrl-C reaches the whole process group: the child ignores it (the parent, interrupted
+    too, stops it) and, if the parent goes on, draws as asked."""
+    with PlotProcess() as plots:
+        _wait_until_ignored(plots._proc.pid, signal.SIGINT)
+        os.kill(plots._proc.pid, signal.SIGINT)
+        paths = write_outputs(report, tmp_path, plots)
+    assert [p.name for p in paths][-4:] == PNGS and all(p.exists() for p in paths)
+
+
+@pytest.mark.skipif(not FORK, reason="processes cannot be forked here")
+def test_a_child_whose_parent_ends_without_a_result_ends_quietly() -> None:
+    """The parent's end of the pipe closed before any result: the child ends by itself, with
+    exit status 0."""
+    plots = PlotProcess()
+    plots._conn.close()
+    plots._proc.join(timeout=60)
+    assert plots._proc.exitcode == 0
