@@ -40,13 +40,13 @@ def test_efficiency_maps_name_their_grey_cells(
     seen = []
     original = heatmap.save_heatmap
 
-    def spy(*args: object) -> Path:
-        seen.append(args)
-        return original(*args)
+    def spy(*args: object, **kwargs: object) -> Path:
+        seen.append(kwargs)
+        return original(*args, **kwargs)
 
     monkeypatch.setattr(heatmap, "save_heatmap", spy)
     paths = plots.plot_efficiency(_diagram(work), 11.0, tmp_path)
     assert [p.name for p in paths] == ["work_leg11cm.png", "time_leg11cm.png"]
     assert all(p.stat().st_size > 0 for p in paths)
-    assert [args[-1] for args in seen] == [blank, blank]
-    np.testing.assert_array_equal(seen[1][4], [[math.nan, 1.5]])
+    assert [kwargs["blank"] for kwargs in seen] == [blank, blank]
+    np.testing.assert_array_equal(seen[1]["values"], [[math.nan, 1.5]])
