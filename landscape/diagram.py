@@ -72,7 +72,13 @@ def predict_diagram(
     if engine is not None:
         models = [model for _, model in robots]
         trials = engine_rolls(
-            engine, models, cells, protocol, steps_per_cycle, progress, efficiency=efficiency
+            engine,
+            models,
+            cells,
+            protocol,
+            steps_per_cycle,
+            progress=progress,
+            efficiency=efficiency,
         )
         parts = [trials.seeds, trials.rolls, trials.measures]
     else:
@@ -143,7 +149,9 @@ def one_shot_minimal_amplitude(
     if engine is None:
         rolls = cell_rolls(model, cells, half, steps_per_cycle, progress).rolls
     else:
-        rolls = engine_rolls(engine, [model], [cells], half, steps_per_cycle, progress).rolls
+        rolls = engine_rolls(
+            engine, [model], [cells], half, steps_per_cycle, progress=progress
+        ).rolls
         rolls = rolls[0]
     frac = np.mean(rolls != 0, axis=1)
     a = float(first_righting(frac[:, None], np.array(amps))[0])

@@ -131,7 +131,7 @@ def _keep_contact(
 
 
 @kernel
-def _follow(
+def _follow(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     points: np.ndarray,
     rows: np.ndarray,
     d: np.ndarray,

@@ -63,7 +63,7 @@ def _dot(u: np.ndarray, v: np.ndarray) -> float:
 
 
 @kernel
-def _face_graph(
+def _face_graph(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     q: np.ndarray,
     tri: np.ndarray,
     nbr: np.ndarray,
@@ -217,7 +217,7 @@ def _face_graph(
 
 
 @kernel
-def hull_batch(
+def hull_batch(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     q: np.ndarray,
     key: np.ndarray,
     tols: np.ndarray,

@@ -143,7 +143,14 @@ class Evaluator:
     def _run(self, gaits: list, perturbations: list, tilts=None) -> list[list[Rollout]]:
         p, M = self.protocol, self.steps_per_cycle
         return rollouts(
-            self.model, gaits, perturbations, p.cycles, M, None, p.start, p.start_phase, tilts
+            self.model,
+            gaits,
+            perturbations,
+            p.cycles,
+            steps_per_cycle=M,
+            start=p.start,
+            start_phase=p.start_phase,
+            tilts=tilts,
         )
 
     def __call__(self, pairs: Sequence[tuple[Cell, float]]) -> list[Evaluation]:

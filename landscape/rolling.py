@@ -75,7 +75,7 @@ def _contact(
 
 
 @kernel
-def _refine(
+def _refine(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     W: np.ndarray,
     m: int,
     centre: np.ndarray,
@@ -115,7 +115,7 @@ def _refine(
 
 
 @kernel
-def _place(
+def _place(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     W: np.ndarray,
     points: np.ndarray,
     centres: np.ndarray,
@@ -169,7 +169,7 @@ def _carry(
 
 
 @kernel
-def _descend_exact(
+def _descend_exact(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     points: np.ndarray,
     centres: np.ndarray,
     axes: np.ndarray,
@@ -207,7 +207,7 @@ def _descend_exact(
 
 
 @kernel
-def _follow_exact(
+def _follow_exact(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     points: np.ndarray,
     centres: np.ndarray,
     axes: np.ndarray,

@@ -142,6 +142,7 @@ def rollouts(
     gaits: Sequence[GaitLike],
     perturbations: Sequence[Sequence[Perturbation]],
     cycles: float = CYCLES,
+    *,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     progress: Callable[[int, int], None] | None = None,
     start: str = "settled",
@@ -198,9 +199,9 @@ def rollouts(
                 perturbations[a : a + per_chunk],
                 cycles,
                 M,
-                start,
-                start_phase,
-                tilts[a : a + per_chunk],
+                start=start,
+                start_phase=start_phase,
+                tilts=tilts[a : a + per_chunk],
             ),
             starts,
         )
@@ -217,6 +218,7 @@ def _batch(
     perturbations: Sequence[Sequence[Perturbation]],
     cycles: float,
     M: int,
+    *,
     start: str,
     start_phase: float,
     tilts: Sequence[tuple[float, float]],
@@ -342,6 +344,7 @@ def rollout(
     gait: GaitLike,
     cycles: float = CYCLES,
     perturbation: Perturbation | None = None,
+    *,
     steps_per_cycle: int = STEPS_PER_CYCLE,
     start: str = "settled",
     start_phase: float = 0.0,
@@ -361,6 +364,13 @@ def rollout(
     """
     pert = Perturbation.none() if perturbation is None else perturbation
     runs = rollouts(
-        model, [gait], [[pert]], cycles, steps_per_cycle, None, start, start_phase, [tilt]
+        model,
+        [gait],
+        [[pert]],
+        cycles,
+        steps_per_cycle=steps_per_cycle,
+        start=start,
+        start_phase=start_phase,
+        tilts=[tilt],
     )
     return runs[0][0]

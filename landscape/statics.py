@@ -124,7 +124,7 @@ def _place(R: np.ndarray, o: np.ndarray, s: int, k: int, v: np.ndarray, out: np.
 
 
 @kernel
-def _torques(
+def _torques(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     R: np.ndarray,
     o: np.ndarray,
     up: np.ndarray,

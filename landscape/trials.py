@@ -75,10 +75,10 @@ def _rollouts(
         list(gaits),
         perts,
         protocol.cycles,
-        steps_per_cycle,
-        progress,
-        protocol.start,
-        protocol.start_phase,
+        steps_per_cycle=steps_per_cycle,
+        progress=progress,
+        start=protocol.start,
+        start_phase=protocol.start_phase,
     )
 
 
@@ -136,6 +136,7 @@ def engine_rolls(
     cells: Sequence[Sequence[Cell]],
     protocol: Protocol,
     steps_per_cycle: int = STEPS_PER_CYCLE,
+    *,
     progress: Progress | None = None,
     cells_per_job: int = CELLS_PER_JOB,
     efficiency: bool = False,

@@ -156,7 +156,7 @@ def descend(points: np.ndarray, frame: np.ndarray, z: np.ndarray, beta: float, r
 
 
 @kernel
-def newton_at(
+def newton_at(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     points: np.ndarray,
     frames: np.ndarray,
     rows: np.ndarray,

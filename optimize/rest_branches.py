@@ -153,7 +153,7 @@ def _shapes(model: RobotModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @kernel
-def _advance(
+def _advance(  # noqa: PLR0917 (a compiled kernel takes its arguments by position)
     points: np.ndarray,
     frames: np.ndarray,
     state: tuple,

@@ -10,7 +10,7 @@ import pytest
 
 from reduced.diagram import heatmap
 from reduced.diagram.table import Diagram
-from validation import plots
+from validation import simulated_plots as plots
 
 P_SR = np.array([[[0.0, 1.0]]])  # one leg, one amplitude, two ξ: both cells run
 
